@@ -101,9 +101,23 @@ def test_batch_of_8_different_faults_and_systems_equals_8_separate_runs():
 
 def test_serial_and_threaded_kernels_give_identical_trajectories(andes_system):
     ev = [BusFault(8, 1.0, 1.1)]
-    a = Simulation(andes_system, events=ev, batch=3, parallel=True).run(3.0)
-    b = Simulation(andes_system, events=ev, batch=3, parallel=False).run(3.0)
+    sa = Simulation(andes_system, events=ev, batch=3, parallel=True)
+    sb = Simulation(andes_system, events=ev, batch=3, parallel=False)
+    a, b = sa.run(3.0), sb.run(3.0)
     assert np.array_equal(a.x, b.x)
+    spec = [(0, 7, 0, 0), (2, 0, 2, 1)]  # |V| at bus position 7, delta_1 - delta_3
+    sa.measurement_plan(spec)
+    sb.measurement_plan(spec)
+    assert np.array_equal(sa.measure(), sb.measure())
+
+
+def test_small_batches_default_to_the_serial_kernels(andes_system):
+    """A threaded call waits for all its threads, which stalls small batches on a loaded machine."""
+    from wind_grid_envs.sim.simulation import PARALLEL_MIN_BATCH
+
+    assert not Simulation(andes_system).parallel
+    assert Simulation(andes_system, batch=PARALLEL_MIN_BATCH).parallel
+    assert Simulation(andes_system, batch=2, parallel=True).parallel
 
 
 def test_events_take_effect_at_their_exact_time_between_grid_points(andes_system):

@@ -576,6 +576,59 @@ def device_signals(x, ng, va, dp, sp, dfig_a, stat_a):
 M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO = 0, 1, 2, 3, 4, 5, 6
 
 
+@njit
+def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
+                 zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+    """The measurements of system ``bb`` (see :func:`measure`)."""
+    ng = gen_a.shape[0]
+    nd = dfig_a.shape[0]
+    nnl = nl_a.shape[0]
+    nodx = np.empty(0)
+    buf = np.empty(16)
+    trig = np.empty(2 * ng)
+    ia = np.empty(va.shape[1], dtype=np.complex128)
+    conv = (dp[bb], sp[bb], dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
+            np.empty(3 * nnl + 1, dtype=np.complex128))  # fmt: skip
+    for c in range(out.shape[1]):
+        out[bb, c] = 0.0
+    tp = topo[bb]
+    fill_trig(x[bb], ng, trig)
+    solve_network(x[bb], mtype, mp[bb], gen_a, zaa[bb, tp], nl_a, nlp[bb], va[bb], ia, trig, conv)
+    for r in range(spec.shape[0]):
+        kind = spec[r, 0]
+        a = spec[r, 1]
+        col = spec[r, 3]
+        if kind == M_VBUS:
+            v = 0j
+            for j in range(ia.shape[0]):
+                v += zba[bb, tp, a, j] * ia[j]
+            out[bb, col] += abs(v)
+        elif kind == M_PBRANCH_FROM or kind == M_PBRANCH_TO:
+            if br_on[bb, tp, a]:
+                vf = 0j
+                vt = 0j
+                for j in range(ia.shape[0]):
+                    vf += zba[bb, tp, br_f[a], j] * ia[j]
+                    vt += zba[bb, tp, br_t[a], j] * ia[j]
+                if kind == M_PBRANCH_FROM:
+                    i_f = br_yff[a] * vf + br_yft[a] * vt
+                    out[bb, col] += (vf * i_f.conjugate()).real
+                else:
+                    i_t = br_ytf[a] * vf + br_ytt[a] * vt
+                    out[bb, col] += (vt * i_t.conjugate()).real
+        elif kind == M_ANGLE_DIFF:
+            out[bb, col] += x[bb, a * NS_MACH + S_DELTA] - x[bb, spec[r, 2] * NS_MACH + S_DELTA]
+        elif kind == M_SPEED:
+            out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
+        elif kind == M_FARM:
+            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dp[bb], va[bb, dfig_a[a]], nodx, buf)
+            out[bb, col] += buf[spec[r, 2]]
+        elif kind == M_STATCOM:
+            statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, sp[bb], va[bb, stat_a[a]], nodx,
+                         buf)  # fmt: skip
+            out[bb, col] += buf[spec[r, 2]]
+
+
 @njit_parallel
 def measure(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
             zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
@@ -587,51 +640,15 @@ def measure(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_
     STATCOM a's signal b (M_STATCOM); machine a's speed (M_SPEED). Several rows may add into one column (a tie).
     The network is solved at each system's current state first (``va`` is the warm start and is updated).
     """
-    ng = gen_a.shape[0]
-    nd = dfig_a.shape[0]
-    nnl = nl_a.shape[0]
-    nodx = np.empty(0)
     for bb in prange(x.shape[0]):
-        buf = np.empty(16)
-        trig = np.empty(2 * ng)
-        ia = np.empty(va.shape[1], dtype=np.complex128)
-        conv = (dp[bb], sp[bb], dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
-                np.empty(3 * nnl + 1, dtype=np.complex128))  # fmt: skip
-        for c in range(out.shape[1]):
-            out[bb, c] = 0.0
-        tp = topo[bb]
-        fill_trig(x[bb], ng, trig)
-        solve_network(x[bb], mtype, mp[bb], gen_a, zaa[bb, tp], nl_a, nlp[bb], va[bb], ia, trig, conv)
-        for r in range(spec.shape[0]):
-            kind = spec[r, 0]
-            a = spec[r, 1]
-            col = spec[r, 3]
-            if kind == M_VBUS:
-                v = 0j
-                for j in range(ia.shape[0]):
-                    v += zba[bb, tp, a, j] * ia[j]
-                out[bb, col] += abs(v)
-            elif kind == M_PBRANCH_FROM or kind == M_PBRANCH_TO:
-                if br_on[bb, tp, a]:
-                    vf = 0j
-                    vt = 0j
-                    for j in range(ia.shape[0]):
-                        vf += zba[bb, tp, br_f[a], j] * ia[j]
-                        vt += zba[bb, tp, br_t[a], j] * ia[j]
-                    if kind == M_PBRANCH_FROM:
-                        i_f = br_yff[a] * vf + br_yft[a] * vt
-                        out[bb, col] += (vf * i_f.conjugate()).real
-                    else:
-                        i_t = br_ytf[a] * vf + br_ytt[a] * vt
-                        out[bb, col] += (vt * i_t.conjugate()).real
-            elif kind == M_ANGLE_DIFF:
-                out[bb, col] += x[bb, a * NS_MACH + S_DELTA] - x[bb, spec[r, 2] * NS_MACH + S_DELTA]
-            elif kind == M_SPEED:
-                out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
-            elif kind == M_FARM:
-                dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dp[bb], va[bb, dfig_a[a]], nodx, buf)
-                out[bb, col] += buf[spec[r, 2]]
-            elif kind == M_STATCOM:
-                statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, sp[bb], va[bb, stat_a[a]], nodx,
-                             buf)  # fmt: skip
-                out[bb, col] += buf[spec[r, 2]]
+        _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
+                     zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip
+
+
+@njit
+def measure_serial(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
+                   zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+    """:func:`measure` without threads (the same arithmetic per system)."""
+    for bb in range(x.shape[0]):
+        _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
+                     zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip

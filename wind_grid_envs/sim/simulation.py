@@ -47,6 +47,8 @@ from .system import System
 
 #: Default integration step, s. RK4 at 5 ms matches ANDES's 2 ms trapezoid on kundur_andes (tests/).
 DEFAULT_STEP_S = 0.005
+#: batches at least this large use the threaded kernels by default (see Simulation)
+PARALLEL_MIN_BATCH = 16
 
 
 class SimulationError(RuntimeError):
@@ -225,8 +227,11 @@ class Simulation:
     :param angle_limit_rad: rotor-angle spread that counts as loss of synchronism.
     :param max_topologies: room for at least this many network topologies per system (for replace_system).
     :param max_events: likewise for switching instants.
-    :param parallel: use the kernel compiled with numba threads (default). Each system's arithmetic is the
-        same either way, so trajectories are bit-identical; the threaded build is also the faster one at B = 1.
+    :param parallel: use the kernels compiled with numba threads. Default (None): only for batches of at least
+        ``PARALLEL_MIN_BATCH`` systems. Each system's arithmetic is the same either way, so trajectories are
+        bit-identical. Small batches run serially because a threaded call waits for every thread: on a loaded
+        machine (a process pool, another job) one descheduled thread stalls each 20 ms env step by milliseconds
+        (measured 17 ms instead of 0.25 ms per step with one other busy process on 2 cores).
     """
 
     def __init__(
@@ -236,7 +241,7 @@ class Simulation:
         h: float | None = None,
         batch: int | None = None,
         angle_limit_rad: float = math.pi,
-        parallel: bool = True,
+        parallel: bool | None = None,
         max_topologies: int = 0,
         max_events: int = 0,
     ):
@@ -266,7 +271,7 @@ class Simulation:
             h = float(s0.case.header.get("default_step_s", DEFAULT_STEP_S))
         self.h = _check_step(h)
         self.angle_limit = float(angle_limit_rad)
-        self.parallel = bool(parallel)
+        self.parallel = self.B >= PARALLEL_MIN_BATCH if parallel is None else bool(parallel)
         self.mtype, self.etype, self.ptype, self.gtype = s0.mtype, s0.etype, s0.ptype, s0.gtype
         self.gen_a, self.nl_a = s0.gen_a, s0.nl_a
         self.ng = len(s0.machine_ids)
@@ -280,6 +285,7 @@ class Simulation:
         self.sp = np.ascontiguousarray(np.stack([s.sp.reshape(ns, NSP) for s in systems]))
         self.dfig_a, self.stat_a = s0.dfig_a, s0.stat_a
         self._kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
+        self._measure = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
         self._min_nt, self._min_ne = int(max_topologies), int(max_events)
         self._br_on = None
@@ -504,7 +510,7 @@ class Simulation:
 
     def measure(self) -> np.ndarray:
         """The planned measurements of every system at its current state, (B, n_columns) (a view, reused)."""
-        kernel.measure(
+        self._measure(
             self.x, self.va, self.topo, self.mtype, self.mp, self.gen_a, self.zaa, self.nl_a, self.nlp, self.dp,
             self.sp, self.dfig_a, self.stat_a, self.zba, *self._br, self._br_on, self._mspec, self._mout,
         )  # fmt: skip
