@@ -125,17 +125,28 @@ def measure(cls, steps):
     return statistics.median(times), statistics.median(times_np), diff, ag.last_counts.copy()
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> list[tuple]:
+    """Print the figures; return (measure, value, ratio, target) rows for ``wind-grid-bench perf``."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--steps", type=int, default=200)
     args = ap.parse_args(argv)
     print("per-step adaptation at the caps (thresholds 0), n_hidden = 6, 9 inputs, 2 actions")
+    rows = []
     for cls in (GrHDP, HDP):
         t, t_np, diff, counts = measure(cls, args.steps)
         print(
             f"{cls.__name__:6s} compiled {t * 1e6:8.1f} us median (iterations ref/critic/action {tuple(counts)}); "
             f"numpy reference {t_np * 1e6:9.1f} us; ratio {t_np / t:6.1f}x; max weight difference {diff:.1e}"
         )
+        rows.append(
+            (
+                f"{cls.__name__} adaptation at the caps (us, median)",
+                f"{t * 1e6:.1f}",
+                f"{t_np / t:.1f}x numpy",
+                "<= 50 us",
+            )
+        )
+    return rows
 
 
 if __name__ == "__main__":

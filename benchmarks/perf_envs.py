@@ -52,7 +52,8 @@ def vector(kind: str, n: int, steps: int) -> float:
     return n * steps / (time.perf_counter() - t)
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> list[tuple]:
+    """Print the figures; return (measure, value, ratio, target) rows for ``wind-grid-bench perf``."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--num-envs", type=int, default=256)
     ap.add_argument("--steps", type=int, default=300)
@@ -65,6 +66,15 @@ def main(argv=None) -> None:
     print(f"native vector env, N = {args.num_envs:4d}:      {nat:10.0f} env steps/s   (target 200,000)")
     print(f"SyncVectorEnv, N = {args.num_envs:4d}:          {syn:10.0f} env steps/s")
     print(f"native / SyncVectorEnv:             {nat / syn:10.1f}x   (target 20x)")
+    return [
+        ("single env, gym.make, TwoArea-v0 (steps/s)", f"{s:.0f}", "", ">= 20,000"),
+        (
+            f"native vector env N = {args.num_envs} (env steps/s)",
+            f"{nat:.0f}",
+            f"{nat / syn:.1f}x Sync",
+            ">= 200,000; >= 20x",
+        ),
+    ]
 
 
 if __name__ == "__main__":

@@ -153,7 +153,8 @@ def wind_case(repeat, andes_ms):
     return out
 
 
-def main(argv=None) -> None:
+def main(argv=None) -> list[tuple]:
+    """Print the table; return (measure, value, ratio, target) rows for ``wind-grid-bench perf``."""
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--andes", action="store_true", help="require ANDES (fail if it is not installed)")
@@ -207,6 +208,29 @@ def main(argv=None) -> None:
             f"h = {h * 1e3:.0f} ms: B = 256 per-system throughput vs B = 1: {a[0] / b[0]:.1f}x (one 20 s call), "
             f"{a[1] / b[1]:.1f}x (20 ms steps)"
         )
+    ms5, us5 = rows[(0.005, 1)]
+    b5 = rows[(0.005, 256)]
+    return [
+        (
+            f"kundur, h = 5 ms, B = 1: us per 20 ms step (ANDES {andes_label})",
+            f"{us5:.1f}",
+            f"{andes_res['ms_per_20ms'] * 1e3 / us5:.0f}x ANDES",
+            ">= 100x",
+        ),
+        ("kundur, h = 5 ms, B = 256 vs B = 1 per-system throughput", "", f"{ms5 / b5[0]:.1f}x", ">= 10x"),
+        (
+            "wind case S1, B = 1: real-time factor (20 ms steps)",
+            f"{0.02 / wind[1]:.0f}x",
+            f"{andes_w * 1e-3 / wind[1]:.0f}x ANDES wind",
+            ">= 400x real time",
+        ),
+        (
+            "wind case S1, B = 256: aggregate real-time factor",
+            f"{0.02 / wind[256]:.0f}x",
+            f"{wind[1] / wind[256]:.1f}x B = 1",
+            ">= 4000x real time",
+        ),
+    ]
 
 
 if __name__ == "__main__":

@@ -109,7 +109,9 @@ class WindGridEnv(gym.Env):
     the network after the event, the state the next interval starts from.
 
     ## Starting state
-    The power-flow steady state at the fault time minus 0.5 s (exactly an equilibrium of the model).
+    The power-flow steady state at the fault time minus 0.5 s (exactly an equilibrium of the model). The random
+    envs draw the scenario from their split at every reset; ``reset(options={"scenario_index": k})`` takes the
+    k-th scenario of the split instead (a fixed, ordered evaluation over the test list).
 
     ## Episode end
     ``terminated``: loss of stability reported by the engine (rotor-angle spread above pi, voltage collapse,
@@ -193,8 +195,19 @@ class WindGridEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self._rng_noise = np.random.default_rng(self.np_random.integers(2**63))
+        index = None if options is None else options.get("scenario_index")
+        if index is not None and self.distribution is None:
+            raise ValueError("options['scenario_index'] applies to the random envs only")
         if self.distribution is not None:
-            scen = self.distribution.sample(self.np_random, self.split)
+            if index is None:
+                scen = self.distribution.sample(self.np_random, self.split)
+            else:
+                combos = self.distribution.split(self.split)
+                if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(combos):
+                    raise ValueError(
+                        f"options['scenario_index'] must be an integer in [0, {len(combos)}), got {index!r}"
+                    )
+                scen = self.distribution.scenario(combos[int(index)])
             self.core.sim.replace_system(0, scen.system(), scen.events())
             self.scenario = scen
         self.core.reset([0])

@@ -1,0 +1,130 @@
+"""The paper's figures from the comparison's traces (seed 0 of each agent), as PNG files in ``<out>/figures``.
+
+* Fig. 10 / 11: Scenario I / II, six panels (P12, G1-G3 rotor-angle difference, wind-farm voltage and active
+  power, DFIG rotor current, STATCOM Q), every agent overlaid.
+* Fig. 14: the GrHDP action net's weights from the inputs to its first hidden unit over trial 2 (Zhangdong).
+* Fig. 15: the supplementary control signal dQref of GrHDP (and HDP) in Zhangdong.
+* Fig. 16 / 17: bus-15 voltage / current in Zhangdong, every agent overlaid.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .jobs import AGENTS, write_atomic  # noqa: E402
+
+SIX_PANELS = [
+    ("p12_mw", "P12 (MW)", 1.0),
+    ("delta12_rad", "δ1 − δ3 (deg)", 180.0 / np.pi),
+    ("v_wind_pu", "wind-farm voltage (pu)", 1.0),
+    ("p_wind_mw", "wind-farm P (MW)", 1.0),
+    ("i_rotor_pu", "DFIG rotor current (pu)", 1.0),
+    ("q_statcom_mvar", "STATCOM Q (Mvar)", 1.0),
+]
+
+
+def _traces(out: Path, scenario: str, seed: int = 0) -> dict:
+    tr = {}
+    for agent in AGENTS:
+        p = out / "traces" / f"{agent}__{scenario}__s{seed}.npz"
+        if p.exists():
+            with np.load(p) as z:
+                tr[agent] = {k: z[k] for k in z.files}
+    return tr
+
+
+def _save(fig, path: Path) -> None:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    write_atomic(path, buf.getvalue())
+
+
+def six_panel(out: Path, scenario: str, title: str, path: Path) -> bool:
+    tr = _traces(out, scenario)
+    if not tr:
+        return False
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
+    for ax, (key, label, k) in zip(axes.ravel(), SIX_PANELS, strict=True):
+        for agent, d in tr.items():
+            if f"sig_{key}" in d:
+                ax.plot(d["t"], d[f"sig_{key}"] * k, label=agent, lw=1.2 if agent == "grhdp" else 0.9)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    axes[0, 0].legend(fontsize=8, ncol=3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    _save(fig, path)
+    return True
+
+
+def single(out: Path, scenario: str, key: str, ylabel: str, title: str, path: Path, agents=AGENTS) -> bool:
+    tr = {a: d for a, d in _traces(out, scenario).items() if a in agents and f"sig_{key}" in d}
+    if not tr:
+        return False
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for agent, d in tr.items():
+        ax.plot(d["t"], d[f"sig_{key}"], label=agent)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    _save(fig, path)
+    return True
+
+
+def weights(out: Path, scenario: str, path: Path) -> bool:
+    d = _traces(out, scenario).get("grhdp")
+    if d is None or "weights" not in d:
+        return False
+    w = d["weights"]
+    t = d["t"][: len(w)]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for i in range(w.shape[1]):
+        ax.plot(t, w[:, i], lw=0.9, label=f"input {i}" if i < w.shape[1] - 1 else "bias")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("weight")
+    ax.set_title("GrHDP action net: weights into hidden unit 1, trial 2")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=4)
+    fig.tight_layout()
+    _save(fig, path)
+    return True
+
+
+def make_figures(out: Path) -> list[Path]:
+    """Every figure whose traces exist; returns the files written."""
+    out = Path(out)
+    d = out / "figures"
+    d.mkdir(parents=True, exist_ok=True)
+    made = []
+    jobs = [
+        (six_panel, (out, "two-area-1", "Fig. 10: Scenario I, three-phase fault at B9", d / "fig10_scenario1.png")),
+        (six_panel, (out, "two-area-2", "Fig. 11: Scenario II, fault near B8", d / "fig11_scenario2.png")),
+        (weights, (out, "zhangdong", d / "fig14_grhdp_weights.png")),
+        (single, (out, "zhangdong", "dq_ref_pu", "ΔQref (pu)", "Fig. 15: supplementary control signal",
+                  d / "fig15_control_signal.png", ("grhdp", "hdp", "ppo", "sac", "td3"))),
+        (single, (out, "zhangdong", "v_b15_pu", "V bus 15 (pu)", "Fig. 16: Zhangdong bus-15 voltage",
+                  d / "fig16_bus15_voltage.png")),
+        (single, (out, "zhangdong", "i_b15_pu", "I bus 15 (pu)", "Fig. 17: Zhangdong bus-15 current",
+                  d / "fig17_bus15_current.png")),
+    ]  # fmt: skip
+    for fn, args in jobs:
+        path = args[-1] if fn is not single else args[5]
+        if fn(*args):
+            made.append(path)
+    return made
+
+
+__all__ = ["make_figures"]

@@ -1,0 +1,176 @@
+"""The comparison's jobs: one (agent, scenario, seed) each, plus the SB3 training jobs they depend on.
+
+Scenarios (``wind-grid-bench compare --scenarios``):
+
+* ``two-area-1``: ``WindGrid/TwoArea-v0`` (paper Scenario I);
+* ``two-area-2``: ``WindGrid/TwoAreaWeak-v0`` (Scenario II);
+* ``zhangdong``: ``WindGrid/Zhangdong-v0``;
+* ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v0`` (metrics are
+  averaged over them; ``stable`` means all of them stayed stable).
+
+Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
+trial 2 carries the weights on, trial 2 is reported), ``ppo``, ``sac``, ``td3`` (trained on the train split of
+the matching random env, ``TwoAreaRandom`` or ``ZhangdongRandom``, then evaluated as fixed policies).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from .episodes import PolicyController, post_fault_metrics, run_episode
+
+SCENARIOS = {
+    "two-area-1": ("WindGrid/TwoArea-v0", {}),
+    "two-area-2": ("WindGrid/TwoAreaWeak-v0", {}),
+    "zhangdong": ("WindGrid/Zhangdong-v0", {}),
+    "random-test": ("WindGrid/TwoAreaRandom-v0", {"split": "test"}),
+}
+AGENTS = ("pi", "hdp", "grhdp", "ppo", "sac", "td3")
+SB3_AGENTS = ("ppo", "sac", "td3")
+RESULT_VERSION = 1
+
+
+def train_env_for(scenario: str) -> str:
+    """The random training env of an SB3 agent evaluated on ``scenario``."""
+    return "WindGrid/ZhangdongRandom-v0" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v0"
+
+
+@dataclass(frozen=True)
+class Job:
+    """One evaluation: ``agent`` on ``scenario`` with ``seed`` (weights, training and env seeds)."""
+
+    agent: str
+    scenario: str
+    seed: int
+    sb3_timesteps: int | None = None  # None: the yaml budget
+    n_test: int | None = None  # random-test: first n test scenarios (None: all)
+
+    def __post_init__(self):
+        if self.agent not in AGENTS:
+            raise ValueError(f"agent must be one of {AGENTS}, got {self.agent!r}")
+        if self.scenario not in SCENARIOS:
+            raise ValueError(f"scenario must be one of {tuple(SCENARIOS)}, got {self.scenario!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+
+    @property
+    def key(self) -> str:
+        return f"{self.agent}__{self.scenario}__s{self.seed}"
+
+    @property
+    def train_key(self) -> str:
+        fam = train_env_for(self.scenario).split("/")[-1]
+        return f"{self.agent}__{fam}__s{self.seed}__n{self.sb3_timesteps or 'yaml'}"
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` so that a reader sees the old file or the whole new one (temp, fsync, rename)."""
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _kind(env) -> str:
+    return env.unwrapped.kind
+
+
+def _episodes(job: Job, env) -> list[dict]:
+    """Reset kwargs of the job's evaluation episodes."""
+    if job.scenario != "random-test":
+        return [{"seed": job.seed}]
+    n = len(env.unwrapped.distribution.split("test"))
+    n = n if job.n_test is None else min(n, job.n_test)
+    return [{"seed": job.seed, "options": {"scenario_index": k}} for k in range(n)]
+
+
+def _controller(job: Job, env, model_dir: Path | None):
+    from agents import HDP, GrHDP, PIBaseline
+
+    if job.agent == "pi":
+        return PIBaseline(env)
+    if job.agent in ("hdp", "grhdp"):
+        return (GrHDP if job.agent == "grhdp" else HDP)(env, seed=job.seed)
+    from stable_baselines3 import PPO, SAC, TD3
+
+    cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[job.agent]
+    path = model_dir / job.train_key / "model.zip"
+    return PolicyController(cls.load(path, device="cpu"))
+
+
+def run_job(job: Job, out: Path, trace: bool = True) -> dict:
+    """Evaluate one job; write ``results/<key>.json`` (and ``traces/<key>.npz``) atomically; return the result."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    env_id, kw = SCENARIOS[job.scenario]
+    env = gym.make(env_id, **kw)
+    kind = _kind(env)
+    per, records = [], []
+    for reset_kw in _episodes(job, env):
+        ctl = _controller(job, env, out / "models")
+        if job.agent in ("hdp", "grhdp"):
+            run_episode(env, ctl, reset_kw)  # trial 1: from random weights
+            rec = run_episode(env, ctl, reset_kw, record_weights=True)  # trial 2: weights carried on
+        else:
+            rec = run_episode(env, ctl, reset_kw)
+        per.append(post_fault_metrics(kind, rec))
+        records.append(rec)
+    metrics = _average(per)
+    result = {"version": RESULT_VERSION, "job": asdict(job), "key": job.key, "kind": kind, "env_id": env_id,
+              "n_episodes": len(per), "metrics": metrics, "scenarios": [r["scenario"] for r in records]}  # fmt: skip
+    if trace and job.scenario != "random-test":
+        rec = records[0]
+        arrays = {"t": rec["t"], "reward": rec["reward"], **{f"sig_{k}": v for k, v in rec["signals"].items()}}
+        if "weights" in rec:
+            arrays["weights"] = rec["weights"]
+        import io
+
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        (out / "traces").mkdir(parents=True, exist_ok=True)
+        write_atomic(out / "traces" / f"{job.key}.npz", buf.getvalue())
+    (out / "results").mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "results" / f"{job.key}.json", json.dumps(result, indent=1, default=_json).encode())
+    return result
+
+
+def _json(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    raise TypeError(f"not JSON serialisable: {type(o)}")
+
+
+def _average(per: list[dict]) -> dict:
+    if len(per) == 1:
+        return dict(per[0])
+    out: dict = {}
+    for k in per[0]:
+        vals = [p[k] for p in per]
+        if k == "stable":
+            out["stable"] = bool(all(vals))
+            out["stable_fraction"] = float(np.mean(vals))
+        else:
+            arr = np.array(vals, float)
+            fin = arr[np.isfinite(arr)]
+            out[k] = float(fin.mean()) if len(fin) else float("nan")
+    return out
+
+
+def train_sb3_job(job: Job, out: Path) -> dict:
+    """Train the SB3 model a job needs (``models/<train_key>/``) unless a previous run left it there."""
+    from agents.train_sb3 import train
+
+    d = out / "models" / job.train_key
+    if (d / "model.zip").exists() and (d / "evaluation.json").exists():
+        return json.loads((d / "evaluation.json").read_text())
+    return train(job.agent, train_env_for(job.scenario), d, job.sb3_timesteps, job.seed)
+
+
+__all__ = ["AGENTS", "Job", "SCENARIOS", "run_job", "train_sb3_job", "write_atomic"]

@@ -1,0 +1,162 @@
+"""The comparison report: Markdown tables (mean ± std over seeds per agent and scenario, best marked) and the
+check of the paper's ordering (GrHDP better than HDP better than PI)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .jobs import AGENTS, SCENARIOS, write_atomic
+
+#: reported columns per kind: (metric key, header, better = "low" | "high")
+COLUMNS = {
+    "two_area": [
+        ("cost", "cost Σ(−r)", "low"),
+        ("p12_peak_dev_pu", "peak |ΔP12| (pu)", "low"),
+        ("p12_settling_s", "ΔP12 settling (s)", "low"),
+        ("p12_mode_damping", "ζ", "high"),
+        ("p12_mode_freq_hz", "f (Hz)", None),
+        ("p12_mode_fit_residual", "fit resid.", None),
+        ("delta12_max_swing_rad", "max Δδ13 (rad)", "low"),
+        ("v_pcc_min_fault_pu", "min V_PCC (pu)", "high"),
+        ("v_pcc_recovery_s", "V_PCC to 0.9 pu (s)", "low"),
+        ("i_rotor_peak_pu", "peak I_r (pu)", "low"),
+        ("q_statcom_peak_mvar", "peak Q_STATCOM (Mvar)", None),
+        ("stable", "stable", "high"),
+        ("wall_time_s", "wall (s)", None),
+    ],
+    "zhangdong": [
+        ("cost", "cost Σ(−r)", "low"),
+        ("v_b15_dev_integral_pu_s", "∫|ΔV15| (pu s)", "low"),
+        ("i_b15_dev_integral_pu_s", "∫|ΔI15| (pu s)", "low"),
+        ("v_b15_peak_dev_pu", "peak |ΔV15| (pu)", "low"),
+        ("i_b15_peak_dev_pu", "peak |ΔI15| (pu)", "low"),
+        ("p_b15_settling_s", "ΔP15 settling (s)", "low"),
+        ("p_b15_mode_damping", "ζ", "high"),
+        ("v_b15_min_fault_pu", "min V15 (pu)", "high"),
+        ("i_rotor_peak_pu", "peak I_r (pu)", "low"),
+        ("stable", "stable", "high"),
+        ("wall_time_s", "wall (s)", None),
+    ],
+}
+#: the paper's claims: per scenario, the metrics on which GrHDP < HDP < PI (lower is better)
+PAPER_CLAIMS = {
+    "two-area-1": ("p12_peak_dev_pu", "delta12_max_swing_rad", "cost"),
+    "two-area-2": ("p12_peak_dev_pu", "delta12_max_swing_rad", "cost"),
+    "zhangdong": ("v_b15_dev_integral_pu_s", "i_b15_dev_integral_pu_s", "cost"),
+}
+
+
+def load_results(out: Path) -> list[dict]:
+    res = []
+    for p in sorted((Path(out) / "results").glob("*.json")):
+        try:
+            res.append(json.loads(p.read_text()))
+        except ValueError:
+            continue
+    return res
+
+
+def summarise(results: list[dict]) -> dict:
+    """{scenario: {agent: {metric: (mean, std, n)}}} over seeds."""
+    groups: dict = {}
+    for r in results:
+        j = r["job"]
+        groups.setdefault(j["scenario"], {}).setdefault(j["agent"], []).append(r["metrics"])
+    out: dict = {}
+    for scen, by_agent in groups.items():
+        for agent, ms in by_agent.items():
+            stats = {}
+            for k in ms[0]:
+                v = np.array([float(m[k]) for m in ms], float)
+                fin = v[np.isfinite(v)]
+                mean = float(fin.mean()) if len(fin) else math.nan
+                std = float(fin.std(ddof=1)) if len(fin) > 1 else 0.0
+                stats[k] = (mean, std, len(fin), len(v))
+            out.setdefault(scen, {})[agent] = stats
+    return out
+
+
+def _fmt(mean, std, n, n_all):
+    if not math.isfinite(mean):
+        return "n/a"
+    s = f"{mean:.4g}" if n_all == 1 else f"{mean:.4g} ± {std:.2g}"
+    return s + (f" ({n}/{n_all})" if n < n_all else "")
+
+
+def ordering(summary: dict) -> list[tuple]:
+    """Rows (scenario, metric, grhdp, hdp, pi, holds) for the paper's claims present in ``summary``."""
+    rows = []
+    for scen, metrics in PAPER_CLAIMS.items():
+        by = summary.get(scen, {})
+        if not all(a in by for a in ("grhdp", "hdp", "pi")):
+            continue
+        for m in metrics:
+            g, h, p = (by[a][m][0] for a in ("grhdp", "hdp", "pi"))
+            rows.append((scen, m, g, h, p, bool(g < h < p)))
+    return rows
+
+
+def markdown(summary: dict, meta: dict | None = None) -> str:
+    lines = ["# wind_grid_envs: the paper's comparison", ""]
+    if meta:
+        lines += [f"- {k}: {v}" for k, v in meta.items()] + [""]
+    lines += ["Mean ± sample std over seeds; **bold** = best per column (lower cost, deviations and times; higher",
+              "damping ratio and fault voltage). GrHDP and HDP: trial 2 of the online protocol. Cost: Σ(−r) of eq. (9)",
+              "or (11) over the steps after the fault is applied.", ""]  # fmt: skip
+    for scen in SCENARIOS:
+        if scen not in summary:
+            continue
+        by = summary[scen]
+        kind = "zhangdong" if scen == "zhangdong" else "two_area"
+        cols = [c for c in COLUMNS[kind] if any(c[0] in s for s in by.values())]
+        env_id = SCENARIOS[scen][0]
+        lines += [f"## {scen} ({env_id}{', test split' if scen == 'random-test' else ''})", ""]
+        lines.append("| agent | " + " | ".join(c[1] for c in cols) + " |")
+        lines.append("|---|" + "---|" * len(cols))
+        best = {}
+        for key, _, better in cols:
+            vals = {a: s[key][0] for a, s in by.items() if key in s and math.isfinite(s[key][0])}
+            if better and vals:
+                best[key] = (min if better == "low" else max)(vals.values())
+        for agent in [a for a in AGENTS if a in by]:
+            cells = []
+            for key, _, _better in cols:
+                if key not in by[agent]:
+                    cells.append("")
+                    continue
+                c = _fmt(*by[agent][key])
+                if key in best and math.isfinite(by[agent][key][0]) and by[agent][key][0] == best[key]:
+                    c = f"**{c}**"
+                cells.append(c)
+            lines.append(f"| {agent} | " + " | ".join(cells) + " |")
+        lines.append("")
+    rows = ordering(summary)
+    if rows:
+        lines += ["## The paper's ordering: GrHDP < HDP < PI", "",
+                  "| scenario | metric | GrHDP | HDP | PI | holds |", "|---|---|---|---|---|---|"]  # fmt: skip
+        for scen, m, g, h, p, ok in rows:
+            lines.append(f"| {scen} | {m} | {g:.4g} | {h:.4g} | {p:.4g} | {'yes' if ok else '**no**'} |")
+        differ = [r for r in rows if not r[5]]
+        lines.append("")
+        if differ:
+            lines.append(f"The measured ordering differs from the paper's in {len(differ)} of {len(rows)} comparisons "
+                         "(rows marked **no**, numbers above).")  # fmt: skip
+        else:
+            lines.append("The measured ordering matches the paper's in every comparison above.")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def write_report(out: Path, meta: dict | None = None) -> Path:
+    summary = summarise(load_results(out))
+    p = Path(out) / "report.md"
+    write_atomic(p, markdown(summary, meta).encode())
+    write_atomic(Path(out) / "summary.json", json.dumps(summary, indent=1).encode())
+    return p
+
+
+__all__ = ["markdown", "ordering", "summarise", "write_report"]

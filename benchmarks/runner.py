@@ -1,0 +1,151 @@
+"""Run the comparison's jobs: a local process pool (default) or Ray core, resumable, one writer per folder.
+
+* Every finished job is one result file, written atomically (:func:`benchmarks.jobs.write_atomic`); a re-run
+  skips the jobs whose result file exists and reads, so an interrupt loses only the jobs in flight.
+* SB3 training jobs run first (one per agent, train env, seed and budget; their models are reused by a re-run).
+* An output folder is locked (``.lock``, ``flock``) for the whole run: a second concurrent run on it refuses
+  with :class:`FolderLockedError` instead of interleaving writes.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import multiprocessing as mp
+import os
+import sys
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+from .jobs import RESULT_VERSION, SB3_AGENTS, Job, run_job, train_sb3_job
+
+
+class FolderLockedError(RuntimeError):
+    """Another ``compare`` run holds the output folder."""
+
+
+def done_result(out: Path, job: Job) -> dict | None:
+    """The stored result of ``job`` if it is complete and of this version, else None."""
+    p = out / "results" / f"{job.key}.json"
+    try:
+        res = json.loads(p.read_text())
+    except (OSError, ValueError):
+        return None
+    return res if res.get("version") == RESULT_VERSION and res.get("key") == job.key else None
+
+
+class _Lock:
+    def __init__(self, out: Path):
+        out.mkdir(parents=True, exist_ok=True)
+        self.fh = open(out / ".lock", "a+")  # noqa: SIM115
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.fh.close()
+            raise FolderLockedError(f"{out} is in use by another compare run (lock {out / '.lock'})") from None
+
+    def release(self):
+        fcntl.flock(self.fh, fcntl.LOCK_UN)
+        self.fh.close()
+
+
+def _progress(total: int, desc: str):
+    try:
+        from tqdm import tqdm
+
+        return tqdm(total=total, desc=desc, file=sys.stderr)
+    except ImportError:
+        return _Lines(total, desc)
+
+
+class _Lines:
+    def __init__(self, total, desc):
+        self.n, self.total, self.desc = 0, total, desc
+
+    def update(self, k=1):
+        self.n += k
+        print(f"{self.desc}: {self.n}/{self.total}", file=sys.stderr, flush=True)
+
+    def close(self):
+        pass
+
+
+def _train(job: Job, out: str) -> str:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    train_sb3_job(job, Path(out))
+    return job.train_key
+
+
+def _evaluate(job: Job, out: str) -> str:
+    run_job(job, Path(out))
+    return job.key
+
+
+def _run_pool(fn, items, out: Path, workers: int, desc: str) -> None:
+    if not items:
+        return
+    bar = _progress(len(items), desc)
+    try:
+        if workers <= 1:
+            for it in items:
+                fn(it, str(out))
+                bar.update(1)
+            return
+        ctx = mp.get_context("spawn")  # no fork of a parent holding threads (numba, torch)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            pending = {pool.submit(fn, it, str(out)) for it in items}
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    f.result()  # re-raise a worker's error
+                    bar.update(1)
+    finally:
+        bar.close()
+
+
+def _run_ray(fn, items, out: Path, address: str, desc: str) -> None:
+    import ray
+
+    if not items:
+        return
+    if not ray.is_initialized():
+        if address == "local":
+            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
+        else:
+            ray.init(address=address, log_to_driver=False)
+    remote = ray.remote(num_cpus=1)(fn)
+    bar = _progress(len(items), desc)
+    try:
+        pending = [remote.remote(it, str(out)) for it in items]
+        while pending:
+            finished, pending = ray.wait(pending, num_returns=1)
+            ray.get(finished)
+            bar.update(len(finished))
+    finally:
+        bar.close()
+
+
+def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address: str | None = None) -> dict:
+    """Run every job not finished in ``out``; returns {"ran": n, "skipped": n, "trained": n}."""
+    out = Path(out)
+    lock = _Lock(out)
+    try:
+        todo = [j for j in jobs if done_result(out, j) is None]
+        trains = {}
+        for j in todo:
+            if j.agent in SB3_AGENTS:
+                trains.setdefault(j.train_key, j)
+        workers = workers or max(1, os.cpu_count() or 1)
+        train_items = list(trains.values())
+        if ray_address:
+            _run_ray(_train, train_items, out, ray_address, "train")
+            _run_ray(_evaluate, todo, out, ray_address, "compare")
+        else:
+            _run_pool(_train, train_items, out, workers, "train")
+            _run_pool(_evaluate, todo, out, workers, "compare")
+        return {"ran": len(todo), "skipped": len(jobs) - len(todo), "trained": len(train_items)}
+    finally:
+        lock.release()
+
+
+__all__ = ["FolderLockedError", "done_result", "run_jobs"]
