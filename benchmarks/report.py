@@ -95,6 +95,8 @@ def ordering(summary: dict) -> list[tuple]:
         if not all(a in by for a in ("grhdp", "hdp", "pi")):
             continue
         for m in metrics:
+            if not all(m in by[a] for a in ("grhdp", "hdp", "pi")):
+                continue
             g, h, p = (by[a][m][0] for a in ("grhdp", "hdp", "pi"))
             rows.append((scen, m, g, h, p, bool(g < h < p)))
     return rows

@@ -92,13 +92,24 @@ def _run_pool(fn, items, out: Path, workers: int, desc: str) -> None:
                 bar.update(1)
             return
         ctx = mp.get_context("spawn")  # no fork of a parent holding threads (numba, torch)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            pending = {pool.submit(fn, it, str(out)) for it in items}
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    f.result()  # re-raise a worker's error
-                    bar.update(1)
+        # one core per worker: threaded kernels in several busy processes stall on each other
+        # (workers are spawned lazily, so the variables stay set while the pool lives)
+        saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")}
+        os.environ.update(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+        try:
+            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+                pending = {pool.submit(fn, it, str(out)) for it in items}
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for f in finished:
+                        f.result()  # re-raise a worker's error
+                        bar.update(1)
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
     finally:
         bar.close()
 
