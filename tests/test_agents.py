@@ -133,3 +133,39 @@ def test_sb3_training_command_writes_model_logs_and_evaluation(algo, tmp_path):
     assert np.isfinite(saved["post_fault_cost_trained"]) and saved["post_fault_cost_pi"] == pytest.approx(
         41.387, abs=0.01
     )
+
+
+def _post_fault_cost(env, agent) -> float:
+    """One online trial on the paper scenario: sum of -r over the steps that end after the fault is applied."""
+    obs, _ = env.reset(seed=0)
+    agent.reset_trial()
+    t_fault = env.unwrapped.core.t_start + 0.5
+    reward, term, cost = 0.0, False, 0.0
+    while True:
+        obs, reward, term, trunc, info = env.step(agent.step(obs, reward, term))
+        if info["t"] > t_fault:
+            cost -= reward
+        if term or trunc:
+            agent.step(obs, reward, term)
+            return cost
+
+
+def test_grhdp_trial_2_beats_the_pi_baseline_on_scenario_i_in_the_median_over_seeds():
+    """Paper Sec. III-C: trial 1 from random weights, trial 2 carries them on. The published hyperparameters,
+    seeds 0-7 (every one of them, none picked): the median trial-2 cost is below the PI-only cost.
+
+    Seen when written (dq_max_pu 0.1, dv_max_pu 0.02): PI 41.39; GrHDP trial 2 per seed 44.6 39.3 39.6 43.5 39.0
+    44.9 39.9 38.9 (median 39.75, 5 of 8 below PI; trial 1 median 42.8). The gain is not reliable per seed: the
+    test states the median, not every seed (see the issue notes).
+    """
+    env = gym.make("WindGrid/TwoArea-v0")
+    pi = _post_fault_cost(env, PIBaseline(env))
+    trial1, trial2 = [], []
+    for seed in range(8):
+        agent = GrHDP(env, seed=seed)
+        trial1.append(_post_fault_cost(env, agent))
+        trial2.append(_post_fault_cost(env, agent))
+    print(f"PI {pi:.2f}; GrHDP trial 1 {np.round(trial1, 2)}; trial 2 {np.round(trial2, 2)}")
+    assert pi == pytest.approx(41.39, abs=0.01)
+    assert np.median(trial2) < pi, (pi, trial2)
+    assert np.median(trial2) < np.median(trial1)  # trial 2 learnt from trial 1

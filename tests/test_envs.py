@@ -208,7 +208,7 @@ def test_out_of_range_action_is_clipped_and_counted():
     env.reset(seed=0)
     _, _, _, _, info = env.step(np.array([3.0, -0.5]))
     assert info["clipped"] == 1
-    assert info["dq_ref_pu"] == pytest.approx(0.3)
+    assert info["dq_ref_pu"] == pytest.approx(0.1)  # the default dq_max_pu
 
 
 BAD_KWARGS = [
@@ -264,7 +264,7 @@ def test_communication_delay_applies_each_action_after_the_set_number_of_steps()
     applied = []
     for k in range(6):
         _, _, _, _, info = env.step(np.array([0.1 * (k + 1), 0.0]))
-        applied.append(info["dq_ref_pu"] / 0.3)
+        applied.append(info["dq_ref_pu"] / 0.1)  # the default dq_max_pu
     assert np.allclose(applied, [0.0, 0.0, 0.1, 0.2, 0.3, 0.4])
 
 

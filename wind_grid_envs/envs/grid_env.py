@@ -84,8 +84,13 @@ class WindGridEnv(gym.Env):
 
     | index | meaning | physical range |
     |---|---|---|
-    | 0 | Delta Q_ref of the farm (added to Qs0 = 0) | +-``dq_max_pu`` (default 0.3) pu of the farm rating |
-    | 1 | Delta V_ref of the STATCOM (added to Vs0 = 1), two-area envs only | +-``dv_max_pu`` (default 0.05) pu |
+    | 0 | Delta Q_ref of the farm (added to Qs0 = 0) | +-``dq_max_pu`` (default 0.1) pu of the farm rating |
+    | 1 | Delta V_ref of the STATCOM (added to Vs0 = 1), two-area envs only | +-``dv_max_pu`` (default 0.02) pu |
+
+    The defaults bound the supplementary signals as a stabiliser's output is bounded (PSS output limits are
+    typically 0.05-0.1 pu): a supplementary controller trims the PI set-points, it does not replace them. The
+    model itself accepts up to about 0.5 pu Delta Q_ref at 11 m/s before the rotor-current limit curtails active
+    power (reactive priority); larger ``dq_max_pu`` values are allowed.
 
     A non-finite action raises ``ValueError``; a finite out-of-range action is clipped and counted in
     ``info["clipped"]``.
@@ -119,8 +124,8 @@ class WindGridEnv(gym.Env):
     limit, 10 s after the fault (8 s in the random envs).
 
     ## Arguments
-    ``gym.make("WindGrid/TwoArea-v0", control_dt=0.02, h=None, delay_steps=0, noise_std=0.0, dq_max_pu=0.3,
-    dv_max_pu=0.05, fault_bus=None, fault_duration_s=None, render_mode=None)``; the random envs also take
+    ``gym.make("WindGrid/TwoArea-v0", control_dt=0.02, h=None, delay_steps=0, noise_std=0.0, dq_max_pu=0.1,
+    dv_max_pu=0.02, fault_bus=None, fault_duration_s=None, render_mode=None)``; the random envs also take
     ``split="train"`` or ``"test"`` (a fixed held-out list, never sampled in training).
 
     * ``control_dt``: control interval, s (a multiple of the integration step ``h``; default 20 ms).
@@ -129,7 +134,7 @@ class WindGridEnv(gym.Env):
     * ``fault_bus``, ``fault_duration_s``: move the paper's fault or change its duration (checked at make).
 
     ## Version history
-    * v0: initial release.
+    * v0: initial release (supplementary-signal limits 0.1 pu / 0.02 pu; an earlier pre-release used 0.3 / 0.05).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
@@ -142,8 +147,8 @@ class WindGridEnv(gym.Env):
         h: float | None = None,
         delay_steps: int = 0,
         noise_std: float = 0.0,
-        dq_max_pu: float = 0.3,
-        dv_max_pu: float = 0.05,
+        dq_max_pu: float = 0.1,
+        dv_max_pu: float = 0.02,
         fault_bus: int | None = None,
         fault_duration_s: float | None = None,
         render_mode: str | None = None,
