@@ -15,6 +15,7 @@ import multiprocessing as mp
 import os
 import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from .jobs import RESULT_VERSION, SB3_AGENTS, Job, run_job, train_sb3_job
@@ -81,7 +82,9 @@ def _evaluate(job: Job, out: str) -> str:
     return job.key
 
 
-def _run_pool(fn, items, out: Path, workers: int, desc: str) -> None:
+def _run_pool(fn, items, out: Path, workers: int, desc: str, retries: int = 2, is_done=None) -> None:
+    """Run ``fn(item, out)`` for every item; a worker process that dies (killed, out of memory) breaks the pool:
+    its unfinished items (``is_done(item)`` false) are resubmitted to a fresh pool, up to ``retries`` times."""
     if not items:
         return
     bar = _progress(len(items), desc)
@@ -96,14 +99,18 @@ def _run_pool(fn, items, out: Path, workers: int, desc: str) -> None:
         # (workers are spawned lazily, so the variables stay set while the pool lives)
         saved = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")}
         os.environ.update(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+        left = list(items)
         try:
-            with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-                pending = {pool.submit(fn, it, str(out)) for it in items}
-                while pending:
-                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for f in finished:
-                        f.result()  # re-raise a worker's error
-                        bar.update(1)
+            for _attempt in range(retries + 1):
+                left = _pool_pass(fn, left, out, workers, ctx, bar)
+                if is_done is not None:
+                    finished = [it for it in left if is_done(it)]  # wrote its result, then the pool broke
+                    bar.update(len(finished))
+                    left = [it for it in left if not is_done(it)]
+                if not left:
+                    return
+                print(f"{desc}: a worker died; resubmitting {len(left)} unfinished job(s)", file=sys.stderr)
+            raise RuntimeError(f"{desc}: workers kept dying; {len(left)} job(s) not finished (re-run to resume)")
         finally:
             for k, v in saved.items():
                 if v is None:
@@ -112,6 +119,24 @@ def _run_pool(fn, items, out: Path, workers: int, desc: str) -> None:
                     os.environ[k] = v
     finally:
         bar.close()
+
+
+def _pool_pass(fn, items, out: Path, workers: int, ctx, bar) -> list:
+    """One pool over ``items``; returns the items lost to a broken pool (an error inside a job re-raises)."""
+    lost = []
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+        futures = {pool.submit(fn, it, str(out)): it for it in items}
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                try:
+                    f.result()
+                except BrokenProcessPool:
+                    lost.append(futures[f])
+                    continue
+                bar.update(1)
+    return lost
 
 
 def _run_ray(fn, items, out: Path, address: str, desc: str) -> None:
@@ -153,7 +178,7 @@ def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address
             _run_ray(_evaluate, todo, out, ray_address, "compare")
         else:
             _run_pool(_train, train_items, out, workers, "train")
-            _run_pool(_evaluate, todo, out, workers, "compare")
+            _run_pool(_evaluate, todo, out, workers, "compare", is_done=lambda j: done_result(out, j) is not None)
         return {"ran": len(todo), "skipped": len(jobs) - len(todo), "trained": len(train_items)}
     finally:
         lock.release()
