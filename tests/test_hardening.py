@@ -116,3 +116,16 @@ def test_a_full_disk_fails_loudly_keeps_finished_results_and_the_resume_complete
     assert (tmp_path / "results" / names[0]).read_bytes() == first
     assert len(list((tmp_path / "results").glob("*.json"))) == 4
     assert not [p for p in (tmp_path / "results").iterdir() if p.name.startswith(".")]
+
+
+def test_a_short_soak_keeps_memory_flat_and_every_step_finite():
+    """A scaled-down ``benchmarks/soak.py`` (the full 1,000,000-step soak is a benchmark): resident memory after
+    warm-up grows by less than 20 MB over 20,000 vector-env steps and over 300 reset episodes."""
+    from benchmarks.soak import reset_soak, summary, vector_soak
+
+    v = vector_soak(20_000, 64)  # raises on a non-finite observation or reward
+    e = reset_soak(300)
+    for res, key in ((v, "per_step_s"), (e, "per_episode_s")):
+        growth, creep = summary(res, key)
+        assert growth < 20.0, res["rss_mb"]
+        assert np.isfinite(creep) and creep > 0
