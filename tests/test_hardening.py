@@ -129,3 +129,43 @@ def test_a_short_soak_keeps_memory_flat_and_every_step_finite():
         growth, creep = summary(res, key)
         assert growth < 20.0, res["rss_mb"]
         assert np.isfinite(creep) and creep > 0
+
+
+def test_a_lost_ray_worker_is_retried_and_the_run_completes(tmp_path):
+    import threading
+
+    import ray
+
+    todo = [Job("grhdp", "two-area-1", s) for s in range(3)]
+    box = {}
+
+    def run():
+        try:
+            box["stats"] = run_jobs(todo, tmp_path, ray_address="local")
+        except BaseException as exc:  # reported below
+            box["error"] = exc
+
+    th = threading.Thread(target=run)
+    th.start()
+    killed = None
+    deadline = time.monotonic() + 240
+    try:
+        while killed is None and th.is_alive() and time.monotonic() < deadline:
+            for d in Path("/proc").iterdir():
+                if d.name.isdigit():
+                    try:
+                        cmd = (d / "cmdline").read_bytes()
+                    except OSError:
+                        continue
+                    if cmd.startswith(b"ray::_evaluate"):
+                        os.kill(int(d.name), signal.SIGKILL)
+                        killed = int(d.name)
+                        break
+            time.sleep(0.02)
+        th.join(timeout=600)
+    finally:
+        ray.shutdown()
+    assert killed is not None, "no Ray worker was seen running a job"
+    assert "error" not in box, box.get("error")
+    assert box["stats"]["ran"] == 3
+    assert sorted(p.stem for p in (tmp_path / "results").glob("*.json")) == sorted(j.key for j in todo)
