@@ -73,6 +73,25 @@ def net_backward(w1, w2, inp, hid, out, bipolar_out, g_out, g1, g2, g_in):
 
 
 @njit(cache=True, error_model="numpy")
+def net_input_grad(w1, w2, inp, hid, out, bipolar_out, g_out, dz2, g_in):
+    """dY/d(inp) only (the part of :func:`net_backward` a chain through this net needs); ``dz2`` is a buffer of
+    the output size."""
+    nh = hid.shape[0]
+    n_in = inp.shape[0]
+    for k in range(out.shape[0]):
+        dz2[k] = g_out[k] * (0.5 * (1.0 - out[k] * out[k]) if bipolar_out else 1.0)
+    for i in range(n_in):
+        g_in[i] = 0.0
+    for j in range(nh):
+        dh = 0.0
+        for k in range(out.shape[0]):
+            dh += dz2[k] * w2[k, j]
+        dz1 = dh * 0.5 * (1.0 - hid[j] * hid[j])
+        for i in range(n_in):
+            g_in[i] += dz1 * w1[j, i]
+
+
+@njit(cache=True, error_model="numpy")
 def _clip_weights(w, wmax):
     for i in range(w.shape[0]):
         for j in range(w.shape[1]):
@@ -162,6 +181,7 @@ def adapt(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, terminal, use_ref, alpha, 
     one = np.ones(1)
     g_s = np.empty(1)
     g_u = np.empty(m)
+    dz2 = np.empty(max(m, 1))
     a_fac = 0.0 if terminal else alpha
     # --- cooperative learning of the reference net and the critic (HDP: the critic alone) ---
     it_f = 0
@@ -174,7 +194,7 @@ def adapt(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, terminal, use_ref, alpha, 
             if abs(e_f) > tol_f:
                 done_f = False
                 # dJ/ds through the critic, then ds/dw_f through the reference net
-                net_backward(wc1, wc2, cin, hc, jv, False, one, g_c1, g_c2, g_cin)
+                net_input_grad(wc1, wc2, cin, hc, jv, False, one, dz2, g_cin)
                 g_s[0] = g_cin[nx + m]
                 net_backward(wf1, wf2, fin, hf, s, True, g_s, g_f1, g_f2, g_fin)
                 _descend(wf1, wf2, g_f1, g_f2, lr_f * e_f * a_fac, wmax)
@@ -198,12 +218,12 @@ def adapt(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, terminal, use_ref, alpha, 
         e_a = jv[0] - u_c
         if abs(e_a) <= tol_a:
             break
-        net_backward(wc1, wc2, cin, hc, jv, False, one, g_c1, g_c2, g_cin)
+        net_input_grad(wc1, wc2, cin, hc, jv, False, one, dz2, g_cin)
         for k in range(m):
             g_u[k] = g_cin[nx + k]
         if use_ref:
             g_s[0] = g_cin[nx + m]
-            net_backward(wf1, wf2, fin, hf, s, True, g_s, g_f1, g_f2, g_fin)
+            net_input_grad(wf1, wf2, fin, hf, s, True, g_s, dz2, g_fin)
             for k in range(m):
                 g_u[k] += g_fin[nx + k]
         net_backward(wa1, wa2, x, ha, u, True, g_u, g_a1, g_a2, g_x)
