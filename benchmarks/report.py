@@ -83,6 +83,8 @@ def summarise(results: list[dict]) -> dict:
 def _fmt(mean, std, n, n_all):
     if not math.isfinite(mean):
         return "n/a"
+    if std <= 1e-9 * abs(mean):
+        std = 0.0  # a deterministic agent: rounding noise only
     s = f"{mean:.4g}" if n_all == 1 else f"{mean:.4g} ± {std:.2g}"
     return s + (f" ({n}/{n_all})" if n < n_all else "")
 
