@@ -8,6 +8,8 @@ unstable state, and then ``info["reason"]`` set; clipping counted in ``info["cli
 
 from __future__ import annotations
 
+import os
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -21,7 +23,9 @@ ENV_IDS = ["WindGrid/TwoArea-v0", "WindGrid/TwoAreaWeak-v0", "WindGrid/Zhangdong
 BUSES = {"WindGrid/TwoArea-v0": range(1, 13), "WindGrid/TwoAreaWeak-v0": range(1, 13),
          "WindGrid/Zhangdong-v0": range(1, 18)}  # fmt: skip
 STEPS_PER_EXAMPLE = 160
-EXAMPLES_PER_ID = 14  # 5 IDs x 14 x 160 = 11,200 steps
+#: 5 IDs x 14 x 160 = 11,200 steps by default; the fuzz soak sets more, e.g.
+#: ``WIND_GRID_FUZZ_EXAMPLES=300 OMP_NUM_THREADS=1 python -m pytest tests/test_fuzz_envs.py`` (240,000 steps)
+EXAMPLES_PER_ID = int(os.environ.get("WIND_GRID_FUZZ_EXAMPLES", "14"))
 STEPS = {"count": 0, "terminated": 0, "clipped": 0}
 
 #: actions: ordinary, boundary, just outside, extreme finite values
