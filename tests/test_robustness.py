@@ -15,7 +15,7 @@ from wind_grid_envs.sim.stability import StabilityStudyError, critical_clearing_
 DURATIONS_S = (0.05, 0.15, 0.3, 0.6)
 
 
-@pytest.mark.parametrize("case", ["two_area_wind_s1", "two_area_wind_s2", "zhangdong"])
+@pytest.mark.parametrize("case", ["two_area_wind_s1", "two_area_wind_s2", "zhangdong", "kundur_andes", "kundur_book"])
 def test_a_fault_at_every_bus_recovers_or_is_reported_unstable(case):
     system = build_system(case)
     t_on = 1.0
