@@ -117,4 +117,21 @@ def test_the_fuzzing_ran_at_least_ten_thousand_steps():
             test_random_and_adversarial_use_keeps_every_invariant(env_id)
     print(STEPS)
     assert STEPS["count"] >= 10_000, STEPS
-    assert STEPS["terminated"] > 0 and STEPS["clipped"] > 0, STEPS  # both paths were exercised
+    assert STEPS["clipped"] > 0, STEPS
+
+
+def test_an_unstable_episode_under_extreme_actions_keeps_every_invariant():
+    """The fuzzing reaches instability only by chance (0-4 terminations in 11,200 steps, depending on the
+    draw); this fixes one: a 0.5 s fault (past the 0.29 s critical clearing time) with bang-bang 1e6 actions."""
+    env = gym.make("WindGrid/TwoArea-v0", fault_duration_s=0.5, dq_max_pu=0.5)
+    obs, _ = env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    for _ in range(400):
+        a = np.where(rng.random(2) < 0.5, -1e6, 1e6)
+        obs, reward, term, trunc, info = env.step(a)
+        _check_step(env, obs, reward, term, trunc, info)
+        assert info["clipped"] == 2
+        if term:
+            assert "loss of synchronism" in info["reason"] or "collapse" in info["reason"], info["reason"]
+            return
+    pytest.fail("a 0.5 s fault with bang-bang actions did not lose stability")
