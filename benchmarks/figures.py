@@ -2,7 +2,7 @@
 
 * Fig. 10 / 11: Scenario I / II, six panels (P12, G1-G3 rotor-angle difference, wind-farm voltage and active
   power, DFIG rotor current, STATCOM Q), every agent overlaid.
-* Fig. 14: the GrHDP action net's weights from the inputs to its first hidden unit over trial 2 (Zhangdong).
+* Fig. 14: the GrHDP action net's weights from the inputs to its first hidden unit, trials 1 and 2 (Zhangdong).
 * Fig. 15: the supplementary control signal dQref of GrHDP (and HDP) in Zhangdong.
 * Fig. 16 / 17: bus-15 voltage / current in Zhangdong, every agent overlaid.
 """
@@ -88,16 +88,18 @@ def weights(out: Path, scenario: str, path: Path) -> bool:
     d = _traces(out, scenario).get("grhdp")
     if d is None or "weights" not in d:
         return False
-    w = d["weights"]
-    t = d["t"][: len(w)]
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for i in range(w.shape[1]):
-        ax.plot(t, w[:, i], lw=0.9, label=f"input {i}" if i < w.shape[1] - 1 else "bias")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("weight")
-    ax.set_title("GrHDP action net: weights into hidden unit 1, trial 2")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=4)
+    trials = [(k, d[key]) for k, key in ((1, "weights_trial1"), (2, "weights")) if key in d]
+    fig, axes = plt.subplots(1, len(trials), figsize=(6 * len(trials), 4), sharey=True, squeeze=False)
+    for ax, (k, w) in zip(axes[0], trials, strict=True):
+        t = d["t"][: len(w)]
+        for i in range(w.shape[1]):
+            ax.plot(t, w[:, i], lw=0.9, label=f"input {i}" if i < w.shape[1] - 1 else "bias")
+        ax.set_xlabel("time (s)")
+        ax.set_title(f"trial {k}")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_ylabel("weight")
+    axes[0, -1].legend(fontsize=7, ncol=4)
+    fig.suptitle("Fig. 14: GrHDP action net, weights from the inputs into hidden unit 1")
     fig.tight_layout()
     _save(fig, path)
     return True

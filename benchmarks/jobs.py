@@ -120,8 +120,9 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
     for reset_kw in _episodes(job, env):
         ctl = _controller(job, env, out / "models")
         if job.agent in ("hdp", "grhdp"):
-            run_episode(env, ctl, reset_kw)  # trial 1: from random weights
+            rec1 = run_episode(env, ctl, reset_kw, record_weights=True)  # trial 1: from random weights
             rec = run_episode(env, ctl, reset_kw, record_weights=True)  # trial 2: weights carried on
+            rec["weights_trial1"] = rec1["weights"]
         else:
             rec = run_episode(env, ctl, reset_kw)
         per.append(post_fault_metrics(kind, rec))
@@ -132,8 +133,9 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
     if trace and job.scenario != "random-test":
         rec = records[0]
         arrays = {"t": rec["t"], "reward": rec["reward"], **{f"sig_{k}": v for k, v in rec["signals"].items()}}
-        if "weights" in rec:
-            arrays["weights"] = rec["weights"]
+        for key in ("weights", "weights_trial1"):
+            if key in rec:
+                arrays[key] = rec[key]
         import io
 
         buf = io.BytesIO()
