@@ -57,7 +57,9 @@ def post_fault_cost(policy, env_id: str, seed: int = 0) -> float:
             return float(cost)
 
 
-def train(algo: str, env_id: str, out: Path, timesteps: int | None = None, seed: int = 0) -> dict:
+def train(
+    algo: str, env_id: str, out: Path, timesteps: int | None = None, seed: int = 0, stdout_log: bool = True
+) -> dict:
     import torch
     from stable_baselines3 import PPO, SAC, TD3
     from stable_baselines3.common.logger import configure
@@ -81,7 +83,7 @@ def train(algo: str, env_id: str, out: Path, timesteps: int | None = None, seed:
     cls = {"ppo": PPO, "sac": SAC, "td3": TD3}[algo]
     out.mkdir(parents=True, exist_ok=True)
     model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **hp)
-    fmts = ["csv", "stdout"]
+    fmts = ["csv", "stdout"] if stdout_log else ["csv"]
     try:
         import tensorboard  # noqa: F401
 
@@ -90,7 +92,7 @@ def train(algo: str, env_id: str, out: Path, timesteps: int | None = None, seed:
         pass
     model.set_logger(configure(str(out), fmts))
     t0 = time.perf_counter()
-    model.learn(total_timesteps=budget, progress_bar=_has_progress_bar())
+    model.learn(total_timesteps=budget, progress_bar=stdout_log and _has_progress_bar())
     wall = time.perf_counter() - t0
     tmp = out / f".model.tmp{os.getpid()}.zip"
     model.save(tmp)

@@ -15,6 +15,7 @@ the matching random env, ``TwoAreaRandom`` or ``ZhangdongRandom``, then evaluate
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from dataclasses import asdict, dataclass
@@ -136,8 +137,6 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
         for key in ("weights", "weights_trial1"):
             if key in rec:
                 arrays[key] = rec[key]
-        import io
-
         buf = io.BytesIO()
         np.savez(buf, **arrays)
         (out / "traces").mkdir(parents=True, exist_ok=True)
@@ -176,7 +175,7 @@ def train_sb3_job(job: Job, out: Path) -> dict:
     d = out / "models" / job.train_key
     if (d / "model.zip").exists() and (d / "evaluation.json").exists():
         return json.loads((d / "evaluation.json").read_text())
-    return train(job.agent, train_env_for(job.scenario), d, job.sb3_timesteps, job.seed)
+    return train(job.agent, train_env_for(job.scenario), d, job.sb3_timesteps, job.seed, stdout_log=False)
 
 
 __all__ = ["AGENTS", "Job", "SCENARIOS", "run_job", "train_sb3_job", "write_atomic"]
