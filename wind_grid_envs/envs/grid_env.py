@@ -35,35 +35,37 @@ def validate_action(action, n: int) -> tuple[np.ndarray, int]:
 def info_from_measurements(core: EnvCore, m: np.ndarray, ref: np.ndarray, t: float) -> dict:
     """Physical signals of one slot (measurement row ``m``, pre-fault reference ``ref``) for ``info``."""
     base = core.sim.systems[0].case.base_mva
+    m = m.tolist()  # Python floats: cheaper arithmetic than numpy scalars, and plain floats in info
+    ref = ref.tolist()
     if core.kind == "two_area":
         info = {
             "t": t,
-            "v_wind_pu": float(m[0]),
-            "p_wind_pu": float(m[1]),
-            "p_wind_mw": float(m[1] * core.farm_mva),
-            "q_wind_mvar": float(m[4] * core.farm_mva),
-            "p12_pu": float(m[2] * core.p12_to_unit),
-            "p12_mw": float(m[2] * base),
-            "delta12_rad": float(m[3]),
-            "i_rotor_pu": float(m[5]),
+            "v_wind_pu": m[0],
+            "p_wind_pu": m[1],
+            "p_wind_mw": m[1] * core.farm_mva,
+            "q_wind_mvar": m[4] * core.farm_mva,
+            "p12_pu": m[2] * core.p12_to_unit,
+            "p12_mw": m[2] * base,
+            "delta12_rad": m[3],
+            "i_rotor_pu": m[5],
         }
         if core.has_statcom:
             stat_mva = float(core.sim.sp[0, 0, 0] * base)
-            info["q_statcom_mvar"] = float(m[6] * stat_mva)
-            info["v_pcc_pu"] = float(m[7])
-        info["ref"] = {"v_wind_pu": float(ref[0]), "p_wind_pu": float(ref[1]),
-                       "p12_pu": float(ref[2] * core.p12_to_unit), "delta12_rad": float(ref[3])}  # fmt: skip
+            info["q_statcom_mvar"] = m[6] * stat_mva
+            info["v_pcc_pu"] = m[7]
+        info["ref"] = {"v_wind_pu": ref[0], "p_wind_pu": ref[1], "p12_pu": ref[2] * core.p12_to_unit,
+                       "delta12_rad": ref[3]}  # fmt: skip
     else:
-        i_pu = np.hypot(m[1], m[2]) / max(m[3], 1e-6) * core.farm_mva / base
+        i_pu = float(np.hypot(m[1], m[2])) / max(m[3], 1e-6) * core.farm_mva / base  # as the vector env
         info = {
             "t": t,
-            "v_b15_pu": float(m[0]),
-            "p_b15_pu": float(m[1]),
-            "p_b15_mw": float(m[1] * core.farm_mva),
-            "q_b15_mvar": float(m[2] * core.farm_mva),
-            "i_b15_pu": float(i_pu),
-            "i_rotor_pu": float(m[4]),
-            "ref": {"v_b15_pu": float(ref[0]), "p_b15_pu": float(ref[1])},
+            "v_b15_pu": m[0],
+            "p_b15_pu": m[1],
+            "p_b15_mw": m[1] * core.farm_mva,
+            "q_b15_mvar": m[2] * core.farm_mva,
+            "i_b15_pu": i_pu,
+            "i_rotor_pu": m[4],
+            "ref": {"v_b15_pu": ref[0], "p_b15_pu": ref[1]},
         }
     return info
 

@@ -287,6 +287,7 @@ class Simulation:
         self._kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
         self._measure = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
+        self._t_end_buf = np.empty(self.B)
         self._min_nt, self._min_ne = int(max_topologies), int(max_events)
         self._br_on = None
         self.set_events(events)
@@ -431,8 +432,12 @@ class Simulation:
         """Integrate every system to ``t_end`` (s; a scalar, or one time per system), recording at ``rec_t`` if
         given (or into ``bufs`` from
         :meth:`_record_buffers`, to record one time grid across several calls). Returns the record buffers."""
-        t_arr = np.ascontiguousarray(np.broadcast_to(np.asarray(t_end, dtype=float), (self.B,)))
-        if not np.all(np.isfinite(t_arr)):
+        t_arr = self._t_end_buf
+        try:
+            t_arr[:] = t_end  # a scalar or one time per system
+        except (ValueError, TypeError):
+            raise SimulationError(f"t_end must be a number or {self.B} numbers, got {t_end!r}") from None
+        if not math.isfinite(t_arr.sum()):  # a nan or inf anywhere makes the sum non-finite
             raise SimulationError(f"t_end must be finite, got {t_end!r}")
         if bufs is not None:
             bufs[-1][:] = np.searchsorted(bufs[0], self.t - 1e-9 * self.h, side="left")
