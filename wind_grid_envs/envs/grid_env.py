@@ -168,8 +168,7 @@ class WindGridEnv(gym.Env):
         if scenario in ("two_area_random", "zhangdong_random"):
             self.distribution = TWO_AREA_RANDOM if scenario == "two_area_random" else ZHANGDONG_RANDOM
             self.split = "train" if split is None else split
-            self.distribution.split(self.split)  # validates the name
-            combos = self.distribution.split(self.split)
+            combos = self.distribution.split(self.split)  # validates the name
             first = self.distribution.scenario(combos[0])
             window = WINDOW["random"]
         elif scenario in PAPER_SCENARIOS:

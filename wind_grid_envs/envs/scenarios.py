@@ -11,7 +11,7 @@ from __future__ import annotations
 import copy
 import itertools
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
 
 import numpy as np
 
@@ -125,13 +125,16 @@ class Distribution:
                 out.append((bus, kind, dur, trip, wind, load))
         return out
 
-    def split(self, which: str) -> list[tuple]:
+    @cached_property
+    def _splits(self) -> dict[str, tuple[tuple, ...]]:
+        test = set(self.test)
+        return {"test": tuple(self.test), "train": tuple(c for c in self.all() if c not in test)}
+
+    def split(self, which: str) -> tuple[tuple, ...]:
+        """The combinations of a split, in a fixed order (computed once: a random env asks at every reset)."""
         if which not in ("train", "test"):
             raise ValueError(f"split must be 'train' or 'test', got {which!r}")
-        test = set(self.test)
-        if which == "test":
-            return list(self.test)
-        return [c for c in self.all() if c not in test]
+        return self._splits[which]
 
     def scenario(self, combo: tuple) -> Scenario:
         bus, kind, dur, trip, wind, load = combo
