@@ -10,13 +10,13 @@ import hashlib
 import io
 import json
 import os
-import time
 from pathlib import Path
 
 import numpy as np
 from gymnasium import spaces
 
 from . import adp_kernel as K
+from .atomic_write import write_atomic
 
 FORMAT = "wind_grid_envs.adp"
 FORMAT_VERSION = 1
@@ -219,13 +219,7 @@ class ADPAgent:
         meta["sha256"] = hashlib.sha256(payload).hexdigest()
         head = json.dumps(meta).encode()
         blob = len(head).to_bytes(8, "little") + head + payload
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}.{time.monotonic_ns()}")
-        with open(tmp, "wb") as fh:
-            fh.write(blob)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
+        write_atomic(path, blob)
 
     @classmethod
     def load(cls, path: str | os.PathLike, env=None):

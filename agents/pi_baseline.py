@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from .atomic_write import write_atomic
+
 
 class PIBaseline:
     """Zero supplementary action (the PI controllers of the DFIG and the STATCOM act alone), with the agents'
@@ -33,12 +35,9 @@ class PIBaseline:
 
     def save(self, path) -> None:
         import json
-        import os
 
-        tmp = f"{os.fspath(path)}.tmp{os.getpid()}"
-        with open(tmp, "w") as fh:
-            json.dump({"format": "wind_grid_envs.pi", "version": 1, "shape": list(self.action_space.shape)}, fh)
-        os.replace(tmp, path)
+        meta = {"format": "wind_grid_envs.pi", "version": 1, "shape": list(self.action_space.shape)}
+        write_atomic(path, json.dumps(meta).encode())
 
     @classmethod
     def load(cls, path, env=None):

@@ -15,13 +15,15 @@ documented training budget on this machine.
 from __future__ import annotations
 
 import argparse
+import io
 import json
-import os
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
+
+from .atomic_write import write_atomic
 
 HERE = Path(__file__).resolve().parent
 EVAL_SCENARIO = {
@@ -94,9 +96,9 @@ def train(
     t0 = time.perf_counter()
     model.learn(total_timesteps=budget, progress_bar=stdout_log and _has_progress_bar())
     wall = time.perf_counter() - t0
-    tmp = out / f".model.tmp{os.getpid()}.zip"
-    model.save(tmp)
-    os.replace(tmp, out / "model.zip")
+    buf = io.BytesIO()
+    model.save(buf)
+    write_atomic(out / "model.zip", buf.getvalue())
     eval_id = EVAL_SCENARIO.get(env_id, env_id)
     result = {
         "algo": algo, "train_env": env_id, "eval_env": eval_id, "timesteps": budget, "n_envs": n_envs,
@@ -104,9 +106,7 @@ def train(
         "post_fault_cost_trained": post_fault_cost(lambda o: model.predict(o, deterministic=True)[0], eval_id),
         "post_fault_cost_pi": post_fault_cost(lambda o: np.zeros(venv.action_space.shape, np.float32), eval_id),
     }  # fmt: skip
-    tmpj = out / f".evaluation.tmp{os.getpid()}"
-    tmpj.write_text(json.dumps(result, indent=2))
-    os.replace(tmpj, out / "evaluation.json")
+    write_atomic(out / "evaluation.json", json.dumps(result, indent=2).encode())
     return result
 
 

@@ -24,6 +24,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from agents.atomic_write import write_atomic
+
 from .episodes import PolicyController, post_fault_metrics, run_episode
 
 SCENARIOS = {
@@ -68,20 +70,6 @@ class Job:
     def train_key(self) -> str:
         fam = train_env_for(self.scenario).split("/")[-1]
         return f"{self.agent}__{fam}__s{self.seed}__n{self.sb3_timesteps or 'yaml'}"
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` so that a reader sees the old file or the whole new one (temp, fsync, rename)."""
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)  # a full disk or an interrupt leaves no partial file behind
-        raise
 
 
 def _kind(env) -> str:
