@@ -47,8 +47,7 @@ def _save(fig, path: Path) -> None:
     write_atomic(path, buf.getvalue())
 
 
-def six_panel(out: Path, scenario: str, title: str, path: Path) -> bool:
-    tr = _traces(out, scenario)
+def six_panel(tr: dict, title: str, path: Path) -> bool:
     if not tr:
         return False
     fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
@@ -67,8 +66,8 @@ def six_panel(out: Path, scenario: str, title: str, path: Path) -> bool:
     return True
 
 
-def single(out: Path, scenario: str, key: str, ylabel: str, title: str, path: Path, agents=AGENTS) -> bool:
-    tr = {a: d for a, d in _traces(out, scenario).items() if a in agents and f"sig_{key}" in d}
+def single(tr: dict, key: str, ylabel: str, title: str, path: Path, agents=AGENTS) -> bool:
+    tr = {a: d for a, d in tr.items() if a in agents and f"sig_{key}" in d}
     if not tr:
         return False
     fig, ax = plt.subplots(figsize=(8, 4))
@@ -84,8 +83,8 @@ def single(out: Path, scenario: str, key: str, ylabel: str, title: str, path: Pa
     return True
 
 
-def weights(out: Path, scenario: str, path: Path) -> bool:
-    d = _traces(out, scenario).get("grhdp")
+def weights(tr: dict, path: Path) -> bool:
+    d = tr.get("grhdp")
     if d is None or "weights" not in d:
         return False
     trials = [(k, d[key]) for k, key in ((1, "weights_trial1"), (2, "weights")) if key in d]
@@ -110,23 +109,21 @@ def make_figures(out: Path) -> list[Path]:
     out = Path(out)
     d = out / "figures"
     d.mkdir(parents=True, exist_ok=True)
-    made = []
-    jobs = [
-        (six_panel, (out, "two-area-1", "Fig. 10: Scenario I, three-phase fault at B9", d / "fig10_scenario1.png")),
-        (six_panel, (out, "two-area-2", "Fig. 11: Scenario II, fault near B8", d / "fig11_scenario2.png")),
-        (weights, (out, "zhangdong", d / "fig14_grhdp_weights.png")),
-        (single, (out, "zhangdong", "dq_ref_pu", "ΔQref (pu)", "Fig. 15: supplementary control signal",
-                  d / "fig15_control_signal.png", ("grhdp", "hdp", "ppo", "sac", "td3"))),
-        (single, (out, "zhangdong", "v_b15_pu", "V bus 15 (pu)", "Fig. 16: Zhangdong bus-15 voltage",
-                  d / "fig16_bus15_voltage.png")),
-        (single, (out, "zhangdong", "i_b15_pu", "I bus 15 (pu)", "Fig. 17: Zhangdong bus-15 current",
-                  d / "fig17_bus15_current.png")),
-    ]  # fmt: skip
-    for fn, args in jobs:
-        path = args[-1] if fn is not single else args[5]
-        if fn(*args):
-            made.append(path)
-    return made
+    tr = {scen: _traces(out, scen) for scen in ("two-area-1", "two-area-2", "zhangdong")}  # each read once
+    zd = tr["zhangdong"]
+    learners = ("grhdp", "hdp", "ppo", "sac", "td3")
+    figures = {
+        "fig10_scenario1.png": lambda p: six_panel(tr["two-area-1"], "Fig. 10: Scenario I, three-phase fault at B9", p),
+        "fig11_scenario2.png": lambda p: six_panel(tr["two-area-2"], "Fig. 11: Scenario II, fault near B8", p),
+        "fig14_grhdp_weights.png": lambda p: weights(zd, p),
+        "fig15_control_signal.png": lambda p: single(zd, "dq_ref_pu", "ΔQref (pu)",
+                                                     "Fig. 15: supplementary control signal", p, learners),
+        "fig16_bus15_voltage.png": lambda p: single(zd, "v_b15_pu", "V bus 15 (pu)",
+                                                    "Fig. 16: Zhangdong bus-15 voltage", p),
+        "fig17_bus15_current.png": lambda p: single(zd, "i_b15_pu", "I bus 15 (pu)",
+                                                    "Fig. 17: Zhangdong bus-15 current", p),
+    }  # fmt: skip
+    return [d / name for name, draw in figures.items() if draw(d / name)]
 
 
 __all__ = ["make_figures"]

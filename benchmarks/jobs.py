@@ -106,9 +106,11 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
     env = gym.make(env_id, **kw)
     kind = _kind(env)
     per, records = [], []
+    online = job.agent in ("hdp", "grhdp")
+    fixed = None if online else _controller(job, env, out / "models")  # a fixed policy: load it once
     for reset_kw in _episodes(job, env):
-        ctl = _controller(job, env, out / "models")
-        if job.agent in ("hdp", "grhdp"):
+        ctl = _controller(job, env, out / "models") if online else fixed  # online learners start afresh
+        if online:
             rec1 = run_episode(env, ctl, reset_kw, record_weights=True)  # trial 1: from random weights
             rec = run_episode(env, ctl, reset_kw, record_weights=True)  # trial 2: weights carried on
             rec["weights_trial1"] = rec1["weights"]
