@@ -9,8 +9,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wind_grid_envs.sim import BusFault, Simulation, build_system
-from wind_grid_envs.sim.stability import StabilityStudyError, critical_clearing_time, fault_outcome
+from wind_grid_envs.sim import BusFault, build_system
+from wind_grid_envs.sim.stability import (
+    StabilityStudyError,
+    critical_clearing_time,
+    fault_outcome,
+    simulate_fault,
+)
 
 DURATIONS_S = (0.05, 0.15, 0.3, 0.6)
 
@@ -24,9 +29,7 @@ def test_a_fault_at_every_bus_recovers_or_is_reported_unstable(case):
         for kind in ("3ph", "1phg"):
             for d in DURATIONS_S:
                 f = BusFault(bus, t_on, t_on + d, r=0.01, x=0.0, unit="ohm", kind=kind)
-                sim = Simulation(system, events=[f])
-                sim.reset(0.5)
-                sim.advance(t_on + d + 3.0)
+                sim = simulate_fault(system, f, observe_s=3.0)  # from 0.5 s to 3 s after clearing
                 if sim.stable[0]:
                     assert np.all(np.isfinite(sim.x)), (bus, kind, d)
                     assert np.all(np.isfinite(sim.va)), (bus, kind, d)

@@ -24,12 +24,18 @@ class StabilityStudyError(ValueError):
     """The bisection bracket does not bracket the stability boundary."""
 
 
-def fault_outcome(system: System, fault: BusFault, extra_events=(), observe_s: float = 5.0) -> tuple[bool, str]:
-    """Simulate ``fault`` (and ``extra_events``) until ``observe_s`` after clearing; (stable, status text)."""
+def simulate_fault(system: System, fault: BusFault, extra_events=(), observe_s: float = 5.0) -> Simulation:
+    """Simulate ``fault`` (and ``extra_events``) from 0.5 s before the first event (the start is an equilibrium)
+    until ``observe_s`` after clearing; returns the simulation at that time (or where it stopped, if unstable)."""
     sim = Simulation(system, events=[fault, *extra_events])
-    sim.reset(max(0.0, min([fault.t_on_s, *(e_time(e) for e in extra_events)]) - 0.5))  # the start is an equilibrium
-    t_end = (fault.t_off_s if math.isfinite(fault.t_off_s) else fault.t_on_s) + observe_s
-    sim.advance(t_end)
+    sim.reset(max(0.0, min([fault.t_on_s, *(e_time(e) for e in extra_events)]) - 0.5))
+    sim.advance((fault.t_off_s if math.isfinite(fault.t_off_s) else fault.t_on_s) + observe_s)
+    return sim
+
+
+def fault_outcome(system: System, fault: BusFault, extra_events=(), observe_s: float = 5.0) -> tuple[bool, str]:
+    """(stable, status text) of :func:`simulate_fault`."""
+    sim = simulate_fault(system, fault, extra_events, observe_s)
     return bool(sim.stable[0]), sim.status_text()
 
 
@@ -70,4 +76,4 @@ def critical_clearing_time(
     return lo, hi
 
 
-__all__ = ["StabilityStudyError", "critical_clearing_time", "fault_outcome"]
+__all__ = ["StabilityStudyError", "critical_clearing_time", "fault_outcome", "simulate_fault"]
