@@ -53,8 +53,8 @@ def test_a_save_killed_midway_leaves_the_previous_checkpoint_intact(tmp_path):
     assert all(n.startswith(".agent.ckpt.tmp") for n in leftovers)  # only a hidden temporary, never the target
 
 
-def _children(pid: int) -> list[tuple[int, str]]:
-    out = []
+def _processes():
+    """(pid, parent pid, command line) of every process readable in /proc."""
     for d in Path("/proc").iterdir():
         if not d.name.isdigit():
             continue
@@ -63,9 +63,11 @@ def _children(pid: int) -> list[tuple[int, str]]:
             cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ").decode()
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == pid:
-            out.append((int(d.name), cmd))
-    return out
+        yield int(d.name), ppid, cmd
+
+
+def _children(pid: int) -> list[tuple[int, str]]:
+    return [(p, cmd) for p, ppid, cmd in _processes() if ppid == pid]
 
 
 def test_a_worker_killed_mid_job_is_replaced_and_the_run_completes_with_nothing_lost(tmp_path):
@@ -151,16 +153,11 @@ def test_a_lost_ray_worker_is_retried_and_the_run_completes(tmp_path):
     deadline = time.monotonic() + 240
     try:
         while killed is None and th.is_alive() and time.monotonic() < deadline:
-            for d in Path("/proc").iterdir():
-                if d.name.isdigit():
-                    try:
-                        cmd = (d / "cmdline").read_bytes()
-                    except OSError:
-                        continue
-                    if cmd.startswith(b"ray::_evaluate"):
-                        os.kill(int(d.name), signal.SIGKILL)
-                        killed = int(d.name)
-                        break
+            for pid, _, cmd in _processes():
+                if cmd.startswith("ray::_evaluate"):
+                    os.kill(pid, signal.SIGKILL)
+                    killed = pid
+                    break
             time.sleep(0.02)
         th.join(timeout=600)
     finally:
