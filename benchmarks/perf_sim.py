@@ -67,6 +67,29 @@ def time_increments(system, h, batch, repeat, n_inc=500):
     return min(out), statistics.median(out)
 
 
+def _andes_case(xlsx: str):
+    """An ANDES 2.0 system of ``kundur/<xlsx>`` with the bus-8 fault, its power flow solved, h = 2 ms."""
+    import andes
+
+    ss = andes.load(andes.get_case(f"kundur/{xlsx}"), setup=False, no_output=True, default_config=True)
+    ss.add("Fault", {"bus": 8, "tf": 1.0, "tc": 1.1, "rf": 0.0, "xf": 1e-4})
+    ss.setup()
+    ss.Toggler.u.v[:] = 0
+    ss.PFlow.run()
+    ss.TDS.config.tstep = 0.002
+    ss.TDS.config.no_tqdm = 1
+    return ss
+
+
+def _andes_ms_per_20ms(ss) -> float:
+    """Wall time (ms) per 20 ms step of ``TDS.run`` restarted every 20 ms, as ``andes.rl`` steps, over 2 s."""
+    t = time.perf_counter()
+    for i in range(1, 101):
+        ss.TDS.config.tf = 0.02 * i
+        ss.TDS.run(no_summary=True)
+    return (time.perf_counter() - t) / 100 * 1e3
+
+
 def andes_measure(repeat):
     """ANDES 2.0 bus-8 fault at h = 2 ms: full run and 20 ms restarts. None if andes is not installed."""
     try:
@@ -76,24 +99,14 @@ def andes_measure(repeat):
     andes.config_logger(stream_level=40)
     full, inc = [], []
     for _ in range(repeat):
-        ss = andes.load(andes.get_case("kundur/kundur_full.xlsx"), setup=False, no_output=True, default_config=True)
-        ss.add("Fault", {"bus": 8, "tf": 1.0, "tc": 1.1, "rf": 0.0, "xf": 1e-4})
-        ss.setup()
-        ss.Toggler.u.v[:] = 0
-        ss.PFlow.run()
+        ss = _andes_case("kundur_full.xlsx")
         ss.TDS.config.tf = TF
-        ss.TDS.config.tstep = 0.002
-        ss.TDS.config.no_tqdm = 1
         t = time.perf_counter()
         ss.TDS.run()
         full.append((time.perf_counter() - t) / TF * 1e3)
         ss.TDS.reinit()
         ss.TDS.config.save_every = 0
-        t = time.perf_counter()
-        for i in range(1, 101):
-            ss.TDS.config.tf = 0.02 * i
-            ss.TDS.run(no_summary=True)
-        inc.append((time.perf_counter() - t) / 100 * 1e3)
+        inc.append(_andes_ms_per_20ms(ss))
     return {"ms_per_sim_s": min(full), "ms_per_20ms": min(inc)}
 
 
@@ -106,20 +119,10 @@ def andes_wind_measure(repeat):
     andes.config_logger(stream_level=40)
     inc = []
     for _ in range(repeat):
-        ss = andes.load(andes.get_case("kundur/kundur_wtdta1.xlsx"), setup=False, no_output=True, default_config=True)
-        ss.add("Fault", {"bus": 8, "tf": 1.0, "tc": 1.1, "rf": 0.0, "xf": 1e-4})
-        ss.setup()
-        ss.Toggler.u.v[:] = 0
-        ss.PFlow.run()
-        ss.TDS.config.tstep = 0.002
-        ss.TDS.config.no_tqdm = 1
+        ss = _andes_case("kundur_wtdta1.xlsx")
         ss.TDS.config.save_every = 0
         ss.TDS.init()
-        t = time.perf_counter()
-        for i in range(1, 101):
-            ss.TDS.config.tf = 0.02 * i
-            ss.TDS.run(no_summary=True)
-        inc.append((time.perf_counter() - t) / 100 * 1e3)
+        inc.append(_andes_ms_per_20ms(ss))
     return min(inc)
 
 
