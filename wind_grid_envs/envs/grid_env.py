@@ -208,12 +208,7 @@ class WindGridEnv(gym.Env):
             if index is None:
                 scen = self.distribution.sample(self.np_random, self.split)
             else:
-                combos = self.distribution.split(self.split)
-                if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(combos):
-                    raise ValueError(
-                        f"options['scenario_index'] must be an integer in [0, {len(combos)}), got {index!r}"
-                    )
-                scen = self.distribution.scenario(combos[int(index)])
+                scen = self.distribution.scenario_at(index, self.split)
             self.core.sim.replace_system(0, scen.system(), scen.events())
             self.scenario = scen
         self.core.reset([0])

@@ -146,6 +146,14 @@ class Distribution:
         combos = self.split(split)
         return self.scenario(combos[int(rng.integers(len(combos)))])
 
+    def scenario_at(self, index, split: str = "test") -> Scenario:
+        """The ``index``-th scenario of ``split`` (a fixed, ordered evaluation)."""
+        combos = self.split(split)
+        if isinstance(index, bool) or not isinstance(index, (int, np.integer)) or not 0 <= index < len(combos):
+            n = len(combos)
+            raise ValueError(f"scenario_index must be an integer in [0, {n}) for the {split} split, got {index!r}")
+        return self.scenario(combos[int(index)])
+
 
 TWO_AREA_RANDOM = Distribution(
     case="two_area_wind_s1",
