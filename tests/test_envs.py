@@ -280,3 +280,14 @@ def test_vector_env_info_equals_the_single_envs_info():
         if k in ("ref", "reason"):
             continue
         assert vinfo[k][0] == pytest.approx(v, rel=1e-12, abs=1e-12), k
+
+
+def test_reset_scenario_index_picks_the_split_in_order_and_refuses_bad_indices():
+    env = gym.make("WindGrid/TwoAreaRandom-v0", split="test")
+    names = [env.reset(seed=0, options={"scenario_index": k})[1]["scenario"] for k in range(8)]
+    assert names == [TWO_AREA_RANDOM.scenario(c).name for c in TWO_AREA_RANDOM.split("test")]
+    for bad in (8, -1, True, 1.0):
+        with pytest.raises(ValueError, match="scenario_index"):
+            env.reset(options={"scenario_index": bad})
+    with pytest.raises(ValueError, match="random envs only"):
+        gym.make("WindGrid/TwoArea-v0").reset(options={"scenario_index": 0})
