@@ -78,9 +78,8 @@ def post_fault_metrics(kind: str, rec: dict) -> dict:
     (the steps that end after the fault is applied, as in the agents' tests)."""
     t = rec["t"]
     post = t > rec["fault_on_s"] + 1e-9
-    sig = {k: v for k, v in rec["signals"].items() if np.all(np.isfinite(v))}
-    return episode_metrics(kind, t, sig, rec["reward"][post], rec["ref"], rec["fault_on_s"], rec["fault_clear_s"],
-                           rec["stable"], rec["wall_time_s"])  # fmt: skip
+    return episode_metrics(kind, t, rec["signals"], rec["reward"][post], rec["ref"], rec["fault_on_s"],
+                           rec["fault_clear_s"], rec["stable"], rec["wall_time_s"])  # fmt: skip
 
 
 __all__ = ["PolicyController", "post_fault_metrics", "run_episode"]
