@@ -28,6 +28,8 @@ QUICK = {
     "python benchmarks/perf_agents.py": "--steps 20",
     "python benchmarks/soak.py": "--steps 2000 --episodes 20 --num-envs 8",
     "python benchmarks/scenario2_study.py": "--dispatch-mw 296",
+    "python benchmarks/adp_cartpole.py": "--runs 2 --max-trials 3 --steps 50 --noise none --workers 1",
+    "python benchmarks/adp_power_ablation.py": "--seeds 1 --rows power-system --workers 1",
 }
 #: placeholders of the README's commands -> what the test puts there (it saves a GrHDP checkpoint as grhdp.ckpt)
 PLACEHOLDERS = {"COMMAND": "compare", "MODEL": "grhdp.ckpt"}
