@@ -67,14 +67,42 @@ def post_fault_cost(policy, env_id: str, seed: int = 0) -> float:
             return float(cost)
 
 
+def _curve_callback(base, eval_id: str, every: int, rows: list):
+    """An SB3 callback: every ``every`` env steps, the deterministic policy's post-fault cost on ``eval_id``
+    appended to ``rows`` as (timesteps, cost): the learning curve."""
+
+    class Curve(base):
+        def __init__(self):
+            super().__init__()
+            self.next_at = 0
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next_at:
+                policy = self.model
+                rows.append((int(self.num_timesteps),
+                             post_fault_cost(lambda o: policy.predict(o, deterministic=True)[0], eval_id)))  # fmt: skip
+                self.next_at = self.num_timesteps + every
+            return True
+
+    return Curve()
+
+
 def train(
-    algo: str, env_id: str, out: Path, timesteps: int | None = None, seed: int = 0, stdout_log: bool = True
+    algo: str,
+    env_id: str,
+    out: Path,
+    timesteps: int | None = None,
+    seed: int = 0,
+    stdout_log: bool = True,
+    curve_points: int = 0,
 ) -> dict:
     """Train ``algo`` on ``env_id`` into ``out`` and evaluate it; returns the ``evaluation.json`` record.
 
     :param timesteps: the training budget (default: the yaml's ``n_timesteps``); SB3 may train a little more to
         finish its last rollout (``timesteps`` in the record is what it trained, ``timesteps_requested`` the budget).
     :param stdout_log: also print SB3's log tables and a progress bar.
+    :param curve_points: evaluate the deterministic policy on the fixed scenario this many times during training
+        (evenly spaced, from step 0) and once at the end, into ``learning_curve.csv`` (timesteps, post-fault cost).
     """
     sb3 = require("stable_baselines3", "agents.train_sb3")
     torch = require("torch", "agents.train_sb3")
@@ -109,14 +137,20 @@ def train(
     except ImportError:
         pass
     model.set_logger(Logger(folder=str(out), output_formats=formats))
+    eval_id = EVAL_SCENARIO.get(env_id, env_id)
+    curve: list[tuple[int, float]] = []
+    callback = None
+    if curve_points > 0:
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        callback = _curve_callback(BaseCallback, eval_id, max(1, budget // curve_points), curve)
     t0 = time.perf_counter()
-    model.learn(total_timesteps=budget, progress_bar=stdout_log and _has_progress_bar())
+    model.learn(total_timesteps=budget, progress_bar=stdout_log and _has_progress_bar(), callback=callback)
     wall = time.perf_counter() - t0
     model.logger.close()
     buf = io.BytesIO()
     model.save(buf)
     write_atomic(out / "model.zip", buf.getvalue())
-    eval_id = EVAL_SCENARIO.get(env_id, env_id)
     trained = int(model.num_timesteps)
     result = {
         "algo": algo, "train_env": env_id, "eval_env": eval_id, "timesteps": trained,
@@ -129,6 +163,11 @@ def train(
         "post_fault_cost_trained": post_fault_cost(lambda o: model.predict(o, deterministic=True)[0], eval_id),
         "post_fault_cost_pi": post_fault_cost(lambda o: np.zeros(venv.action_space.shape, np.float32), eval_id),
     }  # fmt: skip
+    if curve_points > 0:
+        curve.append((trained, result["post_fault_cost_trained"]))
+        lines = ["timesteps,post_fault_cost"] + [f"{k},{c:.10g}" for k, c in curve]
+        write_atomic(out / "learning_curve.csv", ("\n".join(lines) + "\n").encode())
+        result["learning_curve"] = "learning_curve.csv"
     write_atomic(out / "evaluation.json", json.dumps(result, indent=2).encode())
     return result
 
@@ -161,11 +200,13 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--out", type=Path, default=None, help="output folder (default: runs/ALGO_ENV)")
     ap.add_argument("--timesteps", type=int, default=None, help="training budget (default: the yaml's n_timesteps)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the model and the envs (default 0)")
+    ap.add_argument("--curve-points", type=int, default=0,
+                    help="evaluations of the policy during training, into learning_curve.csv")  # fmt: skip
     args = ap.parse_args(argv)
     if args.timesteps is not None and args.timesteps < 1:
         ap.error(f"--timesteps must be positive, got {args.timesteps}")
     out = args.out or Path("runs") / f"{args.algo}_{args.env_id.split('/')[-1]}"
-    res = train(args.algo, args.env_id, out, args.timesteps, args.seed)
+    res = train(args.algo, args.env_id, out, args.timesteps, args.seed, curve_points=args.curve_points)
     print(json.dumps(res, indent=2))
 
 

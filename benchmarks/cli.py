@@ -24,7 +24,7 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import AGENTS, SB3_AGENTS, SCENARIOS, Job
+from .jobs import AGENTS, FAMILY_AGENTS, SB3_AGENTS, SCENARIOS, Job
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
@@ -41,10 +41,27 @@ def _csv(value: str, allowed, name: str) -> list[str]:
     return items
 
 
+TRAIN_MODES = ("family", "scenario")
+
+
+def expand_train_modes(agents: list[str], modes: list[str]) -> list[str]:
+    """``ppo``/``sac``/``td3`` in ``agents`` become one agent per training mode (``family``: as named,
+    ``scenario``: ``<algo>-scn``); the other agents (and explicit ``-scn`` names) stay as they are."""
+    out: list[str] = []
+    for a in agents:
+        names = [a if m == "family" else f"{a}-scn" for m in modes] if a in FAMILY_AGENTS else [a]
+        out += [n for n in names if n not in out]
+    return out
+
+
 def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int | None, n_test: int | None):
+    """Every (agent, scenario, seed) job; a scenario-trained SB3 agent skips ``random-test`` (its training env
+    would be the held-out split)."""
     jobs = []
     for scen in scenarios:
         for agent in agents:
+            if agent.endswith("-scn") and scen == "random-test":
+                continue
             n = sb3_seeds if agent in SB3_AGENTS else seeds
             jobs += [Job(agent, scen, s, sb3_timesteps if agent in SB3_AGENTS else None, n_test) for s in range(n)]
     return jobs
@@ -60,6 +77,10 @@ def compare_parser() -> argparse.ArgumentParser:
     ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"), default=list(SCENARIOS),
                     metavar="LIST", help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: all; "
                     "random-test = the held-out test split of WindGrid/TwoAreaRandom-v0)")  # fmt: skip
+    ap.add_argument("--train-on", type=lambda v: _csv(v, TRAIN_MODES, "train-on"), default=["family"],
+                    metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
+                    "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
+                    "on it: agents ppo-scn, sac-scn, td3-scn) or both, comma-separated (default family)")  # fmt: skip
     ap.add_argument("--seeds", type=int, default=5, help="seeds of pi/hdp/grhdp (default 5)")
     ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3 (default 1)")
     ap.add_argument("--sb3-timesteps", type=int, default=None, help="SB3 training budget (default: the yaml's)")
@@ -89,7 +110,8 @@ def compare(argv: list[str] | None = None) -> int:
     from .report import write_report
     from .runner import run_jobs
 
-    jobs = build_jobs(args.agents, args.scenarios, args.seeds, args.sb3_seeds, args.sb3_timesteps, args.n_test)
+    agents = expand_train_modes(args.agents, args.train_on)
+    jobs = build_jobs(agents, args.scenarios, args.seeds, args.sb3_seeds, args.sb3_timesteps, args.n_test)
     t0 = time.perf_counter()
     stats = run_jobs(jobs, args.out, args.workers, args.ray_address)
     wall = time.perf_counter() - t0
@@ -188,7 +210,7 @@ def evaluate_cmd(argv: list[str] | None = None) -> int:
                     help="the scenario (default two-area-1; random-test = the held-out test split)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="env seed (default 0)")
     ap.add_argument("--n-test", type=int, default=None, help="random-test: first N test scenarios (default all)")
-    ap.add_argument("--algo", choices=list(SB3_AGENTS), default=None,
+    ap.add_argument("--algo", choices=list(FAMILY_AGENTS), default=None,
                     help="the SB3 algorithm of a model zip (default: read from the zip)")  # fmt: skip
     ap.add_argument("--frozen", action="store_true",
                     help="an ADP agent acts without adapting (default: it adapts online, as deployed)")  # fmt: skip

@@ -42,6 +42,15 @@ STYLE = {
     "ppo": {"color": "tab:blue", "linestyle": "-.", "linewidth": 0.9, "zorder": 3, "label": "PPO"},
     "sac": {"color": "tab:green", "linestyle": ":", "linewidth": 1.1, "zorder": 3, "label": "SAC"},
     "td3": {"color": "tab:purple", "linestyle": (0, (5, 1, 1, 1)), "linewidth": 0.9, "zorder": 3, "label": "TD3"},
+    "ppo-scn": {"color": "tab:cyan", "linestyle": "-.", "linewidth": 1.0, "zorder": 3, "label": "PPO (scenario)"},
+    "sac-scn": {"color": "tab:olive", "linestyle": ":", "linewidth": 1.2, "zorder": 3, "label": "SAC (scenario)"},
+    "td3-scn": {
+        "color": "tab:pink",
+        "linestyle": (0, (5, 1, 1, 1)),
+        "linewidth": 1.0,
+        "zorder": 3,
+        "label": "TD3 (scenario)",
+    },
 }
 #: the seed whose traces the figures plot
 SEED = 0
@@ -160,6 +169,46 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
     return True
 
 
+def learning_curves(out: Path, path: Path) -> bool:
+    """Per training env: each SB3 algorithm's learning curve (the deterministic policy's post-fault cost on the
+    evaluation scenario against env steps), mean over its training seeds with a +-1 std band, and PI's cost."""
+    import json
+
+    curves: dict = {}
+    for ev in sorted((Path(out) / "models").glob("*/evaluation.json")):
+        d = ev.parent
+        if not (d / "learning_curve.csv").exists():
+            continue
+        meta = json.loads(ev.read_text())
+        data = np.genfromtxt(d / "learning_curve.csv", delimiter=",", names=True)
+        curves.setdefault(meta["train_env"], {}).setdefault(meta["algo"], []).append(
+            (np.atleast_1d(data["timesteps"]), np.atleast_1d(data["post_fault_cost"]), meta["post_fault_cost_pi"])
+        )
+    if not curves:
+        return False
+    fig, axes = plt.subplots(1, len(curves), figsize=(4.6 * len(curves), 3.8), squeeze=False)
+    for ax, (env_id, by_algo) in zip(axes[0], sorted(curves.items()), strict=True):
+        pi = None
+        for algo, runs in sorted(by_algo.items()):
+            grid = np.linspace(0, min(r[0][-1] for r in runs), 50)
+            ys = np.array([np.interp(grid, r[0], r[1]) for r in runs])
+            style = STYLE[algo]
+            ax.plot(grid, ys.mean(0), color=style["color"], label=f"{style['label']} ({len(runs)} seeds)")
+            ax.fill_between(grid, ys.mean(0) - ys.std(0), ys.mean(0) + ys.std(0), color=style["color"], alpha=0.2)
+            pi = runs[0][2]
+        if pi is not None:
+            ax.axhline(pi, **{k: v for k, v in STYLE["pi"].items() if k != "zorder"})
+        ax.set_title(env_id.split("/")[-1], fontsize=9)
+        ax.set_xlabel("env steps")
+        ax.set_ylabel("post-fault cost Σ(−r)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("SB3 learning curves (deterministic policy on the evaluation scenario; mean ± std over seeds)")
+    fig.tight_layout()
+    _save(fig, path)
+    return True
+
+
 def make_figures(out: Path) -> list[Path]:
     """Every figure whose traces exist; returns the files written."""
     out = Path(out)
@@ -179,8 +228,9 @@ def make_figures(out: Path) -> list[Path]:
         "fig17_bus15_current.png": lambda p: single(zd, "i_b15_pu", "I bus 15 (pu)",
                                                     "Fig. 17: Zhangdong bus-15 current", p),
         "cost_boxplots.png": lambda p: cost_boxplots(per_seed(load_results(out)), p),
+        "learning_curves.png": lambda p: learning_curves(out, p),
     }  # fmt: skip
     return [d / name for name, draw in figures.items() if draw(d / name)]
 
 
-__all__ = ["STYLE", "cost_boxplots", "draw_six_panel", "make_figures"]
+__all__ = ["STYLE", "cost_boxplots", "draw_six_panel", "learning_curves", "make_figures"]

@@ -9,8 +9,17 @@ Scenarios (``wind-grid-bench compare --scenarios``):
   averaged over them; ``stable`` means all of them stayed stable).
 
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
-trial 2 carries the weights on, trial 2 is reported), ``ppo``, ``sac``, ``td3`` (trained on the train split of
-the matching random env, ``TwoAreaRandom`` or ``ZhangdongRandom``, then evaluated as fixed policies).
+trial 2 carries the weights on, trial 2 is reported), and the SB3 agents, trained two ways and then evaluated as
+fixed, deterministic policies:
+
+* ``ppo``, ``sac``, ``td3`` (``--train-on family``): trained on the train split of the matching random env
+  (``TwoAreaRandom`` or ``ZhangdongRandom``), evaluated on the paper scenarios and on the held-out test split;
+* ``ppo-scn``, ``sac-scn``, ``td3-scn`` (``--train-on scenario``): trained on the paper scenario itself and
+  evaluated on it, the analogue of the online protocol (not on ``random-test``: that would train on the test
+  split).
+
+Every SB3 training records a learning curve (the deterministic policy's cost on the evaluation scenario at
+``CURVE_POINTS`` points of the budget) in ``models/<train_key>/learning_curve.csv``.
 """
 
 from __future__ import annotations
@@ -35,13 +44,25 @@ SCENARIOS = {
     "zhangdong": ("WindGrid/Zhangdong-v0", {}),
     "random-test": ("WindGrid/TwoAreaRandom-v0", {"split": "test"}),
 }
-AGENTS = ("pi", "hdp", "grhdp", "ppo", "sac", "td3")
-SB3_AGENTS = ("ppo", "sac", "td3")
+FAMILY_AGENTS = ("ppo", "sac", "td3")
+SCENARIO_AGENTS = ("ppo-scn", "sac-scn", "td3-scn")
+SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
+AGENTS = ("pi", "hdp", "grhdp") + SB3_AGENTS
 RESULT_VERSION = 1
+#: learning-curve evaluations per SB3 training (evenly spaced over the budget; the last at its end)
+CURVE_POINTS = 20
 
 
-def train_env_for(scenario: str) -> str:
-    """The random training env of an SB3 agent evaluated on ``scenario``."""
+def sb3_algo(agent: str) -> str:
+    """The SB3 algorithm of an SB3 agent name (``ppo-scn`` -> ``ppo``)."""
+    return agent.split("-")[0]
+
+
+def train_env_for(scenario: str, agent: str = "ppo") -> str:
+    """The env an SB3 agent evaluated on ``scenario`` trains on: the scenario's own env for the ``-scn``
+    agents, else the matching random env."""
+    if agent in SCENARIO_AGENTS:
+        return SCENARIOS[scenario][0]
     return "WindGrid/ZhangdongRandom-v0" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v0"
 
 
@@ -62,6 +83,8 @@ class Job:
             raise ValueError(f"scenario must be one of {tuple(SCENARIOS)}, got {self.scenario!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if self.agent in SCENARIO_AGENTS and self.scenario == "random-test":
+            raise ValueError(f"{self.agent} trains on its evaluation scenario; random-test is the held-out split")
 
     @property
     def key(self) -> str:
@@ -69,8 +92,8 @@ class Job:
 
     @property
     def train_key(self) -> str:
-        fam = train_env_for(self.scenario).split("/")[-1]
-        return f"{self.agent}__{fam}__s{self.seed}__n{self.sb3_timesteps or 'yaml'}"
+        fam = train_env_for(self.scenario, self.agent).split("/")[-1]
+        return f"{sb3_algo(self.agent)}__{fam}__s{self.seed}__n{self.sb3_timesteps or 'yaml'}"
 
 
 def _kind(env) -> str:
@@ -94,7 +117,7 @@ def _controller(job: Job, env, model_dir: Path | None):
     if job.agent in ("hdp", "grhdp"):
         return (GrHDP if job.agent == "grhdp" else HDP)(env, seed=job.seed, **POWER_SYSTEM)
     sb3 = require("stable_baselines3", f"the {job.agent} agent")
-    cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[job.agent]
+    cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[sb3_algo(job.agent)]
     path = model_dir / job.train_key / "model.zip"
     return PolicyController(cls.load(path, device="cpu"))
 
@@ -128,6 +151,7 @@ def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = 
         ctl = new_controller(env)
         recs = [run_episode(env, ctl, reset_kw, record_weights=record_weights) for _ in range(trials)]
         rec = recs[-1]
+        rec["steps_before"] = sum(len(r["t"]) - 1 for r in recs[:-1])  # env steps of the earlier trials
         if trials > 1 and record_weights:
             rec["weights_trial1"] = recs[0]["weights"]
         per.append(post_fault_metrics(kind, rec))
@@ -147,7 +171,8 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
                                           trials=2 if online else 1, record_weights=online)  # fmt: skip
     metrics = average(per)
     result = {"version": RESULT_VERSION, "job": asdict(job), "key": job.key, "kind": kind, "env_id": env_id,
-              "n_episodes": len(per), "metrics": metrics, "scenarios": [r["scenario"] for r in records]}  # fmt: skip
+              "n_episodes": len(per), "metrics": metrics, "scenarios": [r["scenario"] for r in records],
+              "steps_before": float(np.mean([r["steps_before"] for r in records]))}  # fmt: skip
     if trace and job.scenario != "random-test":
         rec = records[0]
         arrays = {"t": rec["t"], "reward": rec["reward"], **{f"sig_{k}": v for k, v in rec["signals"].items()}}
@@ -194,7 +219,19 @@ def train_sb3_job(job: Job, out: Path) -> dict:
     d = out / "models" / job.train_key
     if (d / "model.zip").exists() and (d / "evaluation.json").exists():
         return json.loads((d / "evaluation.json").read_text())
-    return train(job.agent, train_env_for(job.scenario), d, job.sb3_timesteps, job.seed, stdout_log=False)
+    return train(sb3_algo(job.agent), train_env_for(job.scenario, job.agent), d, job.sb3_timesteps, job.seed,
+                 stdout_log=False, curve_points=CURVE_POINTS)  # fmt: skip
 
 
-__all__ = ["AGENTS", "Job", "SCENARIOS", "average", "episodes", "evaluate", "run_job", "train_sb3_job", "write_atomic"]
+__all__ = [
+    "AGENTS",
+    "Job",
+    "SCENARIOS",
+    "average",
+    "episodes",
+    "evaluate",
+    "run_job",
+    "sb3_algo",
+    "train_sb3_job",
+    "write_atomic",
+]

@@ -54,6 +54,8 @@ FIGURES = {
     "fig16_bus15_voltage.png": "Fig. 16: bus-15 voltage (Zhangdong)",
     "fig17_bus15_current.png": "Fig. 17: bus-15 current (Zhangdong)",
     "cost_boxplots.png": "Per-seed cost of every agent and scenario (box plots; GrHDP and HDP trial 2; PI dashed)",
+    "learning_curves.png": "SB3 learning curves: cost of the deterministic policy against training env steps, per "
+    "training env (mean ± std over training seeds; PI dashed)",
 }
 #: the paper's claims: per scenario, the metrics on which GrHDP < HDP < PI (lower is better)
 PAPER_CLAIMS = {
@@ -237,16 +239,86 @@ def _per_seed_section(costs: dict) -> list[str]:
     for scen in [s for s in SCENARIOS if s in shown]:
         by = shown[scen]
         seeds = sorted({k for v in by.values() for k in v})
+        lqr = "lqr" in by and "pi" in by
         head = "| agent | " + " | ".join(f"s{k}" for k in seeds) + " | vs PI (95 % CI) | better |"
-        lines += [f"### {scen}", "", head, "|---|" + "---|" * (len(seeds) + 2)]
+        head += " score (PI 0, LQR 1) |" if lqr else ""
+        lines += [f"### {scen}", "", head, "|---|" + "---|" * (len(seeds) + 2 + lqr)]
         for agent in [a for a in AGENTS if a in by]:
             vals = " | ".join(f"{by[agent][k]:.4g}" if k in by[agent] else "" for k in seeds)
             st = paired_to_pi(by, agent) if agent != "pi" else None
             vs = f"{st['mean_pct']:+.1f} % [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}]" if st else ""
             better = f"{st['better']}/{st['n']}" if st else ""
-            lines.append(f"| {agent} | {vals} | {vs} | {better} |")
+            row = f"| {agent} | {vals} | {vs} | {better} |"
+            if lqr:
+                sc = normalised_score(by, agent)
+                row += f" {sc:+.2f} |" if math.isfinite(sc) else " |"
+            lines.append(row)
         lines.append("")
+    if any("lqr" in by for by in shown.values()):
+        lines += ["Score: (PI's cost - the agent's mean cost) / (PI's cost - the LQR's): 0 is PI, 1 the LQR bound "
+                  "(a full-state oracle on the linearised plant, not a deployable controller), negative worse than "
+                  "PI.", ""]  # fmt: skip
     return lines
+
+
+def normalised_score(costs: dict, agent: str) -> float:
+    """(PI - agent) / (PI - LQR) of the mean costs over seeds: 0 = PI, 1 = the LQR bound."""
+    mean = {a: float(np.mean([c for c in costs[a].values() if math.isfinite(c)] or [math.nan]))
+            for a in (agent, "pi", "lqr") if a in costs}  # fmt: skip
+    if len(mean) < 3 or not all(math.isfinite(v) for v in mean.values()) or mean["pi"] == mean["lqr"]:
+        return math.nan
+    return (mean["pi"] - mean[agent]) / (mean["pi"] - mean["lqr"])
+
+
+#: how each agent learns, for the compute table
+LEARNS_FROM = {"pi": "nothing (fixed PI loops)", "hdp": "online: trial 1, then adapts through trial 2",
+               "grhdp": "online: trial 1, then adapts through trial 2", "pod": "the linearised model (residue tuning)",
+               "lqr": "the linearised model (oracle: full state)"}  # fmt: skip
+
+
+def compute_rows(out: Path, results: list[dict]) -> list[tuple]:
+    """(agent, learns from, env steps before the evaluation, training wall s, evaluation wall s per episode), the
+    means over seeds (SB3: over its trainings, from ``models/*/evaluation.json``)."""
+    from .jobs import SB3_AGENTS, Job, sb3_algo
+
+    by: dict = {}
+    for r in results:
+        job, m = r["job"], r["metrics"]
+        d = by.setdefault(job["agent"], {"steps": [], "train": [], "eval": []})
+        d["eval"].append(float(m.get("wall_time_s", math.nan)))
+        if job["agent"] in SB3_AGENTS:
+            ev = Path(out) / "models" / Job(**job).train_key / "evaluation.json"
+            if ev.exists():
+                e = json.loads(ev.read_text())
+                d["steps"].append(float(e["timesteps"]))
+                d["train"].append(float(e["wall_s"]))
+        elif "steps_before" in r:
+            d["steps"].append(float(r["steps_before"]))
+    rows = []
+    for agent in [a for a in AGENTS if a in by]:
+        d = by[agent]
+        if agent in SB3_AGENTS:
+            env = "its paper scenario" if agent.endswith("-scn") else "the random train split"
+            learns = f"{sb3_algo(agent).upper()} on {env}"
+        else:
+            learns = LEARNS_FROM.get(agent, "")
+        mean = lambda v: float(np.nanmean(v)) if v and np.isfinite(v).any() else math.nan  # noqa: E731
+        rows.append((agent, learns, mean(d["steps"]), mean(d["train"]), mean(d["eval"])))
+    return rows
+
+
+def _compute_section(rows: list[tuple]) -> list[str]:
+    if not rows:
+        return []
+    lines = ["## Compute per agent", "",
+             "Env steps and wall time an agent uses before the evaluated episode (means over seeds; SB3: over its "
+             "trainings), and the wall time of one evaluated episode, on this run's machine.", "",
+             "| agent | learns from | env steps before evaluation | training wall (s) | evaluation wall (s) |",
+             "|---|---|---|---|---|"]  # fmt: skip
+    for agent, learns, steps, train, ev in rows:
+        f = lambda v, p: "" if not math.isfinite(v) else f"{v:.{p}f}"  # noqa: E731
+        lines.append(f"| {agent} | {learns} | {f(steps, 0)} | {f(train, 0)} | {f(ev, 2)} |")
+    return lines + [""]
 
 
 def write_report(out: Path, meta: dict | None = None, figures=()) -> Path:
@@ -254,7 +326,11 @@ def write_report(out: Path, meta: dict | None = None, figures=()) -> Path:
     results = load_results(out)
     summary = summarise(results)
     p = Path(out) / "report.md"
-    write_atomic(p, markdown(summary, meta, figures, per_seed(results)).encode())
+    md = markdown(summary, meta, figures, per_seed(results))
+    compute = "\n".join(_compute_section(compute_rows(out, results)))
+    if compute:
+        md = md.replace("## Figures", compute + "\n## Figures", 1) if "## Figures" in md else md + "\n" + compute
+    write_atomic(p, md.encode())
     write_atomic(Path(out) / "summary.json", json.dumps(summary, indent=1).encode())
     return p
 

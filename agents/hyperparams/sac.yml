@@ -1,4 +1,6 @@
 # rl-zoo3 format. Off-policy: fewer parallel envs, one gradient step per env step.
+# Source of the random-family entries: SB3's SAC defaults (learning_rate 3e-4, batch 256, tau 0.005, gamma 0.99,
+# train_freq 1, gradient_steps 1) with 4 envs, a 1e5 buffer, 2,000 warm-up steps and a 1e5-step budget (not tuned).
 WindGrid/TwoAreaRandom-v0: &two_area
   n_envs: 4
   n_timesteps: !!float 1e5
@@ -23,7 +25,14 @@ WindGrid/ZhangdongRandom-v0: &zhangdong
   tau: 0.005
   train_freq: 1
   gradient_steps: 1
-# the fixed paper scenarios (training on the scenario itself, the analogue of the online protocol): the same settings
-WindGrid/TwoArea-v0: *two_area
-WindGrid/TwoAreaWeak-v0: *two_area
-WindGrid/Zhangdong-v0: *zhangdong
+# The fixed paper scenarios (--train-on scenario). Source: rl-zoo3's SAC entry for Pendulum-v1
+# (hyperparams/sac.yml of DLR-RM/rl-baselines3-zoo: learning_rate 1e-3, SB3's other defaults: buffer 1e6, batch
+# 256, tau 0.005, gamma 0.99, one gradient step per env step), with 5e4 steps (95 episodes) instead of 2e4.
+WindGrid/TwoArea-v0: &scenario
+  n_envs: 1
+  n_timesteps: !!float 5e4
+  policy: 'MlpPolicy'
+  learning_rate: !!float 1e-3
+  learning_starts: 1000
+WindGrid/TwoAreaWeak-v0: *scenario
+WindGrid/Zhangdong-v0: *scenario

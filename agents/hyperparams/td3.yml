@@ -1,4 +1,6 @@
 # rl-zoo3 format.
+# Source of the random-family entries: SB3's TD3 defaults with rl-zoo3's Gaussian action noise of std 0.1 (its
+# Pendulum entry), 4 envs, a 1e5 buffer, 2,000 warm-up steps and a 1e5-step budget (not tuned).
 WindGrid/TwoAreaRandom-v0: &two_area
   n_envs: 4
   n_timesteps: !!float 1e5
@@ -25,7 +27,15 @@ WindGrid/ZhangdongRandom-v0: &zhangdong
   gradient_steps: 1
   noise_type: 'normal'
   noise_std: 0.1
-# the fixed paper scenarios (training on the scenario itself, the analogue of the online protocol): the same settings
-WindGrid/TwoArea-v0: *two_area
-WindGrid/TwoAreaWeak-v0: *two_area
-WindGrid/Zhangdong-v0: *zhangdong
+# The fixed paper scenarios (--train-on scenario). Source: rl-zoo3's TD3 entry for Pendulum (hyperparams/td3.yml
+# of DLR-RM/rl-baselines3-zoo: Gaussian action noise of std 0.1, learning_starts 1000, SB3's other defaults), with
+# 5e4 steps (95 episodes).
+WindGrid/TwoArea-v0: &scenario
+  n_envs: 1
+  n_timesteps: !!float 5e4
+  policy: 'MlpPolicy'
+  noise_type: 'normal'
+  noise_std: 0.1
+  learning_starts: 1000
+WindGrid/TwoAreaWeak-v0: *scenario
+WindGrid/Zhangdong-v0: *scenario
