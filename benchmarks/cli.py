@@ -28,8 +28,8 @@ from .jobs import AGENTS, FAMILY_AGENTS, SB3_AGENTS, SCENARIOS, Job
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
-    "a smoke run: agents pi, hdp, grhdp and ppo only, one seed, an SB3 budget of 1,024 steps (PPO trains one rollout), "
-    "the first two test scenarios; about 35 s per scenario on 2 cores"
+    "a smoke run: agents pi, hdp, grhdp, pod, lqr and ppo only (ppo in each --train-on mode), one seed, an SB3 "
+    "budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; about 35 s per scenario on 2 cores"
 )
 
 
@@ -101,7 +101,7 @@ def compare(argv: list[str] | None = None) -> int:
         if v is not None and v < (0 if name == "sb3_seeds" else 1):
             ap.error(f"--{name.replace('_', '-')} must be positive, got {v}")
     if args.quick:
-        args.agents = [a for a in args.agents if a in ("pi", "hdp", "grhdp", "ppo")]
+        args.agents = [a for a in args.agents if a in ("pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn")]
         args.seeds, args.sb3_seeds = 1, 1
         args.sb3_timesteps = min(args.sb3_timesteps or 1024, 1024)
         args.n_test = min(args.n_test or 2, 2)

@@ -39,6 +39,8 @@ STYLE = {
     "pi": {"color": "black", "linestyle": "--", "linewidth": 1.5, "zorder": 6, "label": "PI"},
     "hdp": {"color": "tab:orange", "linestyle": "-", "linewidth": 1.0, "zorder": 4, "label": "HDP"},
     "grhdp": {"color": "tab:red", "linestyle": "-", "linewidth": 1.3, "zorder": 5, "label": "GrHDP"},
+    "pod": {"color": "tab:brown", "linestyle": "--", "linewidth": 1.0, "zorder": 4, "label": "POD"},
+    "lqr": {"color": "0.45", "linestyle": (0, (1, 1)), "linewidth": 1.2, "zorder": 4, "label": "LQR (oracle)"},
     "ppo": {"color": "tab:blue", "linestyle": "-.", "linewidth": 0.9, "zorder": 3, "label": "PPO"},
     "sac": {"color": "tab:green", "linestyle": ":", "linewidth": 1.1, "zorder": 3, "label": "SAC"},
     "td3": {"color": "tab:purple", "linestyle": (0, (5, 1, 1, 1)), "linewidth": 0.9, "zorder": 3, "label": "TD3"},

@@ -9,7 +9,10 @@ Scenarios (``wind-grid-bench compare --scenarios``):
   averaged over them; ``stable`` means all of them stayed stable).
 
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
-trial 2 carries the weights on, trial 2 is reported), and the SB3 agents, trained two ways and then evaluated as
+trial 2 carries the weights on, trial 2 is reported), the engineer's baselines ``pod`` (a power-oscillation damper
+tuned by the residue method on the linearisation, :class:`agents.POD`; the random family uses Scenario I's
+settings, its network) and ``lqr`` (the discrete LQR on the linearised plant with the reward's weights, an ORACLE:
+it reads the full state, :class:`agents.LQR`), and the SB3 agents, trained two ways and then evaluated as
 fixed, deterministic policies:
 
 * ``ppo``, ``sac``, ``td3`` (``--train-on family``): trained on the train split of the matching random env
@@ -47,7 +50,9 @@ SCENARIOS = {
 FAMILY_AGENTS = ("ppo", "sac", "td3")
 SCENARIO_AGENTS = ("ppo-scn", "sac-scn", "td3-scn")
 SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
-AGENTS = ("pi", "hdp", "grhdp") + SB3_AGENTS
+AGENTS = ("pi", "hdp", "grhdp", "pod", "lqr") + SB3_AGENTS
+#: agents that read the full state (``gym.make(..., oracle_state=True)``): bounds, not deployable controllers
+ORACLE_AGENTS = ("lqr",)
 RESULT_VERSION = 1
 #: learning-curve evaluations per SB3 training (evenly spaced over the budget; the last at its end)
 CURVE_POINTS = 20
@@ -110,10 +115,14 @@ def episodes(scenario: str, seed: int, env, n_test: int | None = None) -> list[d
 
 
 def _controller(job: Job, env, model_dir: Path | None):
-    from agents import HDP, POWER_SYSTEM, GrHDP, PIBaseline
+    from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, PIBaseline
 
     if job.agent == "pi":
         return PIBaseline(env)
+    if job.agent == "pod":
+        return POD(env)
+    if job.agent == "lqr":
+        return LQR(env)
     if job.agent in ("hdp", "grhdp"):
         return (GrHDP if job.agent == "grhdp" else HDP)(env, seed=job.seed, **POWER_SYSTEM)
     sb3 = require("stable_baselines3", f"the {job.agent} agent")
@@ -135,16 +144,21 @@ def once(make):
 
 
 def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = None, trials: int = 1,
-             record_weights: bool = False) -> tuple[str, str, list[dict], list[dict]]:  # fmt: skip
+             record_weights: bool = False, oracle: bool = False) -> tuple[str, str, list, list]:  # fmt: skip
     """Run a controller on ``scenario``'s evaluation episodes; returns (env id, kind, per-episode metrics, records).
 
     :param new_controller: ``env -> controller`` (see :func:`benchmarks.episodes.run_episode`), called once per
         episode: return a fresh online learner, or the same fixed policy every time.
     :param trials: trials per episode with the same controller; the last is reported (the online protocol: trial 1
         from random weights, trial 2 carries them on), an earlier trial's weights kept as ``weights_trial1``.
+    :param oracle: make the env with ``oracle_state=True`` and wrap it in :class:`agents.InfoFeed` (for the LQR).
     """
     env_id, kw = SCENARIOS[scenario]
-    env = gym.make(env_id, **kw)
+    env = gym.make(env_id, **kw, **({"oracle_state": True} if oracle else {}))
+    if oracle:
+        from agents import InfoFeed
+
+        env = InfoFeed(env)
     kind = _kind(env)
     per, records = [], []
     for reset_kw in episodes(scenario, seed, env, n_test):
@@ -168,7 +182,8 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
         return _controller(job, env, out / "models")
 
     env_id, kind, per, records = evaluate(job.scenario, new if online else once(new), job.seed, job.n_test,
-                                          trials=2 if online else 1, record_weights=online)  # fmt: skip
+                                          trials=2 if online else 1, record_weights=online,
+                                          oracle=job.agent in ORACLE_AGENTS)  # fmt: skip
     metrics = average(per)
     result = {"version": RESULT_VERSION, "job": asdict(job), "key": job.key, "kind": kind, "env_id": env_id,
               "n_episodes": len(per), "metrics": metrics, "scenarios": [r["scenario"] for r in records],
@@ -226,6 +241,7 @@ def train_sb3_job(job: Job, out: Path) -> dict:
 __all__ = [
     "AGENTS",
     "Job",
+    "ORACLE_AGENTS",
     "SCENARIOS",
     "average",
     "episodes",

@@ -217,6 +217,7 @@ def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | 
             lines.append("The measured ordering matches the paper's in every comparison above.")
         lines.append("")
     lines += _per_seed_section(costs or {})
+    lines += _claims_section(costs or {})
     figures = [Path(f) for f in figures]
     if figures:
         lines += ["## Figures", "",
@@ -261,11 +262,65 @@ def _per_seed_section(costs: dict) -> list[str]:
     return lines
 
 
+#: the paper's claims, as (better agent, worse agent): each is tested per scenario on the per-seed costs
+CLAIMS = (("grhdp", "pi"), ("hdp", "pi"), ("grhdp", "hdp"))
+
+
+def claim_test(costs: dict, better: str, worse: str, n_boot: int = 10000, seed: int = 0) -> dict | None:
+    """Is ``better``'s mean cost below ``worse``'s? The relative difference of the mean costs over seeds (%) and
+    its 95 % bootstrap interval (each agent's seeds resampled with replacement, independently: the two agents'
+    seeds are not paired, an online learner's seed k and another's share only the env seed; percentile
+    interval). The verdict: ``supported`` if the interval lies below 0, ``contradicted`` if above, else ``not
+    resolved`` by these seeds."""
+    a, b = costs.get(better), costs.get(worse)
+    if not a or not b:
+        return None
+    va, vb = (np.array([c for c in x.values() if math.isfinite(c)], float) for x in (a, b))
+    if len(va) == 0 or len(vb) == 0 or vb.mean() == 0:
+        return None
+    rng = np.random.default_rng(seed)
+    ma = va[rng.integers(0, len(va), (n_boot, len(va)))].mean(axis=1)
+    mb = vb[rng.integers(0, len(vb), (n_boot, len(vb)))].mean(axis=1)
+    rel = 100.0 * (ma - mb) / mb
+    lo, hi = np.percentile(rel, [2.5, 97.5])
+    verdict = "supported" if hi < 0 else "contradicted" if lo > 0 else "not resolved"
+    return {"diff_pct": float(100.0 * (va.mean() - vb.mean()) / vb.mean()), "lo_pct": float(lo), "hi_pct": float(hi),
+            "n": (len(va), len(vb)), "verdict": verdict}  # fmt: skip
+
+
+def _claims_section(costs: dict) -> list[str]:
+    """Per scenario and paper claim (GrHDP < PI, HDP < PI, GrHDP < HDP on cost): the bootstrap verdict."""
+    rows = []
+    for scen in [s for s in SCENARIOS if s in costs]:
+        for better, worse in CLAIMS:
+            st = claim_test(costs[scen], better, worse)
+            if st and max(st["n"]) > 1:
+                rows.append((scen, better, worse, st))
+    if not rows:
+        return []
+    lines = ["## The paper's claims: significance", "",
+             "Each claim on the mean cost over seeds: the relative difference, its 95 % bootstrap confidence interval "
+             "(10,000 resamples of each agent's seeds, independently; percentile interval) and the verdict: "
+             "supported if the interval lies below 0, contradicted if above, else not resolved by these seeds.", "",
+             "| scenario | claim | difference of mean cost | 95 % CI | seeds | verdict |",
+             "|---|---|---|---|---|---|"]  # fmt: skip
+    for scen, better, worse, st in rows:
+        claim = f"{STYLE_NAMES.get(better, better)} < {STYLE_NAMES.get(worse, worse)}"
+        lines.append(f"| {scen} | {claim} | {st['diff_pct']:+.1f} % | [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}] % "
+                     f"| {st['n'][0]} / {st['n'][1]} | {st['verdict']} |")  # fmt: skip
+    n_sup = sum(r[3]["verdict"] == "supported" for r in rows)
+    lines += ["", f"Supported in {n_sup} of {len(rows)} claims.", ""]
+    return lines
+
+
+STYLE_NAMES = {"grhdp": "GrHDP", "hdp": "HDP", "pi": "PI"}
+
+
 def normalised_score(costs: dict, agent: str) -> float:
     """(PI - agent) / (PI - LQR) of the mean costs over seeds: 0 = PI, 1 = the LQR bound."""
     mean = {a: float(np.mean([c for c in costs[a].values() if math.isfinite(c)] or [math.nan]))
             for a in (agent, "pi", "lqr") if a in costs}  # fmt: skip
-    if len(mean) < 3 or not all(math.isfinite(v) for v in mean.values()) or mean["pi"] == mean["lqr"]:
+    if {agent, "pi", "lqr"} - set(mean) or not all(map(math.isfinite, mean.values())) or mean["pi"] == mean["lqr"]:
         return math.nan
     return (mean["pi"] - mean[agent]) / (mean["pi"] - mean["lqr"])
 
@@ -339,6 +394,7 @@ __all__ = [
     "COLUMNS",
     "FIGURES",
     "cell",
+    "claim_test",
     "markdown",
     "ordering",
     "paired_to_pi",

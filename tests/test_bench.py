@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
@@ -33,8 +34,8 @@ def _finite_metrics(res: dict) -> None:
 def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_comparison):
     out, proc = quick_comparison  # the README's full comparison with --quick (tests/conftest.py)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    jobs = build_jobs(["pi", "hdp", "grhdp", "ppo"], ["two-area-1", "two-area-2", "zhangdong", "random-test"],
-                      1, 1, 1024, 2)  # fmt: skip
+    agents = ["pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn"]  # --quick keeps ppo in both training modes
+    jobs = build_jobs(agents, ["two-area-1", "two-area-2", "zhangdong", "random-test"], 1, 1, 1024, 2)
     files = sorted((out / "results").glob("*.json"))
     assert sorted(f.stem for f in files) == sorted(j.key for j in jobs)
     for f in files:
@@ -45,7 +46,8 @@ def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_co
     assert "The paper's ordering" in report
     figs = {p.name for p in (out / "figures").glob("*.png")}
     assert figs == {"fig10_scenario1.png", "fig11_scenario2.png", "fig14_grhdp_weights.png",
-                    "fig15_control_signal.png", "fig16_bus15_voltage.png", "fig17_bus15_current.png"}  # fmt: skip
+                    "fig15_control_signal.png", "fig16_bus15_voltage.png", "fig17_bus15_current.png",
+                    "learning_curves.png"}  # fmt: skip
     assert all((out / "figures" / f).stat().st_size > 10_000 for f in figs)
     summary = json.loads((out / "summary.json").read_text())
     assert math.isfinite(summary["two-area-1"]["grhdp"]["cost"][0])
@@ -53,6 +55,87 @@ def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_co
         assert f"(figures/{f})" in report
     assert "seed 0" in report
     assert not (out / ".lock").exists()  # the folder lock is gone once the run has ended
+
+
+def test_quick_compare_trains_sb3_in_both_modes_with_a_learning_curve_each(quick_comparison):
+    """The SB3 smoke run in both training modes (issue 13): PPO on the random train split (family) and on each paper
+    scenario itself (scenario), each with its learning curve; the report's compute table lists both."""
+    out, proc = quick_comparison
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    trained = {d.name.split("__")[1] for d in (out / "models").iterdir() if (d / "model.zip").exists()}
+    assert trained == {"TwoAreaRandom-v0", "ZhangdongRandom-v0", "TwoArea-v0", "TwoAreaS2-v0", "Zhangdong-v0"}
+    for d in (out / "models").iterdir():
+        with open(d / "learning_curve.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert rows and all(math.isfinite(float(r["post_fault_cost"])) for r in rows), d.name
+        assert float(rows[-1]["timesteps"]) == json.loads((d / "evaluation.json").read_text())["timesteps"]
+    report = (out / "report.md").read_text()
+    assert "| ppo | PPO on the random train split | 1024 |" in report
+    assert "| ppo-scn | PPO on its paper scenario | 1024 |" in report
+    assert "| lqr | the linearised model (oracle: full state) | 0 |" in report
+
+
+def test_train_on_expands_the_sb3_agents_and_a_scenario_agent_skips_the_held_out_split():
+    from benchmarks.cli import expand_train_modes
+
+    assert expand_train_modes(["pi", "ppo", "sac"], ["family", "scenario"]) == ["pi", "ppo", "ppo-scn", "sac",
+                                                                                  "sac-scn"]  # fmt: skip
+    assert expand_train_modes(["ppo", "td3-scn"], ["scenario"]) == ["ppo-scn", "td3-scn"]
+    jobs = build_jobs(["ppo", "ppo-scn"], ["two-area-1", "random-test"], 5, 3, None, None)
+    assert sorted(j.key for j in jobs) == sorted(
+        [f"ppo__two-area-1__s{k}" for k in range(3)] + [f"ppo-scn__two-area-1__s{k}" for k in range(3)]
+        + [f"ppo__random-test__s{k}" for k in range(3)]
+    )  # fmt: skip
+    scn = Job("ppo-scn", "two-area-1", 0)
+    assert scn.train_key.startswith("ppo__TwoArea-v0__s0") and Job("ppo", "two-area-1", 0).train_key.startswith(
+        "ppo__TwoAreaRandom-v0__s0"
+    )
+    with pytest.raises(ValueError, match="held-out"):
+        Job("sac-scn", "random-test", 0)
+    with pytest.raises(SystemExit):
+        bench_main(["compare", "--train-on", "scenarios"])
+
+
+def test_a_claim_is_supported_only_when_its_bootstrap_interval_excludes_zero():
+    from benchmarks.report import claim_test
+
+    pi = {k: 40.0 for k in range(5)}
+    clear = claim_test({"grhdp": {0: 35.0, 1: 36.0, 2: 34.0, 3: 35.5, 4: 36.5}, "pi": pi}, "grhdp", "pi")
+    assert clear["verdict"] == "supported" and clear["hi_pct"] < 0 and clear["diff_pct"] == pytest.approx(-11.5)
+    noisy = claim_test({"grhdp": {0: 30.0, 1: 50.0, 2: 35.0, 3: 45.0, 4: 39.0}, "pi": pi}, "grhdp", "pi")
+    assert noisy["verdict"] == "not resolved" and noisy["lo_pct"] < 0 < noisy["hi_pct"]
+    worse = claim_test({"grhdp": {k: 45.0 + k for k in range(5)}, "hdp": pi}, "grhdp", "hdp")
+    assert worse["verdict"] == "contradicted"
+    assert claim_test({"pi": pi}, "grhdp", "pi") is None
+    md = markdown({"two-area-1": {"pi": _stats(40.0, 0.4), "grhdp": _stats(35.4, 0.4)}},
+                  costs={"two-area-1": {"pi": pi, "grhdp": {0: 35.0, 1: 36.0, 2: 34.0, 3: 35.5, 4: 36.5}}})  # fmt: skip
+    assert "## The paper's claims: significance" in md and "| two-area-1 | GrHDP < PI | -11.5 % |" in md
+    assert "Supported in 1 of 1 claims." in md
+
+
+def test_the_normalised_score_puts_pi_at_zero_and_the_lqr_bound_at_one():
+    from benchmarks.report import normalised_score
+
+    costs = {"pi": {0: 40.0}, "lqr": {0: 30.0}, "pod": {0: 32.0}, "grhdp": {0: 41.0, 1: 43.0}}
+    assert normalised_score(costs, "pi") == 0.0 and normalised_score(costs, "lqr") == 1.0
+    assert normalised_score(costs, "pod") == pytest.approx(0.8)
+    assert normalised_score(costs, "grhdp") == pytest.approx(-0.2)  # worse than PI: negative
+    assert math.isnan(normalised_score({"pi": {0: 40.0}, "pod": {0: 32.0}}, "pod"))  # no LQR, no score
+
+
+def test_the_compute_table_reports_the_env_steps_each_agent_used_before_evaluation(tmp_path):
+    from benchmarks.report import compute_rows
+
+    model = tmp_path / "models" / Job("sac", "two-area-1", 0, 5000).train_key
+    model.mkdir(parents=True)
+    (model / "evaluation.json").write_text(json.dumps({"timesteps": 5000, "wall_s": 50.0}))
+    results = [{"job": {"agent": "grhdp", "scenario": "two-area-1", "seed": 0, "sb3_timesteps": None, "n_test": None},
+                "metrics": {"wall_time_s": 1.0}, "steps_before": 500.0},
+               {"job": {"agent": "sac", "scenario": "two-area-1", "seed": 0, "sb3_timesteps": 5000, "n_test": None},
+                "metrics": {"wall_time_s": 0.5}}]  # fmt: skip
+    rows = {r[0]: r for r in compute_rows(tmp_path, results)}
+    assert rows["grhdp"][2:] == (500.0, pytest.approx(math.nan, nan_ok=True), 1.0)
+    assert rows["sac"][1] == "SAC on the random train split" and rows["sac"][2:] == (5000.0, 50.0, 0.5)
 
 
 def test_a_killed_compare_resumes_without_recomputing_or_losing_finished_jobs(tmp_path):
