@@ -236,7 +236,11 @@ def _full_summary() -> dict:
 def test_every_report_table_has_as_many_cells_in_each_row_as_in_its_header(source):
     md = markdown(_full_summary()) if source == "markdown()" else (Path(__file__).parent.parent / source).read_text()
     tables = _tables(md)
-    assert len(tables) == 5  # four scenarios and the paper's ordering
+    # one table per scenario section, the paper's ordering, each per-seed scenario, the claims and the compute
+    sections = [ln for ln in md.splitlines() if ln.startswith("## ") and not ln.startswith("## Per seed")]
+    sections = [ln for ln in sections if not ln.startswith("## Figures")]
+    per_seed_scenarios = [ln for ln in md.splitlines() if ln.startswith("### ")]
+    assert len(tables) == len(sections) + len(per_seed_scenarios) >= 5, (len(tables), sections)
     for table in tables:
         assert set(table[1]) == {"---"}, table[1]
         assert all(len(row) == len(table[0]) for row in table), [len(r) for r in table]
