@@ -188,6 +188,24 @@ SCHEMA["statcom"] = {
     "vs0_pu": (_F, 1.0, "pos"),
 }
 
+# POD on a converter's supplementary input (sim/pod.py): the PSS structure of Kundur (1994) Example 12.6 on a
+# measured deviation; K in pu of the output per pu of the input, limit in pu of the output
+SCHEMA["pod_leadlag"] = {
+    "id": (_I, REQUIRED, "any"),
+    "input": (_S, REQUIRED, "any"),  # p_tie, v_bus, p_farm
+    "input_id": (_I, 0, "any"),  # bus id (v_bus), farm id (p_farm), 0 (p_tie)
+    "input_base_mva": (_F, 0.0, "nonneg"),  # power base of a p_tie input; 0 for the others
+    "output": (_S, REQUIRED, "any"),  # dq_ref (a farm's), dv_ref (a STATCOM's)
+    "output_id": (_I, REQUIRED, "any"),
+    "K": (_F, REQUIRED, "any"),
+    "TW": (_F, REQUIRED, "pos"),
+    "T1": (_F, REQUIRED, "nonneg"),
+    "T2": (_F, REQUIRED, "nonneg"),
+    "T3": (_F, REQUIRED, "nonneg"),
+    "T4": (_F, REQUIRED, "nonneg"),
+    "limit_pu": (_F, REQUIRED, "pos"),
+}
+
 SCHEMA["event"] = {
     "id": (_S, REQUIRED, "any"),
     "kind": (_S, REQUIRED, "any"),
@@ -479,6 +497,9 @@ def _check_refs(case: Case) -> None:
             m = case[t]["machine"].tolist()
             if len(set(m)) != len(m):
                 raise _err(n, f"table [{t}]: a machine appears twice")
+    from .pod import check_table
+
+    check_table(case)
     _check_connected(case)
 
 
@@ -510,8 +531,9 @@ def load_case(name_or_path: str | Path, variant: str | None = None) -> Case:
     """Load and validate a case by name (a file in ``wind_grid_envs/cases``) or by path.
 
     :param name_or_path: case name such as ``"kundur_andes"``, or a path to a ``.toml`` file.
-    :param variant: optional variant declared in the file's ``[variants]`` table (e.g. ``"manual_excitation"``),
-        which removes the listed tables.
+    :param variant: optional variant declared in the file's ``[variants]`` table (e.g. ``"manual_excitation"``):
+        ``remove`` lists tables to drop, ``add`` holds tables to add (each in the form of a top-level table, e.g.
+        ``[variants.pod.add.pod_leadlag]``), ``set`` items ``[table, id, column, value]`` change single values.
     :raises CaseError: on any malformed, missing or inconsistent item, naming it.
     """
     p = Path(name_or_path)
@@ -572,6 +594,15 @@ def parse_case(raw: dict, variant: str | None = None, path: Path | None = None) 
             raise _err(name, f"unknown variant {variant!r}; available: {sorted(variants)}")
         for t in variants[variant].get("remove", []):
             tables.pop(t, None)
+        added = variants[variant].get("add", {})
+        if not isinstance(added, dict):
+            raise _err(name, f"variant {variant!r}: 'add' must hold tables, got {added!r}")
+        for t, val in added.items():
+            if t in tables:
+                raise _err(name, f"variant {variant!r}: adds table [{t}], which the case already has")
+            if not isinstance(val, dict):
+                raise _err(name, f"variant {variant!r}: added item {t!r} is not a table")
+            tables[t] = _parse_table(name, t, val)
         for item in variants[variant].get("set", []):
             if not (isinstance(item, list) and len(item) == 4):
                 raise _err(name, f"variant {variant!r}: 'set' items are [table, id, column, value], got {item!r}")

@@ -193,7 +193,7 @@ def _dfig_resid(z, idx, x, dp2, v):
     x[idx] = z
     dx = np.zeros(NS_DFIG)
     sig = np.empty(NDS)
-    dfig_model.dfig_eval(x, 0, 0, dp2, v, dx, sig)
+    dfig_model.dfig_eval(x, 0, 0, dp2, v, dx, sig, 0.0)
     return dx[idx], sig
 
 
@@ -298,7 +298,7 @@ def statcom_steady_state(sp: np.ndarray, v: complex, q_pu: float, where: str, ch
     x[SC_XAC], x[SC_XDC], x[SC_ID], x[SC_IQ], x[SC_VDC] = iq, i_d, i_d, iq, 1.0
     dx = np.zeros(NS_STAT)
     sig = np.empty(NSS)
-    statcom_model.statcom_eval(x, 0, 0, sp.reshape(1, -1), v, dx, sig)
+    statcom_model.statcom_eval(x, 0, 0, sp.reshape(1, -1), v, dx, sig, 0.0)
     if check and np.max(np.abs(dx)) > 1e-9:
         raise DeviceInitError(f"{where}: inconsistent steady state (max derivative {np.max(np.abs(dx)):.3g})")
     return x

@@ -159,11 +159,13 @@ def _aw_rate(dxi, u, lo, hi, err):
 
 
 @njit
-def dfig_eval(x, o, j, dp, v, dx, sig):
+def dfig_eval(x, o, j, dp, v, dx, sig, dq_pod):
     """Derivatives of one farm's states into ``dx`` (if ``dx`` has entries) and its signals into ``sig``.
 
-    ``v``: terminal voltage (complex, pu). ``sig`` (length NDS): [P_e, Q_e, P_s, Q_s, P_g, |I_r|, T_em, T_m,
-    P_ref, i_dr, i_qr, |V|, P_rotor, w_r, beta, V_dc] on the farm base.
+    ``v``: terminal voltage (complex, pu). ``dq_pod``: the POD devices' output onto this farm's Delta Q_ref, pu of
+    the farm rating (see :mod:`.pod`), added to Qs0 + dQref; no signal depends on it algebraically. ``sig``
+    (length NDS): [P_e, Q_e, P_s, Q_s, P_g, |I_r|, T_em, T_m, P_ref, i_dr, i_qr, |V|, P_rotor, w_r, beta, V_dc] on
+    the farm base.
     """
     wb = dp[j, DP_WB]
     lm = dp[j, DP_LM]
@@ -196,7 +198,7 @@ def dfig_eval(x, o, j, dp, v, dx, sig):
     # MPPT power reference and outer loops
     p_ref = _clip(dp[j, DP_KOPT] * wr * wr * wr, 0.0, dp[j, DP_PMAX])
     err_p = p_ref - p_e
-    err_q = dp[j, DP_QREF] + dp[j, DP_DQREF] - ss.imag
+    err_q = dp[j, DP_QREF] + dp[j, DP_DQREF] + dq_pod - ss.imag
     irmax = dp[j, DP_IRMAX]
     ird_u = dp[j, DP_KP_Q] * err_q + x[o + D_XQ]
     ird_ref = _clip(ird_u, -irmax * D_PRIORITY, irmax * D_PRIORITY)

@@ -18,6 +18,9 @@ Equations (all on the system base, time in s):
   Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
 * Kundur PSS: Vs = KSTAB * sTW/(1+sTW) * (1+sT1)/(1+sT2) * (1+sT3)/(1+sT4) * dw, clamped (Kundur Example 12.6).
 * TGOV1 (PSS/E): valve lag with anti-windup limits, then lead-lag (T2, T3), with turbine damping Dt.
+* POD (:mod:`.pod`): the same gain, washout and two lead-lags on a measured deviation (tie power, a bus voltage,
+  a farm's power), its limited output added to a farm's Delta Q_ref or a STATCOM's Delta V_ref. Its states follow
+  the STATCOMs' in the state vector; it is evaluated after the network solution and before the converters.
 """
 
 from __future__ import annotations
@@ -40,8 +43,14 @@ from .layout import (
     NDS,
     NS_DFIG,
     NS_MACH,
+    NS_POD,
     NS_STAT,
     NSS,
+    PA_OUT,
+    PA_OUT_IDX,
+    PD_U0,
+    PO_FARM_DQ,
+    PO_STATCOM_DV,
     S_DELTA,
     S_E1D,
     S_E1Q,
@@ -56,6 +65,7 @@ from .layout import (
 )
 from .machines import fill_trig, genrou_eval
 from .netsolve import solve_network
+from .pod import pod_eval, pod_input
 from .statcom import statcom_eval
 
 
@@ -84,13 +94,29 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
             dx[o + s] = 0.0
         control_derivs(x, o, k, dx, abs(vt), etype[k], ep, ptype[k], pp, gtype[k], gp, vs)
     dp, sp, dfig_a, stat_a = conv[0], conv[1], conv[2], conv[3]
+    pod_a, podp, y_pod = conv[6], conv[7], conv[8]
+    nd, ns, npod = dfig_a.shape[0], stat_a.shape[0], pod_a.shape[0]
     off = ng * NS_MACH
-    for j in range(dfig_a.shape[0]):
-        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], dx, buf)
-    off += dfig_a.shape[0] * NS_DFIG
-    for j in range(stat_a.shape[0]):
-        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf)
+    o_pod = off + nd * NS_DFIG + ns * NS_STAT
+    for i in range(npod):  # the PODs first: their outputs feed the converters' references
+        u = pod_input(x, va, i, pod_a, podp, dp, dfig_a, ng, buf, conv[4][:0]) - podp[i, PD_U0]
+        y_pod[i] = pod_eval(x, o_pod + i * NS_POD, i, podp, u, dx)
+    for j in range(nd):
+        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_FARM_DQ, j))
+    off += nd * NS_DFIG
+    for j in range(ns):
+        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
     return ok
+
+
+@njit
+def _pod_sum(pod_a, y_pod, kind, j):
+    """Sum of the POD outputs onto target ``j`` of kind ``kind`` (a farm's Delta Q_ref, a STATCOM's Delta V_ref)."""
+    acc = 0.0
+    for i in range(pod_a.shape[0]):
+        if pod_a[i, PA_OUT] == kind and pod_a[i, PA_OUT_IDX] == j:
+            acc += y_pod[i]
+    return acc
 
 
 @njit
@@ -204,6 +230,8 @@ def _advance_one(
     sp,
     dfig_a,
     stat_a,
+    pod_a,
+    podp,
     ev_t,
     ev_topo,
     ev_n,
@@ -238,7 +266,8 @@ def _advance_one(
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc)
+    y_pod = np.empty(pod_a.shape[0])
+    conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)
     ng = gen_a.shape[0]
     while status[b] == ST_OK:
         tc = t[b]
@@ -262,6 +291,7 @@ def _advance_one(
         if evp[b] < ev_n[b]:
             tn = min(tn, ev_t[b, evp[b]])
         z = zaa[b, topo[b]]
+        conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)  # the network in force
         # records strictly inside the step: integrate a copy up to them, without disturbing the grid
         while rec_p[b] < nrec and rec_t[rec_p[b]] < tn - eps:
             for i in range(vab.shape[0]):
@@ -371,6 +401,8 @@ def advance_serial(
     sp,
     dfig_a,
     stat_a,
+    pod_a,
+    podp,
     ev_t,
     ev_topo,
     ev_n,
@@ -413,6 +445,8 @@ def advance_serial(
             sp,
             dfig_a,
             stat_a,
+            pod_a,
+            podp,
             ev_t,
             ev_topo,
             ev_n,
@@ -455,6 +489,8 @@ def advance_parallel(
     sp,
     dfig_a,
     stat_a,
+    pod_a,
+    podp,
     ev_t,
     ev_topo,
     ev_n,
@@ -500,6 +536,8 @@ def advance_parallel(
             sp,
             dfig_a,
             stat_a,
+            pod_a,
+            podp,
             ev_t,
             ev_topo,
             ev_n,
@@ -514,8 +552,11 @@ def advance_parallel(
 
 
 @njit
-def eval_derivs(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, dp, sp, dfig_a, stat_a):
-    """dx/dt of one system at state ``x`` (for initial-condition checks and linearisation)."""
+def eval_derivs(
+    x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, dp, sp, dfig_a, stat_a, pod_a, podp
+):
+    """dx/dt of one system at state ``x`` (for initial-condition checks and linearisation); ``zaa`` and ``podp``
+    (n_pod, NPODP) of one network."""
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(16)
@@ -523,7 +564,7 @@ def eval_derivs(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a,
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc)
+    conv = (dp, sp, dfig_a, stat_a, ws, wsc, pod_a, podp, np.empty(pod_a.shape[0]))
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
@@ -552,7 +593,9 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va):
 
 @njit
 def device_signals(x, ng, va, dp, sp, dfig_a, stat_a):
-    """Signals of every wind farm (n_dfig, NDS) and STATCOM (n_statcom, NSS) at state ``x`` (farm/device base)."""
+    """Signals of every wind farm (n_dfig, NDS) and STATCOM (n_statcom, NSS) at state ``x`` (farm/device base).
+
+    The STATCOM's V error (SS_VERR) leaves out a POD's output onto its V_ref (no other signal depends on it)."""
     nd = dfig_a.shape[0]
     ns = stat_a.shape[0]
     out_d = np.empty((nd, NDS))
@@ -561,12 +604,12 @@ def device_signals(x, ng, va, dp, sp, dfig_a, stat_a):
     buf = np.empty(16)
     off = ng * NS_MACH
     for j in range(nd):
-        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], nodx, buf)
+        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], nodx, buf, 0.0)
         for i in range(NDS):
             out_d[j, i] = buf[i]
     off += nd * NS_DFIG
     for j in range(ns):
-        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], nodx, buf)
+        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], nodx, buf, 0.0)
         for i in range(NSS):
             out_s[j, i] = buf[i]
     return out_d, out_s
@@ -621,11 +664,11 @@ def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig
         elif kind == M_SPEED:
             out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
         elif kind == M_FARM:
-            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dp[bb], va[bb, dfig_a[a]], nodx, buf)
+            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dp[bb], va[bb, dfig_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
         elif kind == M_STATCOM:
             statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, sp[bb], va[bb, stat_a[a]], nodx,
-                         buf)  # fmt: skip
+                         buf, 0.0)  # fmt: skip
             out[bb, col] += buf[spec[r, 2]]
 
 

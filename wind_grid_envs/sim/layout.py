@@ -131,3 +131,28 @@ STAT_STATE_NAMES = ("pll_angle", "pll_int", "v_meas", "vac_int", "vdc_int", "id"
 NSP = 17
 SS_P, SS_Q, SS_ID, SS_IQ, SS_V, SS_VDC, SS_VERR = range(7)
 NSS = 7
+
+# --- POD (power-oscillation damper on a converter's supplementary input, sim/pod.py) ----------------------------
+# state slots: washout, lead-lag 1, lead-lag 2 (a bypassed stage's slot stays at 0 and is masked)
+S_POD_W, S_POD_L1, S_POD_L2 = range(3)
+NS_POD = 3
+POD_STATE_NAMES = ("pod_w", "pod_ll1", "pod_ll2")
+# input kinds: tie active power (sum of the tie circuits at their from-area end), bus-voltage magnitude, a farm's
+# electrical active power (farm base)
+PI_TIE_P, PI_VBUS, PI_FARM_P = 0, 1, 2
+# output targets: a farm's Delta Q_ref (pu of the farm rating), a STATCOM's Delta V_ref (pu)
+PO_FARM_DQ, PO_STATCOM_DV = 0, 1
+#: most tie circuits one POD input sums
+POD_MAX_TIE = 4
+# integer row per POD: input kind, input index (active bus or farm), output kind, output index, tie circuits,
+# then (measured-end active bus, other-end active bus) per tie circuit
+PA_IN, PA_IN_IDX, PA_OUT, PA_OUT_IDX, PA_NTIE, PA_TIE0 = range(6)
+NPODA = PA_TIE0 + 2 * POD_MAX_TIE
+# parameters per POD and network topology: gain (pu of the output per pu of the input), time constants (s),
+# output limit (pu of the output), input scale (system pu -> pu of the input base), pre-fault input (pu of the
+# input base); derived 1/TW, 1/T2, 1/T4 (0: bypassed), T1/T2, T3/T4 (1: bypassed); then per tie circuit the
+# measured-end admittances y_mm, y_mo (re, im), zero when the circuit is out in that topology
+(PD_K, PD_TW, PD_T1, PD_T2, PD_T3, PD_T4, PD_LIMIT, PD_SCALE, PD_U0, PD_ITW, PD_IT2, PD_IT4, PD_R12,
+ PD_R34) = range(14)  # fmt: skip
+PD_TIE0 = 14
+NPODP = PD_TIE0 + 4 * POD_MAX_TIE

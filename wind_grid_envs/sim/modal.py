@@ -119,7 +119,8 @@ class Modes:
         os.replace(tmp, path)
 
 
-def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None) -> tuple[np.ndarray, list[int]]:
+def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
+                 podp: np.ndarray | None = None) -> tuple[np.ndarray, list[int]]:  # fmt: skip
     """A = df/dx at ``system.x0`` over the used states, by central differences, in the network ``zaa`` (default:
     the pre-disturbance one). Returns (A, used indices)."""
     x0 = system.x0
@@ -132,7 +133,7 @@ def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = Non
         xm = x0.copy()
         xp[col] += step
         xm[col] -= step
-        a[:, j] = (system.derivs(xp, zaa)[used] - system.derivs(xm, zaa)[used]) / (2 * step)
+        a[:, j] = (system.derivs(xp, zaa, podp)[used] - system.derivs(xm, zaa, podp)[used]) / (2 * step)
     return a, used
 
 
@@ -195,11 +196,14 @@ def input_names(system: System) -> list[str]:
     return [f"dq_ref_W{i}" for i in system.dfig_ids] + [f"dv_ref_S{i}" for i in system.statcom_ids]
 
 
-def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.ndarray, zaa=None) -> np.ndarray:
+def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.ndarray, zaa=None,
+                        podp=None) -> np.ndarray:  # fmt: skip
     zaa = system._zaa0 if zaa is None else zaa
+    podp = system.podp if podp is None else podp
     dx, ok = kernel.eval_derivs(x, system.mtype, system.etype, system.ptype, system.gtype, system.mp, system.ep,
                                 system.pp, system.gp, system.gen_a, zaa, system.nl_a, system.nlp,
-                                system.va0.copy(), dp, sp, system.dfig_a, system.stat_a)  # fmt: skip
+                                system.va0.copy(), dp, sp, system.dfig_a, system.stat_a, system.pod_a,
+                                np.ascontiguousarray(podp))  # fmt: skip
     if not ok:
         raise InitError("network solution failed")
     return dx
@@ -218,7 +222,8 @@ def _perturbed_inputs(system: System, k: int, value: float) -> tuple[np.ndarray,
     return dp, sp
 
 
-def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None) -> np.ndarray:
+def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
+                 podp: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
     """B = df/du at the operating point over the used states (rows as :func:`state_matrix`), one column per
     supplementary input (:func:`input_names`), by central differences with step ``eps`` (pu); in the network
     ``zaa`` (default: the pre-disturbance one)."""
@@ -226,8 +231,8 @@ def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = Non
     names = input_names(system)
     b = np.empty((len(used), len(names)))
     for k in range(len(names)):
-        fp = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, eps), zaa)
-        fm = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, -eps), zaa)
+        fp = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, eps), zaa, podp)
+        fm = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, -eps), zaa, podp)
         b[:, k] = (fp[used] - fm[used]) / (2 * eps)
     return b
 
@@ -285,15 +290,19 @@ def linearise(system: System, spec=(), output_names=None, eps: float = 1e-6, eve
     one in force after the k-th switching instant of ``events`` (a fault on, its clearing, a line trip), e.g. the
     post-fault network of a fault cleared by a trip; A, B, C, D are then taken at x0 in that network and ``f0``
     holds dx/dt there."""
-    zaa = None
+    zaa = podp = None
     if topology:
         zaas = system.topology_matrices(list(events))[2]
         if not 0 <= topology < len(zaas):
             raise ValueError(f"topology {topology} out of range: the events put {len(zaas)} networks in force")
         zaa = zaas[topology]
-    a, used = state_matrix(system, eps, zaa)
-    b = input_matrix(system, eps, zaa)
-    f0 = system.derivs(system.x0, zaa)[used]
+        from .events import compile_events
+
+        br = system.branches
+        podp = system.pod_params(compile_events(list(events), system.bus_pos, br.ids, br.in_service)[2][topology][1])
+    a, used = state_matrix(system, eps, zaa, podp)
+    b = input_matrix(system, eps, zaa, podp)
+    f0 = system.derivs(system.x0, zaa, podp)[used]
     spec = np.asarray(spec, dtype=np.int64).reshape(-1, 4)
     if len(spec):
         y0, c, d = output_matrices(system, spec, eps, events, topology)

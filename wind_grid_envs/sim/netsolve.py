@@ -161,7 +161,7 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     for k in range(ng):
         o = k * NS_MACH
         ia[gen_a[k]] += machine_norton(x, o, k, mtype[k], mp, trig[k], trig[ng + k])
-    dp, sp, dfig_a, stat_a, ws, wsc = conv
+    dp, sp, dfig_a, stat_a, ws, wsc = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5]
     off = ng * NS_MACH
     for j in range(dfig_a.shape[0]):
         ia[dfig_a[j]] += dfig_injection(x, off + j * NS_DFIG, j, dp)

@@ -66,6 +66,7 @@ STRUCTURE = (
     ("nl_a", "voltage-dependent load buses"),
     ("dfig_a", "wind farms"),
     ("stat_a", "STATCOMs"),
+    ("pod_a", "POD devices"),
     ("n_bus", "number of buses"),
 )
 
@@ -307,6 +308,7 @@ class Simulation:
         self.dp = np.ascontiguousarray(np.stack([s.dp.reshape(nd, NDP) for s in systems]))
         self.sp = np.ascontiguousarray(np.stack([s.sp.reshape(ns, NSP) for s in systems]))
         self.dfig_a, self.stat_a = s0.dfig_a, s0.stat_a
+        self.pod_a = np.ascontiguousarray(s0.pod_a)
         self._kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
         self._measure = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
@@ -337,6 +339,7 @@ class Simulation:
         self.ev_topo = np.zeros((self.B, ne), np.int64)
         self.ev_n = np.zeros(self.B, np.int64)
         self.branch_on = []
+        self.podp = np.zeros((self.B, nt) + self.systems[0].podp.shape)
         for b, (times, after, zaa, zba) in enumerate(compiled):
             for i in range(nt):
                 self.zaa[b, i] = zaa[min(i, len(zaa) - 1)]
@@ -347,6 +350,8 @@ class Simulation:
             _, _, topos = _topologies(self.systems[b], per[b])
             on = np.array([t[1] for t in topos])
             self.branch_on.append(np.vstack([on, np.repeat(on[-1:], nt - len(on), axis=0)]))
+            for i in range(nt):
+                self.podp[b, i] = self.systems[b].pod_params(self.branch_on[b][i])
         self.events = per
 
     def set_inputs(self, dq_ref: ArrayLike | None = None, dv_ref: ArrayLike | None = None) -> None:
@@ -425,6 +430,8 @@ class Simulation:
         on = np.array([tp[1] for tp in topos])
         nt = self.zaa.shape[1]
         self.branch_on[b] = np.vstack([on, np.repeat(on[-1:], nt - len(on), axis=0)])
+        for i in range(nt):
+            self.podp[b, i] = system.pod_params(self.branch_on[b][i])
         if getattr(self, "_br_on", None) is not None:
             self._br_on[b] = self.branch_on[b]
         self.events[b] = list(events)
@@ -473,7 +480,8 @@ class Simulation:
         self._kernel(
             self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_arr, self.h,
             self.t0, self.mtype, self.etype, self.ptype, self.gtype, self.mp, self.ep, self.pp, self.gp, self.gen_a,
-            self.zaa, self.nl_a, self.nlp, self.dp, self.sp, self.dfig_a, self.stat_a, self.ev_t, self.ev_topo,
+            self.zaa, self.nl_a, self.nlp, self.dp, self.sp, self.dfig_a, self.stat_a, self.pod_a, self.podp,
+            self.ev_t, self.ev_topo,
             self.ev_n, rec_t_arr, rec_x, rec_v, rec_i,
             rec_topo, rec_p, self.angle_limit,
         )  # fmt: skip

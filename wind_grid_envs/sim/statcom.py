@@ -64,8 +64,11 @@ def statcom_injection(x, o, j, sp):
 
 
 @njit
-def statcom_eval(x, o, j, sp, v, dx, sig):
-    """Derivatives into ``dx`` (if it has entries) and signals [P, Q, i_d, i_q, |V|, V_dc, V error] into ``sig``."""
+def statcom_eval(x, o, j, sp, v, dx, sig, dv_pod):
+    """Derivatives into ``dx`` (if it has entries) and signals [P, Q, i_d, i_q, |V|, V_dc, V error] into ``sig``.
+
+    ``dv_pod``: the POD devices' output onto this STATCOM's Delta V_ref, pu (see :mod:`.pod`), added to
+    Vs0 + dVref; of the signals only the V error depends on it."""
     th = x[o + SC_PLL]
     ejt = complex(math.cos(th), math.sin(th))
     vm = abs(v)
@@ -75,7 +78,7 @@ def statcom_eval(x, o, j, sp, v, dx, sig):
     iqmax = imax * ID_RESERVE_Q
     i_d = x[o + SC_ID]
     i_q = x[o + SC_IQ]
-    err_v = sp[j, SP_VREF0] + sp[j, SP_DVREF] - x[o + SC_VM] - sp[j, SP_DROOP] * i_q
+    err_v = sp[j, SP_VREF0] + sp[j, SP_DVREF] + dv_pod - x[o + SC_VM] - sp[j, SP_DROOP] * i_q
     iq_u = sp[j, SP_KP_AC] * err_v + x[o + SC_XAC]
     iq_ref = min(max(iq_u, -iqmax), iqmax)
     vdc = x[o + SC_VDC]

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kernel, machines
+from . import pod as pod_model
 from .case import Case, CaseError, load_case
 from .devices import cp_optimum, device_tables, dfig_steady_state, statcom_steady_state
 from .events import compile_events
@@ -87,14 +88,21 @@ from .layout import (
     MP_XQ2,
     MT_GENCLS,
     MT_GENROU,
+    NDP,
     NEP,
     NGP,
     NLP,
     NMP,
+    NPODA,
+    NPODP,
     NPP,
     NS_DFIG,
     NS_MACH,
+    NS_POD,
     NS_STAT,
+    PD_U0,
+    POD_MAX_TIE,
+    POD_STATE_NAMES,
     PP_K,
     PP_MAX,
     PP_MIN,
@@ -242,6 +250,17 @@ class System:
     statcom_ids: list[int] = field(default_factory=list)
     dfig_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     stat_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    #: POD devices (:mod:`.pod`): case ids, integer table (n_pod, NPODA), parameters in the pre-disturbance network
+    #: (n_pod, NPODP), branch index of each tie term (n_pod, POD_MAX_TIE; -1 none)
+    pod_ids: list[int] = field(default_factory=list)
+    pod_a: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODA), np.int64))
+    podp: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODP)))
+    pod_tie: np.ndarray = field(default_factory=lambda: np.zeros((0, POD_MAX_TIE), np.int64))
+
+    def pod_params(self, branch_on: np.ndarray) -> np.ndarray:
+        """The POD parameters (n_pod, NPODP) in a network with branch statuses ``branch_on`` (a circuit that is
+        out drops out of a tie-power input)."""
+        return pod_model.topology_params(self.podp, self.pod_tie, np.asarray(branch_on, bool))
 
     @property
     def scenario_events(self) -> list:
@@ -259,6 +278,9 @@ class System:
 
     def statcom_offset(self, j: int) -> int:
         return self.machine_offset + len(self.dfig_ids) * NS_DFIG + j * NS_STAT
+
+    def pod_offset(self, i: int) -> int:
+        return self.statcom_offset(len(self.statcom_ids)) + i * NS_POD
 
     @property
     def n_states(self) -> int:
@@ -346,10 +368,14 @@ class System:
             zaa.append(z[np.ix_(self.active_bus, self.active_bus)])
         return times, after, zaa, zba
 
-    def derivs(self, x: np.ndarray, zaa: np.ndarray | None = None) -> np.ndarray:
-        """dx/dt at state ``x`` in the pre-disturbance topology (or the given ``zaa``)."""
+    def derivs(self, x: np.ndarray, zaa: np.ndarray | None = None, podp: np.ndarray | None = None,
+               va: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+        """dx/dt at state ``x`` in the pre-disturbance topology (or the given ``zaa`` and POD parameters ``podp``
+        of another one); ``va`` (active-bus voltages), if given, is the warm start and receives the solution."""
         if zaa is None:
             zaa = self._zaa0
+        if podp is None:
+            podp = self.podp
         dx, ok = kernel.eval_derivs(
             x,
             self.mtype,
@@ -364,15 +390,23 @@ class System:
             zaa,
             self.nl_a,
             self.nlp,
-            self.va0.copy(),
+            self.va0.copy() if va is None else va,
             self.dp,
             self.sp,
             self.dfig_a,
             self.stat_a,
+            self.pod_a,
+            np.ascontiguousarray(podp),
         )
         if not ok:
             raise InitError("network solution failed")
         return dx
+
+    def network_solution(self, x: np.ndarray) -> np.ndarray:
+        """Active-bus voltages of the network solved at state ``x`` (pre-disturbance topology)."""
+        va = self.va0.copy()
+        self.derivs(x, va=va)
+        return va
 
 
 def _table_rows(case: Case, name: str):
@@ -583,9 +617,18 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
                 lp[LP_V0], lp[LP_VBRK] = v0, v_brk
     dfig_bus = np.array([bus_pos[int(r["bus"])] for r, _ in farms], np.int64)
     stat_bus = np.array([bus_pos[int(r["bus"])] for r, _ in stats], np.int64)
+    # tie: branches whose ends lie in different areas, measured at the from-area end
+    tie = []
+    fa = int(case_header_value(case, "tie_from_area", 1))
+    ta = int(case_header_value(case, "tie_to_area", 2))
+    area = case["bus"]["area"]
+    for k in range(len(pf.branches)):
+        af, at = area[pf.branches.f[k]], area[pf.branches.t[k]]
+        if (af, at) in ((fa, ta), (ta, fa)):
+            tie.append(k)
     active = list(machine_bus)
-    for b in list(nl_bus) + list(dfig_bus) + list(stat_bus):
-        if b not in active:
+    for b in list(nl_bus) + list(dfig_bus) + list(stat_bus) + pod_model.pod_buses(case, bus_pos, pf.branches, tie):
+        if b not in active:  # the PODs' measured buses are solved directly too (no injection of their own)
             active.append(b)
     active_bus = np.array(active, np.int64)
     gen_a = np.array([active.index(b) for b in machine_bus], np.int64)
@@ -697,15 +740,16 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         names += [f"{n}_S{int(r['id'])}" for n in STAT_STATE_NAMES]
     mask = np.concatenate([mask, np.ones(len(x0) - len(mask), bool)])
 
-    # tie: branches whose ends lie in different areas, measured at the from-area end
-    tie = []
-    fa = int(case_header_value(case, "tie_from_area", 1))
-    ta = int(case_header_value(case, "tie_to_area", 2))
-    area = case["bus"]["area"]
-    for k in range(len(pf.branches)):
-        af, at = area[pf.branches.f[k]], area[pf.branches.t[k]]
-        if (af, at) in ((fa, ta), (ta, fa)):
-            tie.append(k)
+    dfig_ids = [int(r["id"]) for r, _ in farms]
+    statcom_ids = [int(r["id"]) for r, _ in stats]
+    pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
+                                                         tie)  # fmt: skip
+    if pod_ids:
+        x0 = np.concatenate([x0, np.zeros(len(pod_ids) * NS_POD)])  # washout output 0 at the steady state
+        for i, pid in enumerate(pod_ids):
+            names += [f"{n}_P{pid}" for n in POD_STATE_NAMES]
+            ll1, ll2 = pod_model.uses_stage(podp[i])
+            mask = np.concatenate([mask, [True, ll1, ll2]])  # a bypassed stage's state stays at 0
 
     system = System(
         case,
@@ -737,13 +781,22 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         sp,
         dfig_a,
         stat_a,
-        [int(r["id"]) for r, _ in farms],
-        [int(r["id"]) for r, _ in stats],
+        dfig_ids,
+        statcom_ids,
         dfig_bus,
         stat_bus,
+        pod_ids,
+        pod_a,
+        podp,
+        pod_tie,
     )
     _, _, zaa, _ = system.topology_matrices([])
     system._zaa0 = zaa[0]
+    if pod_ids:  # each POD's input at the steady state, from the network solution at x0
+        va = system.network_solution(x0)
+        nd = len(dfig_ids)
+        podp[:, PD_U0] = pod_model.pod_inputs(x0, va, pod_a, podp, np.ascontiguousarray(dp.reshape(nd, NDP)),
+                                              dfig_a, ng)  # fmt: skip
     dx = system.derivs(x0)
     worst = int(np.argmax(np.abs(dx)))
     if abs(dx[worst]) > 1e-8:
