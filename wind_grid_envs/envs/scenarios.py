@@ -32,6 +32,7 @@ class Scenario:
     :param duration_s: fault duration, s.
     :param trip: branch id opened when the fault clears ("" for clearing without a trip).
     :param r_ohm: fault resistance, ohm.
+    :param variant: a variant of the case file (e.g. ``"pod"``: the plant with the POD device), None: the base case.
     """
 
     case: str
@@ -44,9 +45,10 @@ class Scenario:
     trip: str = ""
     r_ohm: float = 0.01
     name: str = field(default="", compare=False)
+    variant: str | None = None
 
     def system(self) -> System:
-        return _system(self.case, self.wind_ms, self.load_level)
+        return _system(self.case, self.wind_ms, self.load_level, self.variant)
 
     def events(self) -> list:
         if self.fault_bus is None:
@@ -75,8 +77,8 @@ class Scenario:
 
 
 @lru_cache(maxsize=64)
-def _system(case: str, wind_ms: float | None, load_level: float) -> System:
-    c = load_case(case)
+def _system(case: str, wind_ms: float | None, load_level: float, variant: str | None = None) -> System:
+    c = load_case(case, variant=variant)
     if wind_ms is None and load_level == 1.0:
         return build_system(c)
     c = copy.deepcopy(c)
