@@ -36,15 +36,27 @@ def _raw(name: str) -> dict:
 RAW = {n: _raw(n) for n in CASES}
 
 
+def _with_pod(name: str) -> dict:
+    """The case with its ``pod`` variant's POD table as a top-level table (so mutations reach it)."""
+    raw = copy.deepcopy(RAW[name])
+    raw["pod_leadlag"] = raw["variants"]["pod"]["add"]["pod_leadlag"]
+    return raw
+
+
+POD_RAW = {n: _with_pod(n) for n in ("two_area_wind_s1", "zhangdong")}
+
+
 def _tables(raw):
     return [k for k, v in raw.items() if isinstance(v, dict) and "rows" in v and "columns" in v and v["rows"]]
 
 
 @st.composite
-def mutation(draw):
-    name = draw(st.sampled_from(CASES))
-    raw = copy.deepcopy(RAW[name])
-    table = draw(st.sampled_from(_tables(raw)))
+def mutation(draw, raws=None, table=None):
+    """A mutated case: of one of ``raws`` (default: CASES), in ``table`` (default: any of its tables)."""
+    name = draw(st.sampled_from(CASES if raws is None else list(raws)))
+    raw = copy.deepcopy((RAW if raws is None else raws)[name])
+    if table is None:
+        table = draw(st.sampled_from(_tables(raw)))
     tb = raw[table]
     kind = draw(st.sampled_from(["drop_column", "wrong_type", "negate", "zero", "nan", "duplicate_id",
                                  "disconnect_bus", "dangling_bus", "short_row"]))  # fmt: skip
@@ -84,6 +96,10 @@ def mutation(draw):
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # fmt: skip
 @given(m=mutation())
 def test_a_mutated_case_file_fails_clearly_or_runs_cleanly(m):
+    _fails_clearly_or_runs_cleanly(m)
+
+
+def _fails_clearly_or_runs_cleanly(m):
     name, table, cname, kind, raw = m
     try:
         case = parse_case(raw)
@@ -97,6 +113,14 @@ def test_a_mutated_case_file_fails_clearly_or_runs_cleanly(m):
     sim = Simulation(system, events=system.scenario_events)
     sim.advance(0.2)
     assert np.all(np.isfinite(sim.x)) or not sim.stable[0], (kind, table, cname, sim.status_text())
+
+
+@settings(max_examples=40, deadline=None, derandomize=True, database=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])  # fmt: skip
+@given(m=mutation(POD_RAW, "pod_leadlag"))
+def test_a_mutated_pod_table_fails_clearly_or_runs_cleanly(m):
+    """The POD table of the pod variants (S1: p_tie onto the STATCOM; Zhangdong: v_bus and p_farm onto the farm)."""
+    _fails_clearly_or_runs_cleanly(m)
 
 
 def test_each_kind_of_mutation_is_refused_with_the_item_named():
