@@ -213,3 +213,6 @@ def test_warmup_compiles_every_engine_entry_point(capsys):
     for name in ("advance_serial", "advance_parallel", "measure", "measure_serial", "machine_signals",
                  "device_signals", "eval_derivs"):  # fmt: skip
         assert getattr(kernel, name).signatures, name
+    from wind_grid_envs.sim import pod
+
+    assert pod.pod_inputs.signatures

@@ -4,8 +4,8 @@ The kernels are compiled by numba on their first call, about 10 s in all on the 
 machine code is cached on disk beside the sources (``__pycache__``), so the next process starts in about a second.
 :func:`warmup` makes each compiled entry point run once on a small batch of one wind case: the serial and the
 threaded stepping (with an event inside a step and recording), the measurements, the trajectory's machine and
-device signals, and the linearisation. Every case gives the kernels arguments of the same types, so one case
-compiles them for all.
+device signals, the linearisation and the POD inputs (the case's POD table, empty or not). Every case gives the
+kernels arguments of the same types, so one case compiles them for all.
 """
 
 from __future__ import annotations
@@ -13,10 +13,13 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 
+import numpy as np
+
 from . import kernel as K
 from .events import BusFault
-from .layout import DS_IR, DS_PE
+from .layout import DS_IR, DS_PE, NDP
 from .modal import modal_analysis
+from .pod import pod_inputs
 from .simulation import Simulation
 from .system import build_system
 
@@ -51,6 +54,9 @@ def warmup(case: str = "two_area_wind_s1", report: Callable[[str, float], None] 
     part("serial stepping, recording, measurements, signals", lambda: stepping(False))
     part("threaded stepping and measurements", lambda: stepping(True))
     part("linearisation", lambda: modal_analysis(system))
+    dp = np.ascontiguousarray(system.dp.reshape(len(system.dfig_ids), NDP))
+    ng = len(system.machine_ids)
+    part("POD inputs", lambda: pod_inputs(system.x0, system.va0, system.pod_a, system.podp, dp, system.dfig_a, ng))
     return times
 
 
