@@ -230,6 +230,9 @@ def train(
     algo = _ppo_config(env_id, hp, seed, batch, runners).build_algo()
     setup = time.perf_counter() - t_setup
     try:
+        # the env class each sampling env runner built (the native vector env, not a SyncVectorEnv of copies)
+        vector_env = sorted(set(algo.env_runner_group.foreach_env_runner(
+            lambda er: type(er.env.unwrapped).__name__, local_env_runner=runners == 0)))  # fmt: skip
         # the local env runner's inference module: RLlib syncs the learner's weights into it after every train()
         policy = RLlibPolicy(algo.get_module())
         cost = lambda: post_fault_cost(lambda o: policy.predict(o)[0], eval_id)  # noqa: E731
@@ -260,7 +263,8 @@ def train(
     result = {
         "algo": ALGO, "train_env": env_id, "eval_env": eval_id, "timesteps": trained,
         "timesteps_requested": budget, "n_envs": n_envs * max(1, runners), "num_env_runners": runners,
-        "num_envs_per_env_runner": n_envs, "train_batch_size_per_learner": batch, "iterations": len(rows),
+        "num_envs_per_env_runner": n_envs, "vector_env": vector_env, "train_batch_size_per_learner": batch,
+        "iterations": len(rows),
         # the whole training loop: sampling, gradient updates, weight syncs (and the learning-curve evaluations,
         # as in train_sb3's wall_s; their share is curve_eval_s); Algorithm construction is setup_s
         "wall_s": wall, "env_steps_per_s": trained / wall, "curve_eval_s": curve_s, "setup_s": setup,

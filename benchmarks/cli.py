@@ -24,7 +24,7 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import AGENTS, FAMILY_AGENTS, SB3_AGENTS, SCENARIOS, Job
+from .jobs import AGENTS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS, Job
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
@@ -62,8 +62,9 @@ def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int
         for agent in agents:
             if agent.endswith("-scn") and scen == "random-test":
                 continue
-            n = sb3_seeds if agent in SB3_AGENTS else seeds
-            jobs += [Job(agent, scen, s, sb3_timesteps if agent in SB3_AGENTS else None, n_test) for s in range(n)]
+            trained = agent in TRAINED_AGENTS
+            n = sb3_seeds if trained else seeds
+            jobs += [Job(agent, scen, s, sb3_timesteps if trained else None, n_test) for s in range(n)]
     return jobs
 
 
@@ -72,8 +73,10 @@ def compare_parser() -> argparse.ArgumentParser:
         prog="wind-grid-bench compare",
         description="The paper's comparison: every agent on every scenario over seeds, a report and the figures.",
     )
-    ap.add_argument("--agents", type=lambda v: _csv(v, AGENTS, "agents"), default=list(AGENTS), metavar="LIST",
-                    help=f"comma-separated agents, from {','.join(AGENTS)} (default: all)")  # fmt: skip
+    default = [a for a in AGENTS if a not in RLLIB_AGENTS]  # those need the rllib extra: asked for by name
+    ap.add_argument("--agents", type=lambda v: _csv(v, AGENTS, "agents"), default=default, metavar="LIST",
+                    help=f"comma-separated agents, from {','.join(AGENTS)} (default: all but "
+                    f"{','.join(RLLIB_AGENTS)}, which needs the rllib extra)")  # fmt: skip
     ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"), default=list(SCENARIOS),
                     metavar="LIST", help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: all; "
                     "random-test = the held-out test split of WindGrid/TwoAreaRandom-v0)")  # fmt: skip
@@ -82,13 +85,16 @@ def compare_parser() -> argparse.ArgumentParser:
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
                     "on it: agents ppo-scn, sac-scn, td3-scn) or both, comma-separated (default family)")  # fmt: skip
     ap.add_argument("--seeds", type=int, default=5, help="seeds of pi/hdp/grhdp (default 5)")
-    ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3 (default 1)")
-    ap.add_argument("--sb3-timesteps", type=int, default=None, help="SB3 training budget (default: the yaml's)")
+    ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3/rllib-ppo (default 1)")
+    ap.add_argument("--sb3-timesteps", type=int, default=None,
+                    help="training budget of the SB3 and RLlib agents (default: their yaml's)")  # fmt: skip
     ap.add_argument("--n-test", type=int, default=None, help="random-test: first N test scenarios (default all)")
     ap.add_argument("--out", type=Path, default=Path("bench_out"),
                     help="output folder; a re-run skips its finished jobs (default bench_out)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=None, help="local processes (default: the CPU count)")
-    ap.add_argument("--ray-address", default=None, help="run on Ray: 'auto', HOST:PORT, or 'local' (start one)")
+    ap.add_argument("--ray-address", default=None,
+                    help="run on Ray: 'auto', HOST:PORT, or 'local' (start one); rllib-ppo then trains on that "
+                    "cluster (its env runners are Ray actors there)")  # fmt: skip
     ap.add_argument("--quick", action="store_true", help=QUICK_HELP)
     return ap
 
@@ -120,7 +126,8 @@ def compare(argv: list[str] | None = None) -> int:
             "wall time of this run": f"{wall:.0f} s on {os.cpu_count()} cores"}  # fmt: skip
     figs = make_figures(args.out)
     report = write_report(args.out, meta, figures=figs)
-    print(f"{stats['ran']} jobs run, {stats['skipped']} skipped (done before), {stats['trained']} SB3 models trained")
+    print(f"{stats['ran']} jobs run, {stats['skipped']} skipped (done before), {stats['trained']} SB3/RLlib models "
+          "trained")  # fmt: skip
     print(f"report: {report}")
     print(f"figures: {', '.join(str(f) for f in figs) or 'none (no traces of the paper scenarios)'}")
     return 0

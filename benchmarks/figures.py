@@ -53,6 +53,13 @@ STYLE = {
         "zorder": 3,
         "label": "TD3 (scenario)",
     },
+    "rllib-ppo": {
+        "color": "tab:gray",
+        "linestyle": (0, (3, 1, 1, 1, 1, 1)),
+        "linewidth": 1.0,
+        "zorder": 3,
+        "label": "PPO (RLlib)",
+    },
 }
 #: the seed whose traces the figures plot
 SEED = 0
@@ -172,7 +179,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
 
 
 def learning_curves(out: Path, path: Path) -> bool:
-    """Per training env: each SB3 algorithm's learning curve (the deterministic policy's post-fault cost on the
+    """Per training env: each SB3 or RLlib algorithm's learning curve (the deterministic policy's post-fault cost on the
     evaluation scenario against env steps), mean over its training seeds with a +-1 std band, and PI's cost."""
     import json
 
@@ -205,7 +212,8 @@ def learning_curves(out: Path, path: Path) -> bool:
         ax.set_ylabel("post-fault cost Σ(−r)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("SB3 learning curves (deterministic policy on the evaluation scenario; mean ± std over seeds)")
+    fig.suptitle("SB3 and RLlib learning curves (deterministic policy on the evaluation scenario; mean ± std over "
+                 "seeds)")  # fmt: skip
     fig.tight_layout()
     _save(fig, path)
     return True
@@ -218,7 +226,7 @@ def make_figures(out: Path) -> list[Path]:
     d.mkdir(parents=True, exist_ok=True)
     tr = {scen: _traces(out, scen) for scen in ("two-area-1", "two-area-2", "zhangdong")}  # each read once
     zd = tr["zhangdong"]
-    learners = ("grhdp", "hdp", "ppo", "sac", "td3")
+    learners = ("grhdp", "hdp", "ppo", "sac", "td3", "rllib-ppo")
     figures = {
         "fig10_scenario1.png": lambda p: six_panel(tr["two-area-1"], "Fig. 10: Scenario I, three-phase fault at B9", p),
         "fig11_scenario2.png": lambda p: six_panel(tr["two-area-2"], "Fig. 11: Scenario II, fault near B8", p),

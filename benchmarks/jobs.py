@@ -21,7 +21,11 @@ fixed, deterministic policies:
   evaluated on it, the analogue of the online protocol (not on ``random-test``: that would train on the test
   split).
 
-Every SB3 training records a learning curve (the deterministic policy's cost on the evaluation scenario at
+``rllib-ppo`` is RLlib's PPO (:mod:`agents.train_rllib`, the ``rllib`` extra), trained like ``ppo`` on the train
+split of the matching random env with the same budget (``--sb3-timesteps``), on the Ray cluster of
+``--ray-address`` when one is given (in the driver process, its env runners Ray actors on the cluster).
+
+Every SB3 and RLlib training records a learning curve (the deterministic policy's cost on the evaluation scenario at
 ``CURVE_POINTS`` points of the budget) in ``models/<train_key>/learning_curve.csv``.
 """
 
@@ -50,7 +54,11 @@ SCENARIOS = {
 FAMILY_AGENTS = ("ppo", "sac", "td3")
 SCENARIO_AGENTS = ("ppo-scn", "sac-scn", "td3-scn")
 SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
-AGENTS = ("pi", "hdp", "grhdp", "pod", "lqr") + SB3_AGENTS
+#: RLlib agents (trained on the random family, like FAMILY_AGENTS)
+RLLIB_AGENTS = ("rllib-ppo",)
+#: every agent trained before its evaluation (a ``models/<train_key>/`` folder)
+TRAINED_AGENTS = SB3_AGENTS + RLLIB_AGENTS
+AGENTS = ("pi", "hdp", "grhdp", "pod", "lqr") + SB3_AGENTS + RLLIB_AGENTS
 #: agents that read the full state (``gym.make(..., oracle_state=True)``): bounds, not deployable controllers
 ORACLE_AGENTS = ("lqr",)
 RESULT_VERSION = 1
@@ -59,8 +67,8 @@ CURVE_POINTS = 20
 
 
 def sb3_algo(agent: str) -> str:
-    """The SB3 algorithm of an SB3 agent name (``ppo-scn`` -> ``ppo``)."""
-    return agent.split("-")[0]
+    """The algorithm of a trained agent's name: SB3's (``ppo-scn`` -> ``ppo``), or the RLlib agent's own name."""
+    return agent if agent in RLLIB_AGENTS else agent.split("-")[0]
 
 
 def train_env_for(scenario: str, agent: str = "ppo") -> str:
@@ -125,6 +133,12 @@ def _controller(job: Job, env, model_dir: Path | None):
         return LQR(env)
     if job.agent in ("hdp", "grhdp"):
         return (GrHDP if job.agent == "grhdp" else HDP)(env, seed=job.seed, **POWER_SYSTEM)
+    if job.agent in RLLIB_AGENTS:
+        from agents.train_rllib import RLlibPolicy
+
+        policy = RLlibPolicy.load(model_dir / job.train_key / "checkpoint")
+        policy.check_env(env)
+        return PolicyController(policy)
     sb3 = require("stable_baselines3", f"the {job.agent} agent")
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[sb3_algo(job.agent)]
     path = model_dir / job.train_key / "model.zip"
@@ -227,13 +241,22 @@ def average(per: list[dict]) -> dict:
     return out
 
 
-def train_sb3_job(job: Job, out: Path) -> dict:
-    """Train the SB3 model a job needs (``models/<train_key>/``) unless a previous run left it there."""
+def train_sb3_job(job: Job, out: Path, ray_address: str | None = None) -> dict:
+    """Train the SB3 or RLlib model a job needs (``models/<train_key>/``) unless a previous run left it there.
+
+    :param ray_address: the Ray cluster an RLlib agent trains on (None: a Ray instance started in this process).
+    """
+    d = out / "models" / job.train_key
+    model = d / ("checkpoint" if job.agent in RLLIB_AGENTS else "model.zip")
+    if model.exists() and (d / "evaluation.json").exists():
+        return json.loads((d / "evaluation.json").read_text())
+    if job.agent in RLLIB_AGENTS:
+        from agents.train_rllib import train as train_rllib
+
+        return train_rllib(train_env_for(job.scenario, job.agent), d, job.sb3_timesteps, job.seed, stdout_log=False,
+                           curve_points=CURVE_POINTS, ray_address=ray_address)  # fmt: skip
     from agents.train_sb3 import train
 
-    d = out / "models" / job.train_key
-    if (d / "model.zip").exists() and (d / "evaluation.json").exists():
-        return json.loads((d / "evaluation.json").read_text())
     return train(sb3_algo(job.agent), train_env_for(job.scenario, job.agent), d, job.sb3_timesteps, job.seed,
                  stdout_log=False, curve_points=CURVE_POINTS)  # fmt: skip
 
@@ -242,7 +265,9 @@ __all__ = [
     "AGENTS",
     "Job",
     "ORACLE_AGENTS",
+    "RLLIB_AGENTS",
     "SCENARIOS",
+    "TRAINED_AGENTS",
     "average",
     "episodes",
     "evaluate",

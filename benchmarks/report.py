@@ -54,8 +54,8 @@ FIGURES = {
     "fig16_bus15_voltage.png": "Fig. 16: bus-15 voltage (Zhangdong)",
     "fig17_bus15_current.png": "Fig. 17: bus-15 current (Zhangdong)",
     "cost_boxplots.png": "Per-seed cost of every agent and scenario (box plots; GrHDP and HDP trial 2; PI dashed)",
-    "learning_curves.png": "SB3 learning curves: cost of the deterministic policy against training env steps, per "
-    "training env (mean ± std over training seeds; PI dashed)",
+    "learning_curves.png": "SB3 and RLlib learning curves: cost of the deterministic policy against training env "
+    "steps, per training env (mean ± std over training seeds; PI dashed)",
 }
 #: the paper's claims: per scenario, the metrics on which GrHDP < HDP < PI (lower is better)
 PAPER_CLAIMS = {
@@ -333,15 +333,15 @@ LEARNS_FROM = {"pi": "nothing (fixed PI loops)", "hdp": "online: trial 1, then a
 
 def compute_rows(out: Path, results: list[dict]) -> list[tuple]:
     """(agent, learns from, env steps before the evaluation, training wall s, evaluation wall s per episode), the
-    means over seeds (SB3: over its trainings, from ``models/*/evaluation.json``)."""
-    from .jobs import SB3_AGENTS, Job, sb3_algo
+    means over seeds (SB3, RLlib: over their trainings, from ``models/*/evaluation.json``)."""
+    from .jobs import RLLIB_AGENTS, TRAINED_AGENTS, Job, sb3_algo
 
     by: dict = {}
     for r in results:
         job, m = r["job"], r["metrics"]
         d = by.setdefault(job["agent"], {"steps": [], "train": [], "eval": []})
         d["eval"].append(float(m.get("wall_time_s", math.nan)))
-        if job["agent"] in SB3_AGENTS:
+        if job["agent"] in TRAINED_AGENTS:
             ev = Path(out) / "models" / Job(**job).train_key / "evaluation.json"
             if ev.exists():
                 e = json.loads(ev.read_text())
@@ -352,9 +352,10 @@ def compute_rows(out: Path, results: list[dict]) -> list[tuple]:
     rows = []
     for agent in [a for a in AGENTS if a in by]:
         d = by[agent]
-        if agent in SB3_AGENTS:
+        if agent in TRAINED_AGENTS:
             env = "its paper scenario" if agent.endswith("-scn") else "the random train split"
-            learns = f"{sb3_algo(agent).upper()} on {env}"
+            name = "RLlib PPO" if agent in RLLIB_AGENTS else sb3_algo(agent).upper()
+            learns = f"{name} on {env}"
         else:
             learns = LEARNS_FROM.get(agent, "")
         mean = lambda v: float(np.nanmean(v)) if v and np.isfinite(v).any() else math.nan  # noqa: E731
@@ -366,8 +367,8 @@ def _compute_section(rows: list[tuple]) -> list[str]:
     if not rows:
         return []
     lines = ["## Compute per agent", "",
-             "Env steps and wall time an agent uses before the evaluated episode (means over seeds; SB3: over its "
-             "trainings), and the wall time of one evaluated episode, on this run's machine.", "",
+             "Env steps and wall time an agent uses before the evaluated episode (means over seeds; SB3, RLlib: over "
+             "their trainings), and the wall time of one evaluated episode, on this run's machine.", "",
              "| agent | learns from | env steps before evaluation | training wall (s) | evaluation wall (s) |",
              "|---|---|---|---|---|"]  # fmt: skip
     for agent, learns, steps, train, ev in rows:

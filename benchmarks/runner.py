@@ -2,7 +2,10 @@
 
 * Every finished job is one result file, written atomically (:func:`benchmarks.jobs.write_atomic`); a re-run
   skips the jobs whose result file exists and reads, so an interrupt loses only the jobs in flight.
-* SB3 training jobs run first (one per agent, train env, seed and budget; their models are reused by a re-run).
+* SB3 and RLlib training jobs run first (one per agent, train env, seed and budget; their models are reused by a
+  re-run). On Ray, the SB3 trainings are Ray tasks; the RLlib trainings run one after another in this (the driver)
+  process, whose Ray connection RLlib shares: its env runners are actors on the cluster and its learner is here,
+  and no training task holds a CPU while it waits for its own env-runner actors.
 * An output folder is locked (``.lock``, ``flock``) for the whole run: a second concurrent run on it refuses
   with :class:`FolderLockedError` instead of interleaving writes. The lock file is removed when the run ends.
 """
@@ -20,7 +23,7 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import RESULT_VERSION, SB3_AGENTS, Job, run_job, train_sb3_job
+from .jobs import RESULT_VERSION, RLLIB_AGENTS, TRAINED_AGENTS, Job, run_job, train_sb3_job
 
 
 class FolderLockedError(RuntimeError):
@@ -159,15 +162,35 @@ def _pool_pass(fn, items, out: Path, workers: int, ctx, bar) -> list:
     return lost
 
 
-def _run_ray(fn, items, out: Path, address: str, desc: str) -> None:
+def _init_ray(address: str):
+    """This process's connection to Ray (one per process): ``local`` starts an instance, else join ``address``."""
     ray = require("ray", "--ray-address")
-    if not items:
-        return
     if not ray.is_initialized():
         if address == "local":
             ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
+    return ray
+
+
+def _train_in_driver(items, out: Path, address: str, desc: str) -> None:
+    """RLlib trainings in this process, on the Ray cluster of ``address`` (joined once, shared with the tasks)."""
+    if not items:
+        return
+    _init_ray(address)
+    bar = _progress(len(items), desc)
+    try:
+        for job in items:
+            train_sb3_job(job, out, ray_address=address)
+            bar.update(1)
+    finally:
+        bar.close()
+
+
+def _run_ray(fn, items, out: Path, address: str, desc: str) -> None:
+    if not items:
+        return
+    ray = _init_ray(address)
     remote = ray.remote(num_cpus=1)(fn)
     bar = _progress(len(items), desc)
     try:
@@ -188,12 +211,13 @@ def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address
         todo = [j for j in jobs if done_result(out, j) is None]
         trains = {}
         for j in todo:
-            if j.agent in SB3_AGENTS:
+            if j.agent in TRAINED_AGENTS:
                 trains.setdefault(j.train_key, j)
         workers = workers or max(1, os.cpu_count() or 1)
         train_items = list(trains.values())
         if ray_address:
-            _run_ray(_train, train_items, out, ray_address, "train")
+            _run_ray(_train, [j for j in train_items if j.agent not in RLLIB_AGENTS], out, ray_address, "train")
+            _train_in_driver([j for j in train_items if j.agent in RLLIB_AGENTS], out, ray_address, "train rllib")
             _run_ray(_evaluate, todo, out, ray_address, "compare")
         else:
             _run_pool(_train, train_items, out, workers, "train")

@@ -89,6 +89,9 @@ def test_the_extra_of_readme_command_1_installs_every_module_its_main_job_import
          "'two-area-1', '--seeds', '1', '--sb3-timesteps', '64', '--workers', '1', '--out', 'o'])", "sb3"),
         ("ray", "from benchmarks.jobs import Job; from benchmarks.runner import run_jobs; "
          "run_jobs([Job('pi', 'two-area-1', 0)], 'o', ray_address='local')", "ray"),
+        ("ray.rllib", "from agents.train_rllib import train; train('WindGrid/TwoAreaRandom-v0', 'o', 64)", "rllib"),
+        ("ray.rllib", "from benchmarks.cli import main; main(['compare', '--agents', 'rllib-ppo', '--scenarios', "
+         "'two-area-1', '--seeds', '1', '--sb3-timesteps', '64', '--workers', '1', '--out', 'o'])", "rllib"),
     ],
 )  # fmt: skip
 def test_a_missing_optional_package_is_reported_with_the_extra_that_installs_it(module, code, extra, tmp_path):
