@@ -126,7 +126,7 @@ class RLlibPolicy:
         from ray.rllib.core import COMPONENT_LEARNER, COMPONENT_LEARNER_GROUP, COMPONENT_RL_MODULE, DEFAULT_MODULE_ID
         from ray.rllib.core.rl_module.rl_module import RLModule
 
-        path = Path(checkpoint)
+        path = Path(checkpoint).resolve()  # (RLlib reads a relative path as a URI without scheme)
         if not path.is_dir():
             raise FileNotFoundError(f"{path}: no such checkpoint folder")
         module_dir = path / COMPONENT_LEARNER_GROUP / COMPONENT_LEARNER / COMPONENT_RL_MODULE / DEFAULT_MODULE_ID
@@ -285,7 +285,7 @@ def _save_checkpoint(algo, path: Path) -> None:
     """``algo.save_to_path`` into a sibling folder, then renamed onto ``path``: a reader never sees half of one."""
     tmp = path.with_name(path.name + ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
-    algo.save_to_path(str(tmp))
+    algo.save_to_path(str(tmp.resolve()))  # an absolute path: RLlib reads a relative one as a URI without scheme
     shutil.rmtree(path, ignore_errors=True)
     os.replace(tmp, path)
 

@@ -28,8 +28,9 @@ from .jobs import AGENTS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
-    "a smoke run: agents pi, hdp, grhdp, pod, lqr and ppo only (ppo in each --train-on mode), one seed, an SB3 "
-    "budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; about 35 s per scenario on 2 cores"
+    "a smoke run: agents pi, hdp, grhdp, pod, lqr and ppo only (ppo in each --train-on mode; rllib-ppo too when "
+    "named), one seed, an SB3 budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; about "
+    "35 s per scenario on 2 cores"
 )
 
 
@@ -107,7 +108,8 @@ def compare(argv: list[str] | None = None) -> int:
         if v is not None and v < (0 if name == "sb3_seeds" else 1):
             ap.error(f"--{name.replace('_', '-')} must be positive, got {v}")
     if args.quick:
-        args.agents = [a for a in args.agents if a in ("pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn")]
+        keep = ("pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn") + RLLIB_AGENTS  # (rllib-ppo only if named)
+        args.agents = [a for a in args.agents if a in keep]
         args.seeds, args.sb3_seeds = 1, 1
         args.sb3_timesteps = min(args.sb3_timesteps or 1024, 1024)
         args.n_test = min(args.n_test or 2, 2)

@@ -22,6 +22,7 @@ QUICK = {
     "wind-grid-bench compare": "--quick",
     "wind-grid-bench perf": "--quick",
     "python -m agents.train_sb3": "--timesteps 512",
+    "python -m agents.train_rllib": "--timesteps 256",
     "python -m rl_zoo3.train": "-n 64 --hyperparams n_envs:1 n_steps:64 batch_size:64",
     "python benchmarks/perf_sim.py": "--repeat 1 --batch 8",
     "python benchmarks/perf_envs.py": "--steps 20 --num-envs 16",
@@ -31,6 +32,9 @@ QUICK = {
     "python benchmarks/adp_cartpole.py": "--runs 2 --max-trials 3 --steps 50 --noise none --workers 1",
     "python benchmarks/adp_power_ablation.py": "--seeds 1 --rows power-system --workers 1",
 }
+#: README commands that need an extra outside ``dev``: a part of the command -> the module that extra brings
+#: (tests/test_readme.py runs them in a test of their own, skipped only when the module is not installed)
+NEEDS = {"agents.train_rllib": "ray.rllib", "rllib-ppo": "ray.rllib"}
 #: placeholders of the README's commands -> what the test puts there (it saves a GrHDP checkpoint as grhdp.ckpt)
 PLACEHOLDERS = {"COMMAND": "compare", "MODEL": "grhdp.ckpt"}
 #: the README's full comparison (Results) runs, in its smoke form, once per test session for two tests
@@ -92,6 +96,11 @@ def quick_form(command: str) -> str:
     for name, value in PLACEHOLDERS.items():
         command = re.sub(rf"\b{name}\b", value, command)
     return command
+
+
+def needs(command: str) -> str | None:
+    """The module outside ``dev`` that ``command`` needs (see :data:`NEEDS`), or None."""
+    return next((module for part, module in NEEDS.items() if part in command), None)
 
 
 def is_install(part: str) -> bool:

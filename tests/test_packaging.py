@@ -133,7 +133,8 @@ def _ignored(path: str, patterns: list[str]) -> bool:
 
 
 @pytest.mark.parametrize("path", ["bench_out/report.md", "bench_full/results/a.json", "traj.csv", "grhdp.ckpt",
-                                  "out/s1.csv", "runs/ppo/model.zip", "logs/ppo/x"])  # fmt: skip
+                                  "out/s1.csv", "runs/ppo/model.zip", "logs/ppo/x",
+                                  "bench_rllib/report.md"])  # fmt: skip
 def test_the_work_tree_ignores_what_the_readme_commands_write(path):
     lines = (ROOT / ".gitignore").read_text().splitlines()
     patterns = [ln.strip() for ln in lines if ln.strip() and not ln.startswith("#")]

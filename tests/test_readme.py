@@ -50,15 +50,16 @@ def test_the_readme_states_the_smoke_form_of_each_long_command():
     assert rc.is_install(one[0]) and '".[sb3]"' in one[0] and rc.is_install(two[0]) and '".[dev]"' in two[0]
 
 
-def _shell_commands() -> list[str]:
+def _shell_commands(extra: bool = False) -> list[str]:
     """Every command the test runs itself (the install and pytest steps are .ci/run's, the Results one the
-    fixture's), in its smoke form."""
+    fixture's), in its smoke form; with ``extra``, instead, those that need an extra outside ``dev``
+    (``readme_commands.NEEDS``)."""
     out = []
     for line in rc.block_commands() + rc.inline_commands():
         if line == rc.RESULTS_COMMAND:
             continue
         for part in rc.steps(line):
-            if rc.is_install(part) or part.endswith("python -m pytest"):
+            if rc.is_install(part) or part.endswith("python -m pytest") or (rc.needs(part) is None) == extra:
                 continue
             cmd = rc.quick_form(part)
             if cmd not in out:
@@ -94,3 +95,17 @@ def test_every_shell_command_of_the_readme_runs(tmp_path, quick_comparison):
     out, proc = quick_comparison
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert (out / "report.md").is_file()
+
+
+def test_the_readme_commands_that_need_the_rllib_extra_run_where_it_is_installed(tmp_path):
+    """The RLlib commands (``pip install -e ".[rllib]"``, not in ``dev``): skipped only without ray[rllib]."""
+    commands = _shell_commands(extra=True)
+    assert any("agents.train_rllib" in c for c in commands) and any("rllib-ppo" in c for c in commands)
+    pytest.importorskip("ray.rllib")
+    for name in ("agents", "benchmarks"):
+        (tmp_path / name).symlink_to(rc.ROOT / name)
+    for cmd in commands:  # one after the other: each starts its own local Ray instance
+        proc = _run(cmd, tmp_path)
+        assert proc.returncode == 0, f"$ {cmd}\n{proc.stdout[-1500:]}\n{proc.stderr[-3000:]}"
+    assert (tmp_path / "runs/rllib_ppo_TwoAreaRandom-v0/evaluation.json").is_file()
+    assert (tmp_path / "bench_rllib/report.md").is_file()
