@@ -5,8 +5,8 @@ Commands (``wind-grid-bench COMMAND --help`` for each one's options):
 * ``compare``: agents x scenarios x seeds; writes ``<out>/results/<agent>__<scenario>__s<seed>.json`` (one per job,
   atomically), ``<out>/traces/*.npz``, ``<out>/report.md``, ``<out>/summary.json`` and ``<out>/figures/*.png``.
   Re-running with the same ``--out`` skips finished jobs.
-* ``evaluate``: one saved SB3 model (``model.zip``), ADP checkpoint or the PI baseline on a scenario, with the
-  report's metrics.
+* ``evaluate``: one saved SB3 model (``model.zip``), RLlib checkpoint folder, ADP checkpoint or the PI baseline on
+  a scenario, with the report's metrics.
 * ``perf``: the performance suite (engine, envs, agents) with a summary table of ratios.
 * ``warmup``: compile every kernel (engine, env, agents) once; numba caches them on disk.
 """
@@ -150,7 +150,8 @@ def _sb3_algorithm(path: Path) -> str:
 
 
 def load_controller(model: str, algo: str | None = None, frozen: bool = False):
-    """``(name, env -> controller)`` for ``wind-grid-bench evaluate``: ``pi`` (the PI baseline), an SB3 model
+    """``(name, env -> controller)`` for ``wind-grid-bench evaluate``: ``pi`` (the PI baseline), an RLlib
+    checkpoint folder (``rllib-ppo``: ``models/<train_key>/checkpoint``, the ``rllib`` extra), an SB3 model
     zip (``algo`` ppo/sac/td3, else read from the zip) or an ADP checkpoint (GrHDP or HDP from its header).
 
     An ADP agent adapts online from the checkpoint's weights (restored for every episode) unless ``frozen``, when
@@ -164,8 +165,19 @@ def load_controller(model: str, algo: str | None = None, frozen: bool = False):
     if model == "pi":
         return "pi", PIBaseline
     path = Path(model)
+    if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
+        from agents.train_rllib import RLlibPolicy
+
+        rllib_policy = RLlibPolicy.load(path)
+
+        def rllib_controller(env):
+            rllib_policy.check_env(env)
+            return PolicyController(rllib_policy)
+
+        return "rllib-ppo", rllib_controller
     if not path.is_file():
-        raise FileNotFoundError(f"MODEL {model!r}: no such file (give 'pi', an SB3 model.zip or an ADP checkpoint)")
+        raise FileNotFoundError(f"MODEL {model!r}: no such file (give 'pi', an SB3 model.zip, an RLlib checkpoint "
+                                "folder or an ADP checkpoint)")  # fmt: skip
     adp = checkpoint_algorithm(path)  # (an ADP checkpoint's payload is a zip too: read its header first)
     if adp is None and zipfile.is_zipfile(path):
         algo = algo or _sb3_algorithm(path)
@@ -214,7 +226,8 @@ def evaluate_cmd(argv: list[str] | None = None) -> int:
         prog="wind-grid-bench evaluate",
         description="Evaluate a saved agent on a scenario and print the report's metrics.",
     )
-    ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3) or a GrHDP/HDP checkpoint")
+    ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3), an RLlib checkpoint "
+                    "folder (rllib-ppo) or a GrHDP/HDP checkpoint")  # fmt: skip
     ap.add_argument("--scenario", choices=list(SCENARIOS), default="two-area-1",
                     help="the scenario (default two-area-1; random-test = the held-out test split)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="env seed (default 0)")

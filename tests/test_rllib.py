@@ -88,6 +88,17 @@ def test_the_policy_refuses_an_env_with_other_spaces_naming_them(trained):
         RLlibPolicy.load(out / "checkpoint").check_env(gym.make("WindGrid/Zhangdong-v0"))
 
 
+def test_evaluate_runs_an_rllib_checkpoint_and_refuses_it_on_other_spaces(trained, tmp_path, capsys):
+    out, res = trained
+    assert bench_main(["evaluate", str(out / "checkpoint"), "--json", str(tmp_path / "m.json")]) == 0
+    assert capsys.readouterr().out.startswith("rllib-ppo (")
+    metrics = json.loads((tmp_path / "m.json").read_text())["metrics"]
+    assert metrics["cost"] == pytest.approx(res["post_fault_cost_trained"], rel=1e-9)
+    assert bench_main(["evaluate", str(out / "checkpoint"), "--scenario", "zhangdong"]) == 2
+    err = capsys.readouterr().err
+    assert "error: the policy was trained on observation space" in err and "the env has" in err
+
+
 def test_compare_trains_rllib_ppo_on_a_local_ray_and_evaluates_it_end_to_end(tmp_path, capsys):
     out = tmp_path / "bench"
     argv = ["compare", "--agents", "rllib-ppo,pi", "--ray-address", "local", "--scenarios", "two-area-1",
