@@ -92,11 +92,12 @@ def make_env(config: dict):
 
 def init_ray(address: str | None = None):
     """Connect to Ray unless this process already is: ``auto`` or ``HOST:PORT`` joins a running cluster, ``local``
-    or None starts an instance on this machine (one per process; a second ``ray.init`` would fail)."""
+    or None starts an instance on this machine (one per process; a second ``ray.init`` would fail), as Ray's
+    ``address="local"``: a new one even where another cluster is running or ``RAY_ADDRESS`` is set."""
     ray = require("ray", "agents.train_rllib")
     if not ray.is_initialized():
         if address in (None, "local"):
-            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
+            ray.init(address="local", num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
     return ray

@@ -163,11 +163,15 @@ def _pool_pass(fn, items, out: Path, workers: int, ctx, bar) -> list:
 
 
 def _init_ray(address: str):
-    """This process's connection to Ray (one per process): ``local`` starts an instance, else join ``address``."""
+    """This process's connection to Ray (one per process): ``local`` starts an instance, else join ``address``.
+
+    ``local`` is passed on as Ray's ``address="local"``: a new instance even where ``RAY_ADDRESS`` is set or another
+    cluster on this machine left ``/tmp/ray/ray_current_cluster`` (with no address Ray joins that one, and refuses
+    ``num_cpus`` for it)."""
     ray = require("ray", "--ray-address")
     if not ray.is_initialized():
         if address == "local":
-            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
+            ray.init(address="local", num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
     return ray

@@ -11,6 +11,14 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -120,3 +128,48 @@ def test_compare_trains_rllib_ppo_on_a_local_ray_and_evaluates_it_end_to_end(tmp
         assert "0 jobs run, 2 skipped (done before), 0 SB3/RLlib models trained" in capsys.readouterr().out
     finally:
         ray.shutdown()
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def test_compare_trains_rllib_ppo_on_a_running_ray_cluster_given_as_host_port(tmp_path):
+    """A head node started apart (``ray start --head`` on this machine's loopback, as on a cluster's head), joined
+    by ``--ray-address HOST:PORT``: the env-runner actor is the cluster's, the driver is this process."""
+    port = _free_port()
+    # its own temp dir: the head writes its address there, not into /tmp/ray/ray_current_cluster, which every
+    # address-less ray.init on this machine would join (a short path: Ray's unix sockets live in it)
+    temp_dir = tempfile.mkdtemp(prefix="ray_", dir="/tmp")
+    head = subprocess.Popen([sys.executable, "-m", "ray.scripts.scripts", "start", "--head", "--block",
+                             "--node-ip-address", "127.0.0.1", "--port", str(port), "--num-cpus", "2",
+                             "--temp-dir", temp_dir, "--include-dashboard=false", "--disable-usage-stats"],
+                            env={**os.environ, "OMP_NUM_THREADS": "1"}, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
+    out = tmp_path / "bench"
+    try:
+        deadline = time.monotonic() + 120
+        while True:  # until the head's GCS answers
+            try:
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            except OSError:
+                assert head.poll() is None and time.monotonic() < deadline, "ray start --head did not come up"
+                time.sleep(1)
+        address = f"127.0.0.1:{port}"
+        argv = ["compare", "--agents", "rllib-ppo", "--ray-address", address, "--scenarios", "two-area-1",
+                "--seeds", "1", "--sb3-timesteps", str(BUDGET), "--out", str(out)]  # fmt: skip
+        assert bench_main(argv) == 0
+        # the driver joined that cluster (its GCS port; Ray names the node by its own interface address)
+        assert ray.get_runtime_context().gcs_address.rsplit(":", 1)[1] == str(port)
+        model = out / "models" / f"rllib-ppo__TwoAreaRandom-v0__s0__n{BUDGET}"
+        ev = json.loads((model / "evaluation.json").read_text())
+        assert ev["ray_address"] == address and ev["vector_env"] == ["WindGridVectorEnv"]
+        assert (out / "results" / "rllib-ppo__two-area-1__s0.json").is_file()
+    finally:
+        ray.shutdown()
+        head.send_signal(signal.SIGTERM)  # ray start --block stops the processes it started
+        head.wait(timeout=60)
+        shutil.rmtree(temp_dir, ignore_errors=True)
