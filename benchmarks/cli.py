@@ -5,8 +5,8 @@ Commands (``wind-grid-bench COMMAND --help`` for each one's options):
 * ``compare``: agents x scenarios x seeds; writes ``<out>/results/<agent>__<scenario>__s<seed>.json`` (one per job,
   atomically), ``<out>/traces/*.npz``, ``<out>/report.md``, ``<out>/summary.json`` and ``<out>/figures/*.png``.
   Re-running with the same ``--out`` skips finished jobs.
-* ``evaluate``: one saved SB3 model (``model.zip``), ADP checkpoint or the PI baseline on a scenario, with the
-  report's metrics.
+* ``evaluate``: one saved SB3 model (``model.zip``), RLlib checkpoint folder, ADP checkpoint or the PI baseline on
+  a scenario, with the report's metrics.
 * ``perf``: the performance suite (engine, envs, agents) with a summary table of ratios.
 * ``warmup``: compile every kernel (engine, env, agents) once; numba caches them on disk.
 """
@@ -24,12 +24,13 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import AGENTS, FAMILY_AGENTS, SB3_AGENTS, SCENARIOS, Job
+from .jobs import AGENTS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS, Job
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
-    "a smoke run: agents pi, hdp, grhdp, pod, lqr and ppo only (ppo in each --train-on mode), one seed, an SB3 "
-    "budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; about 35 s per scenario on 2 cores"
+    "a smoke run: agents pi, hdp, grhdp, pod, lqr and ppo only (ppo in each --train-on mode; rllib-ppo too when "
+    "named), one seed, an SB3 budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; about "
+    "35 s per scenario on 2 cores"
 )
 
 
@@ -62,8 +63,9 @@ def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int
         for agent in agents:
             if agent.endswith("-scn") and scen == "random-test":
                 continue
-            n = sb3_seeds if agent in SB3_AGENTS else seeds
-            jobs += [Job(agent, scen, s, sb3_timesteps if agent in SB3_AGENTS else None, n_test) for s in range(n)]
+            trained = agent in TRAINED_AGENTS
+            n = sb3_seeds if trained else seeds
+            jobs += [Job(agent, scen, s, sb3_timesteps if trained else None, n_test) for s in range(n)]
     return jobs
 
 
@@ -72,8 +74,10 @@ def compare_parser() -> argparse.ArgumentParser:
         prog="wind-grid-bench compare",
         description="The paper's comparison: every agent on every scenario over seeds, a report and the figures.",
     )
-    ap.add_argument("--agents", type=lambda v: _csv(v, AGENTS, "agents"), default=list(AGENTS), metavar="LIST",
-                    help=f"comma-separated agents, from {','.join(AGENTS)} (default: all)")  # fmt: skip
+    default = [a for a in AGENTS if a not in RLLIB_AGENTS]  # those need the rllib extra: asked for by name
+    ap.add_argument("--agents", type=lambda v: _csv(v, AGENTS, "agents"), default=default, metavar="LIST",
+                    help=f"comma-separated agents, from {','.join(AGENTS)} (default: all but "
+                    f"{','.join(RLLIB_AGENTS)}, which needs the rllib extra)")  # fmt: skip
     ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"), default=list(SCENARIOS),
                     metavar="LIST", help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: all; "
                     "random-test = the held-out test split of WindGrid/TwoAreaRandom-v0)")  # fmt: skip
@@ -82,13 +86,16 @@ def compare_parser() -> argparse.ArgumentParser:
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
                     "on it: agents ppo-scn, sac-scn, td3-scn) or both, comma-separated (default family)")  # fmt: skip
     ap.add_argument("--seeds", type=int, default=5, help="seeds of pi/hdp/grhdp (default 5)")
-    ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3 (default 1)")
-    ap.add_argument("--sb3-timesteps", type=int, default=None, help="SB3 training budget (default: the yaml's)")
+    ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3/rllib-ppo (default 1)")
+    ap.add_argument("--sb3-timesteps", type=int, default=None,
+                    help="training budget of the SB3 and RLlib agents (default: their yaml's)")  # fmt: skip
     ap.add_argument("--n-test", type=int, default=None, help="random-test: first N test scenarios (default all)")
     ap.add_argument("--out", type=Path, default=Path("bench_out"),
                     help="output folder; a re-run skips its finished jobs (default bench_out)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=None, help="local processes (default: the CPU count)")
-    ap.add_argument("--ray-address", default=None, help="run on Ray: 'auto', HOST:PORT, or 'local' (start one)")
+    ap.add_argument("--ray-address", default=None,
+                    help="run on Ray: 'auto', HOST:PORT, or 'local' (start one); rllib-ppo then trains on that "
+                    "cluster (its env runners are Ray actors there)")  # fmt: skip
     ap.add_argument("--quick", action="store_true", help=QUICK_HELP)
     return ap
 
@@ -101,7 +108,8 @@ def compare(argv: list[str] | None = None) -> int:
         if v is not None and v < (0 if name == "sb3_seeds" else 1):
             ap.error(f"--{name.replace('_', '-')} must be positive, got {v}")
     if args.quick:
-        args.agents = [a for a in args.agents if a in ("pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn")]
+        keep = ("pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn") + RLLIB_AGENTS  # (rllib-ppo only if named)
+        args.agents = [a for a in args.agents if a in keep]
         args.seeds, args.sb3_seeds = 1, 1
         args.sb3_timesteps = min(args.sb3_timesteps or 1024, 1024)
         args.n_test = min(args.n_test or 2, 2)
@@ -120,7 +128,8 @@ def compare(argv: list[str] | None = None) -> int:
             "wall time of this run": f"{wall:.0f} s on {os.cpu_count()} cores"}  # fmt: skip
     figs = make_figures(args.out)
     report = write_report(args.out, meta, figures=figs)
-    print(f"{stats['ran']} jobs run, {stats['skipped']} skipped (done before), {stats['trained']} SB3 models trained")
+    print(f"{stats['ran']} jobs run, {stats['skipped']} skipped (done before), {stats['trained']} SB3/RLlib models "
+          "trained")  # fmt: skip
     print(f"report: {report}")
     print(f"figures: {', '.join(str(f) for f in figs) or 'none (no traces of the paper scenarios)'}")
     return 0
@@ -141,7 +150,8 @@ def _sb3_algorithm(path: Path) -> str:
 
 
 def load_controller(model: str, algo: str | None = None, frozen: bool = False):
-    """``(name, env -> controller)`` for ``wind-grid-bench evaluate``: ``pi`` (the PI baseline), an SB3 model
+    """``(name, env -> controller)`` for ``wind-grid-bench evaluate``: ``pi`` (the PI baseline), an RLlib
+    checkpoint folder (``rllib-ppo``: ``models/<train_key>/checkpoint``, the ``rllib`` extra), an SB3 model
     zip (``algo`` ppo/sac/td3, else read from the zip) or an ADP checkpoint (GrHDP or HDP from its header).
 
     An ADP agent adapts online from the checkpoint's weights (restored for every episode) unless ``frozen``, when
@@ -155,8 +165,19 @@ def load_controller(model: str, algo: str | None = None, frozen: bool = False):
     if model == "pi":
         return "pi", PIBaseline
     path = Path(model)
+    if path.is_dir() and (path / "rllib_checkpoint.json").is_file():
+        from agents.train_rllib import RLlibPolicy
+
+        rllib_policy = RLlibPolicy.load(path)
+
+        def rllib_controller(env):
+            rllib_policy.check_env(env)
+            return PolicyController(rllib_policy)
+
+        return "rllib-ppo", rllib_controller
     if not path.is_file():
-        raise FileNotFoundError(f"MODEL {model!r}: no such file (give 'pi', an SB3 model.zip or an ADP checkpoint)")
+        raise FileNotFoundError(f"MODEL {model!r}: no such file (give 'pi', an SB3 model.zip, an RLlib checkpoint "
+                                "folder or an ADP checkpoint)")  # fmt: skip
     adp = checkpoint_algorithm(path)  # (an ADP checkpoint's payload is a zip too: read its header first)
     if adp is None and zipfile.is_zipfile(path):
         algo = algo or _sb3_algorithm(path)
@@ -205,7 +226,8 @@ def evaluate_cmd(argv: list[str] | None = None) -> int:
         prog="wind-grid-bench evaluate",
         description="Evaluate a saved agent on a scenario and print the report's metrics.",
     )
-    ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3) or a GrHDP/HDP checkpoint")
+    ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3), an RLlib checkpoint "
+                    "folder (rllib-ppo) or a GrHDP/HDP checkpoint")  # fmt: skip
     ap.add_argument("--scenario", choices=list(SCENARIOS), default="two-area-1",
                     help="the scenario (default two-area-1; random-test = the held-out test split)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="env seed (default 0)")

@@ -89,6 +89,9 @@ def test_the_extra_of_readme_command_1_installs_every_module_its_main_job_import
          "'two-area-1', '--seeds', '1', '--sb3-timesteps', '64', '--workers', '1', '--out', 'o'])", "sb3"),
         ("ray", "from benchmarks.jobs import Job; from benchmarks.runner import run_jobs; "
          "run_jobs([Job('pi', 'two-area-1', 0)], 'o', ray_address='local')", "ray"),
+        ("ray.rllib", "from agents.train_rllib import train; train('WindGrid/TwoAreaRandom-v0', 'o', 64)", "rllib"),
+        ("ray.rllib", "from benchmarks.cli import main; main(['compare', '--agents', 'rllib-ppo', '--scenarios', "
+         "'two-area-1', '--seeds', '1', '--sb3-timesteps', '64', '--workers', '1', '--out', 'o'])", "rllib"),
     ],
 )  # fmt: skip
 def test_a_missing_optional_package_is_reported_with_the_extra_that_installs_it(module, code, extra, tmp_path):
@@ -130,7 +133,8 @@ def _ignored(path: str, patterns: list[str]) -> bool:
 
 
 @pytest.mark.parametrize("path", ["bench_out/report.md", "bench_full/results/a.json", "traj.csv", "grhdp.ckpt",
-                                  "out/s1.csv", "runs/ppo/model.zip", "logs/ppo/x"])  # fmt: skip
+                                  "out/s1.csv", "runs/ppo/model.zip", "logs/ppo/x",
+                                  "bench_rllib/report.md"])  # fmt: skip
 def test_the_work_tree_ignores_what_the_readme_commands_write(path):
     lines = (ROOT / ".gitignore").read_text().splitlines()
     patterns = [ln.strip() for ln in lines if ln.strip() and not ln.startswith("#")]
