@@ -63,15 +63,17 @@ def test_quick_compare_trains_sb3_in_both_modes_with_a_learning_curve_each(quick
     out, proc = quick_comparison
     assert proc.returncode == 0, proc.stderr[-3000:]
     trained = {d.name.split("__")[1] for d in (out / "models").iterdir() if (d / "model.zip").exists()}
-    assert trained == {"TwoAreaRandom-v0", "ZhangdongRandom-v0", "TwoArea-v0", "TwoAreaS2-v0", "Zhangdong-v0"}
+    assert trained == {"TwoAreaRandom-v0", "ZhangdongRandom-v0", "TwoArea-v0", "TwoAreaWeak-v0", "Zhangdong-v0"}
     for d in (out / "models").iterdir():
         with open(d / "learning_curve.csv") as f:
             rows = list(csv.DictReader(f))
         assert rows and all(math.isfinite(float(r["post_fault_cost"])) for r in rows), d.name
         assert float(rows[-1]["timesteps"]) == json.loads((d / "evaluation.json").read_text())["timesteps"]
     report = (out / "report.md").read_text()
-    assert "| ppo | PPO on the random train split | 1024 |" in report
-    assert "| ppo-scn | PPO on its paper scenario | 1024 |" in report
+    for learns in ("ppo \\| PPO on the random train split", "ppo-scn \\| PPO on its paper scenario"):
+        row = rf"\| {learns} \| (\d+) \|"
+        m = re.search(row, report)
+        assert m and int(m.group(1)) >= 1024, row  # PPO trains whole rollouts: at least the 1,024-step budget
     assert "| lqr | the linearised model (oracle: full state) | 0 |" in report
 
 
