@@ -223,6 +223,10 @@ def train(
     runners = int(hp["num_env_runners"] if num_env_runners is None else num_env_runners)
     n_envs = int(hp["num_envs_per_env_runner"])
     batch = _train_batch(hp, budget, runners)
+    # compile the engine's kernels here first (numba caches them on disk): an env runner actor that compiles them
+    # itself on a cold cache (a fresh clone: about 100 s) outlasts RLlib's sample timeout, and its first
+    # iterations come back without any env steps
+    make_env({"env_id": env_id, "num_envs": 1}).reset(seed=seed)
     init_ray(ray_address)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -245,8 +249,9 @@ def train(
         t0 = time.perf_counter()
         while trained < budget:
             res = algo.train()
-            trained = int(res[ENV_RUNNER_RESULTS][NUM_ENV_STEPS_SAMPLED_LIFETIME])
-            ret = res[ENV_RUNNER_RESULTS].get("episode_return_mean", float("nan"))
+            runner_stats = res.get(ENV_RUNNER_RESULTS, {})  # absent after an iteration that sampled nothing
+            trained = int(runner_stats.get(NUM_ENV_STEPS_SAMPLED_LIFETIME, trained))
+            ret = runner_stats.get("episode_return_mean", float("nan"))
             rows.append((len(rows) + 1, trained, time.perf_counter() - t0, ret))
             if stdout_log:
                 print(f"iteration {len(rows)}: {trained} env steps, {rows[-1][2]:.1f} s, "
