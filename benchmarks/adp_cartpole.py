@@ -30,6 +30,11 @@ Published (He 2012 Table 2; the HDP columns there are Si & Wang's own results): 
 GrHDP noise-free 100 % / 13.7, uniform 5 % actuator 100 % / 16.1, 10 % actuator 100 % / 20.6, uniform 5 %
 sensor 100 % / 12.6, 10 % sensor 100 % / 14.4; HDP 100 % / 6, 8, 14, 32, 54.
 
+Measured with the defaults (100 runs per row, seeds 0-99, 1,000-trial budget; success / mean / median trials):
+GrHDP noise-free 96 % / 49.2 / 3.5, actuator5 55 % / 167.5 / 49; HDP noise-free 100 % / 33.7 / 6.0, actuator5
+69 % / 124.7 / 27. Under actuator noise the failed runs balance for 230-290 steps per trial on average but not
+6,000; 8 of GrHDP's lock into a constant push (trials of 9 steps).
+
 Conventions tried on the way to the agents' defaults (screens of 10-40 runs, seeds from 0, He 2012 initial
 states, 200-300 trial budget unless stated; "x/n" = runs that balanced the pole, mean trials of those):
 
