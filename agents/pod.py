@@ -52,6 +52,20 @@ def channel_from_settings(ch: dict) -> tuple[str, str, PODParams]:
     return str(ch["input"]), str(ch["output"]), p
 
 
+def action_unit_channels(case: str, output_names, action_limits_pu, settings_path=SETTINGS_PATH) -> list[tuple]:
+    """The settings' channels of ``case`` in the env's action units, as :mod:`agents.linear_control`'s closed-loop
+    functions take them: (PODParams with gain and limit divided by the output's action limit, action index, index
+    of the input in ``output_names`` (a :class:`~wind_grid_envs.sim.modal.LinearModel`'s), input scale 1)."""
+    out = []
+    for ch in load_settings(settings_path)[case]["channel"]:
+        inp, o, p = channel_from_settings(ch)
+        j = OUTPUTS[o]
+        lim = action_limits_pu[j]
+        pa = PODParams(p.gain / lim, p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit / lim)
+        out.append((pa, j, list(output_names).index(inp), 1.0))
+    return out
+
+
 class POD:
     """Power-oscillation damper with the agents' interface (``reset_trial``, ``step``, ``predict``, ``learn``,
     ``save``, ``load``).

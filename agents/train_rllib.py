@@ -45,11 +45,9 @@ from wind_grid_envs import ENV_IDS
 from wind_grid_envs.optional import require
 
 from .atomic_write import write_atomic
-from .train_sb3 import EVAL_SCENARIO, post_fault_cost
+from .train_sb3 import EVAL_SCENARIO, post_fault_cost, write_record
+from .train_sb3 import load_hyperparams as _load_entry
 
-yaml = require("yaml", "agents.train_rllib")
-
-HERE = Path(__file__).resolve().parent
 ALGO = "rllib-ppo"
 #: keys of the yaml entry that are not PPOConfig.training / env_runners / rl_module arguments
 _ENV_RUNNER_KEYS = ("num_env_runners", "num_envs_per_env_runner")
@@ -64,11 +62,7 @@ def require_rllib(feature: str):
 
 def load_hyperparams(env_id: str) -> dict:
     """The entry of ``env_id`` in ``hyperparams/rllib_ppo.yml``."""
-    path = HERE / "hyperparams" / "rllib_ppo.yml"
-    data = yaml.safe_load(path.read_text())
-    if env_id not in data:
-        raise KeyError(f"{path} has no entry for {env_id}; entries: {sorted(data)}")
-    return dict(data[env_id])
+    return _load_entry("rllib_ppo", env_id)
 
 
 def make_env(config: dict):
@@ -278,13 +272,7 @@ def train(
         "post_fault_cost_trained": cost(),
         "post_fault_cost_pi": post_fault_cost(lambda o: np.zeros(policy.action_space.shape, np.float32), eval_id),
     }  # fmt: skip
-    if curve_points > 0:
-        curve.append((trained, result["post_fault_cost_trained"]))
-        lines = ["timesteps,post_fault_cost"] + [f"{k},{c:.10g}" for k, c in curve]
-        write_atomic(out / "learning_curve.csv", ("\n".join(lines) + "\n").encode())
-        result["learning_curve"] = "learning_curve.csv"
-    write_atomic(out / "evaluation.json", json.dumps(result, indent=2).encode())
-    return result
+    return write_record(out, result, curve if curve_points > 0 else None)
 
 
 def _save_checkpoint(algo, path: Path) -> None:

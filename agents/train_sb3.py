@@ -163,8 +163,14 @@ def train(
         "post_fault_cost_trained": post_fault_cost(lambda o: model.predict(o, deterministic=True)[0], eval_id),
         "post_fault_cost_pi": post_fault_cost(lambda o: np.zeros(venv.action_space.shape, np.float32), eval_id),
     }  # fmt: skip
-    if curve_points > 0:
-        curve.append((trained, result["post_fault_cost_trained"]))
+    return write_record(out, result, curve if curve_points > 0 else None)
+
+
+def write_record(out: Path, result: dict, curve: list | None) -> dict:
+    """Write a training's ``evaluation.json`` (``result``) and, with a ``curve`` of (timesteps, cost) rows, its
+    ``learning_curve.csv`` ending at the trained policy's cost, both atomically; returns ``result``."""
+    if curve is not None:
+        curve.append((result["timesteps"], result["post_fault_cost_trained"]))
         lines = ["timesteps,post_fault_cost"] + [f"{k},{c:.10g}" for k, c in curve]
         write_atomic(out / "learning_curve.csv", ("\n".join(lines) + "\n").encode())
         result["learning_curve"] = "learning_curve.csv"

@@ -10,7 +10,6 @@ import scipy.linalg as sla
 import wind_grid_envs  # noqa: F401
 from agents import LQR, POD, InfoFeed, PIBaseline
 from agents.linear_control import (
-    PODParams,
     closed_loop_mode,
     continuous_closed_loop,
     damping,
@@ -21,7 +20,7 @@ from agents.linear_control import (
     zoh,
 )
 from agents.lqr import REWARD_ANGLE_WEIGHT, REWARD_LAG_WEIGHTS, reward_output_weights
-from agents.pod import OBS_LAYOUT, OUTPUTS, channel_from_settings, load_settings
+from agents.pod import OBS_LAYOUT, action_unit_channels, channel_from_settings, load_settings
 from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import core
 from wind_grid_envs.envs.scenarios import PAPER_SCENARIOS
@@ -67,16 +66,9 @@ def test_linearisation_is_an_equilibrium_before_the_fault_and_not_after_a_trip()
 
 
 def _action_unit_channels(case: str, env):
-    """The settings' channels as (PODParams per action unit, action index, output index of linear_model, 1)."""
+    """The env's linear model and the settings' channels in its action units."""
     lm = env.linear_model()
-    lim = env.action_limits_pu
-    out = []
-    for ch in load_settings()[case]["channel"]:
-        inp, o, p = channel_from_settings(ch)
-        j = OUTPUTS[o]
-        pa = PODParams(p.gain / lim[j], p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit / lim[j])
-        out.append((pa, j, lm.output_names.index(inp), 1.0))
-    return lm, out
+    return lm, action_unit_channels(case, lm.output_names, env.action_limits_pu)
 
 
 @pytest.mark.parametrize("case", list(IDS))

@@ -16,8 +16,8 @@ import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
 from agents import POD, PIBaseline
-from agents.linear_control import PODParams, closed_loop_mode, continuous_closed_loop
-from agents.pod import OUTPUTS, channel_from_settings, load_settings
+from agents.linear_control import closed_loop_mode, continuous_closed_loop
+from agents.pod import action_unit_channels, load_settings
 from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import scenarios
 from wind_grid_envs.sim import CaseError, LineTrip, Simulation, build_system
@@ -68,17 +68,6 @@ def test_pod_input_at_the_steady_state_is_the_envs_reference_signal(case):
         assert abs(system.podp[i, PD_U0] - info["ref"][names[kind]]) < 1e-9, kind
 
 
-def _channels(case: str, lm, limits):
-    """The settings' channels in the env's action units (as tests/test_baselines.py and tune_pod.py build them)."""
-    out = []
-    for ch in load_settings()[case]["channel"]:
-        inp, o, p = channel_from_settings(ch)
-        j = OUTPUTS[o]
-        pa = PODParams(p.gain / limits[j], p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit / limits[j])
-        out.append((pa, j, lm.output_names.index(inp), 1.0))
-    return out
-
-
 @pytest.mark.parametrize("case", list(IDS))
 def test_linearisation_with_the_pod_device_has_the_predicted_closed_loop_modes(case):
     """modal.linearise of the ``pod`` variant against agents.linear_control's continuous closed loop of the env's
@@ -88,7 +77,7 @@ def test_linearisation_with_the_pod_device_has_the_predicted_closed_loop_modes(c
     (S2), 3.0e-11 (Zhangdong) relative; every mode within 1.2e-9 of max(|lambda|, 1)."""
     env = gym.make(IDS[case]).unwrapped
     lm = env.linear_model()
-    chans = _channels(case, lm, env.action_limits_pu)
+    chans = action_unit_channels(case, lm.output_names, env.action_limits_pu)
     re, im = load_settings()[case]["mode_open"]
     eig_open = np.linalg.eigvals(lm.a)
     lam_open = eig_open[np.argmin(np.abs(eig_open - complex(re, im)))]
