@@ -105,6 +105,11 @@ def per_seed(results: list[dict], metric: str = "cost") -> dict:
     return out
 
 
+def _resampled_means(v: np.ndarray, rng, n_boot: int) -> np.ndarray:
+    """``n_boot`` bootstrap means of ``v`` (its values resampled with replacement)."""
+    return v[rng.integers(0, len(v), (n_boot, len(v)))].mean(axis=1)
+
+
 def paired_to_pi(costs: dict, agent: str, n_boot: int = 10000, seed: int = 0) -> dict | None:
     """An agent's cost against PI's, paired over seeds: mean relative change (%), seeds better than PI, and a
     bootstrap 95 % confidence interval of the mean relative change (resampling seeds with replacement, percentile
@@ -119,7 +124,7 @@ def paired_to_pi(costs: dict, agent: str, n_boot: int = 10000, seed: int = 0) ->
         return None
     rel = 100.0 * (v - pi_cost) / pi_cost
     rng = np.random.default_rng(seed)
-    boot = rel[rng.integers(0, len(rel), (n_boot, len(rel)))].mean(axis=1)
+    boot = _resampled_means(rel, rng, n_boot)
     lo, hi = np.percentile(boot, [2.5, 97.5])
     return {"n": len(rel), "mean_pct": float(rel.mean()), "lo_pct": float(lo), "hi_pct": float(hi),
             "better": int(np.sum(v < pi_cost)), "pi_cost": pi_cost}  # fmt: skip
@@ -279,8 +284,7 @@ def claim_test(costs: dict, better: str, worse: str, n_boot: int = 10000, seed: 
     if len(va) == 0 or len(vb) == 0 or vb.mean() == 0:
         return None
     rng = np.random.default_rng(seed)
-    ma = va[rng.integers(0, len(va), (n_boot, len(va)))].mean(axis=1)
-    mb = vb[rng.integers(0, len(vb), (n_boot, len(vb)))].mean(axis=1)
+    ma, mb = _resampled_means(va, rng, n_boot), _resampled_means(vb, rng, n_boot)
     rel = 100.0 * (ma - mb) / mb
     lo, hi = np.percentile(rel, [2.5, 97.5])
     verdict = "supported" if hi < 0 else "contradicted" if lo > 0 else "not resolved"
