@@ -28,8 +28,10 @@ WindGrid/ZhangdongRandom-v0: &zhangdong
 # The fixed paper scenarios (--train-on scenario). Source: rl-zoo3's SAC entry for Pendulum-v1
 # (hyperparams/sac.yml of DLR-RM/rl-baselines3-zoo: learning_rate 1e-3, SB3's other defaults: buffer 1e6, batch
 # 256, tau 0.005, gamma 0.99, one gradient step per env step), with 5e4 steps (95 episodes) instead of 2e4.
+# Departure: 4 envs instead of 1 (one gradient step per vector step, i.e. per 4 env steps): with 1 env a
+# 2e4-step training ran at 11 env steps/s on 2 shared cores (30 min); with 4 envs at ~200 env steps/s.
 WindGrid/TwoArea-v0: &scenario
-  n_envs: 1
+  n_envs: 4
   n_timesteps: !!float 5e4
   policy: 'MlpPolicy'
   learning_rate: !!float 1e-3

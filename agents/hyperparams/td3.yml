@@ -30,8 +30,10 @@ WindGrid/ZhangdongRandom-v0: &zhangdong
 # The fixed paper scenarios (--train-on scenario). Source: rl-zoo3's TD3 entry for Pendulum (hyperparams/td3.yml
 # of DLR-RM/rl-baselines3-zoo: Gaussian action noise of std 0.1, learning_starts 1000, SB3's other defaults), with
 # 5e4 steps (95 episodes).
+# Departure: 4 envs instead of 1 (one gradient step per vector step, i.e. per 4 env steps): with 1 env a
+# 2e4-step training ran at 11 env steps/s on 2 shared cores (30 min); with 4 envs at ~200 env steps/s.
 WindGrid/TwoArea-v0: &scenario
-  n_envs: 1
+  n_envs: 4
   n_timesteps: !!float 5e4
   policy: 'MlpPolicy'
   noise_type: 'normal'
