@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import adp_kernel as K
+from .adp_fused import adapt_fused, workspace_size
 from .atomic_write import write_atomic
 
 FORMAT = "wind_grid_envs.adp"
@@ -138,6 +139,7 @@ class ADPAgent:
         self._j_prev = 0.0
         self._started = False
         self.last_counts = np.zeros(3, np.int64)
+        self._work = None  # the fused update's workspace (:meth:`_workspace`)
         self.weight_history: list[np.ndarray] = []
 
     # -- schedule ----------------------------------------------------------------------------------------------
@@ -177,6 +179,15 @@ class ADPAgent:
             x = x * self.hp["obs_scale"]
         return np.ascontiguousarray(x)
 
+    def _workspace(self) -> tuple[np.ndarray, np.ndarray]:
+        """The buffers of :func:`agents.adp_fused.adapt_fused` for the current weights, made once."""
+        w = self.w
+        n = workspace_size(self.nx, self.m, w["wa1"].shape[0], w["wf1"].shape[0], w["wc1"].shape[0],
+                           self.uses_reference)  # fmt: skip
+        if self._work is None or self._work.shape[0] != n:
+            self._work, self._u = np.empty(n), np.empty(self.m)
+        return self._work, self._u
+
     def _to_action(self, u: np.ndarray) -> np.ndarray:
         return (self._a_mid + self._a_half * u).astype(self.action_space.dtype).reshape(self.action_space.shape)
 
@@ -201,10 +212,11 @@ class ADPAgent:
         la, lf, lc = self.learning_rates()
         hp = self.hp
         r = float(reward) * hp["reward_scale"]
-        j, u = K.adapt(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, r, self._j_prev,
-                       self.uses_reference, hp["alpha"], 0.0, la, lf, lc, hp["n_action_iters"],
-                       hp["n_reference_iters"], hp["n_critic_iters"], hp["tol_action"], hp["tol_reference"],
-                       hp["tol_critic"], hp["cooperative"], hp["s_path"], self.last_counts)  # fmt: skip
+        work, u = self._workspace()
+        j = adapt_fused(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, r, self._j_prev,
+                        self.uses_reference, hp["alpha"], 0.0, la, lf, lc, hp["n_action_iters"],
+                        hp["n_reference_iters"], hp["n_critic_iters"], hp["tol_action"], hp["tol_reference"],
+                        hp["tol_critic"], hp["cooperative"], hp["s_path"], self.last_counts, work, u)  # fmt: skip
         if not (np.isfinite(j) and np.all(np.isfinite(u))):
             raise FloatingPointError(
                 f"{type(self).__name__}: the adaptation diverged (J = {j}) at trial {self.trial}, step "

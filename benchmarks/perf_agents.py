@@ -11,13 +11,17 @@ Usage: ``python benchmarks/perf_agents.py [--steps 200]``
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
 import numpy as np
 from gymnasium import spaces
+from numba import njit
 
 from agents import HDP, GrHDP
+from agents import adp_kernel as K
+from agents.adp_fused import adapt_fused
 
 #: the paper's power-system caps (Sec. VI: Nr/Na/Nc = 100/150/120), where its 0.1 ms figure was measured
 POWER_SYSTEM_CAPS = dict(n_reference_iters=100, n_action_iters=150, n_critic_iters=120)
@@ -27,20 +31,31 @@ AGREE_STEPS = 10
 
 
 def phi(z):
-    return np.tanh(0.5 * z)  # = (1 - e^-z) / (1 + e^-z), as the kernel evaluates it
+    """tanh(z / 2) = (1 - e^-z) / (1 + e^-z), one libm call per element as the kernel makes it (numpy's own
+    vectorised np.tanh rounds differently from libm's in ~28 % of arguments on AVX-512 machines)."""
+    return np.array([math.tanh(v) for v in 0.5 * z])
+
+
+def matvec(w, v):
+    """W v summed over the inputs in index order from 0.0, as the kernel sums (a BLAS dot product reorders the
+    sum, which moves the result by rounding)."""
+    z = np.zeros(w.shape[0])
+    for j in range(w.shape[1]):
+        z = z + w[:, j] * v[j]
+    return z
 
 
 def fwd(w1, w2, inp, bipolar):
     """One net without bias terms (agents/adp_kernel.py)."""
-    h = phi(w1 @ inp)
-    z = w2 @ h
+    h = phi(matvec(w1, inp))
+    z = matvec(w2, h)
     return h, (phi(z) if bipolar else z)
 
 
 def back(w1, w2, inp, h, out, bipolar, g_out):
-    dz2 = g_out * (0.5 * (1 - out**2) if bipolar else 1.0)
-    dz1 = (w2.T @ dz2) * 0.5 * (1 - h**2)
-    return np.outer(dz1, inp), np.outer(dz2, h), w1.T @ dz1
+    dz2 = g_out * (0.5 * (1.0 - out * out) if bipolar else 1.0)
+    dz1 = matvec(w2.T, dz2) * 0.5 * (1.0 - h * h)
+    return np.outer(dz1, inp), np.outer(dz2, h), matvec(w1.T, dz1)
 
 
 def numpy_adapt(w, x, r, j_prev, use_ref, alpha, lr, caps, tols, cooperative=False, s_path=True):
@@ -111,21 +126,86 @@ def numpy_adapt(w, x, r, j_prev, use_ref, alpha, lr, caps, tols, cooperative=Fal
     return j[0], u
 
 
+@njit(cache=True)
+def _tanh_loop(z0, n):
+    """n libm tanh calls on distinct arguments (the per-call cost the adaptation cannot go below)."""
+    acc = 0.0
+    z = z0
+    for _ in range(n):
+        acc += math.tanh(0.5 * z)
+        z += 1e-9
+    return acc
+
+
+def tanh_ns(n=2_000_000, repeat=5) -> float:
+    """Median cost of one compiled libm tanh call, in ns."""
+    _tanh_loop(0.1, 10)
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        _tanh_loop(0.1, n)
+        ts.append(time.perf_counter() - t)
+    return statistics.median(ts) / n * 1e9
+
+
+def tanh_calls(ag, counts) -> int:
+    """Bipolar sigmoids one adaptation evaluates: the first forward pass, then per reference cycle its net and
+    the critic, per critic cycle the critic, per action cycle all three nets (agents/adp_fused.py)."""
+    nh_a, nh_f, nh_c = (ag.w[k].shape[0] for k in ("wa1", "wf1", "wc1"))
+    ref = (nh_f + 1) if ag.uses_reference else 0
+    per_forward = nh_a + ag.m + ref + nh_c
+    it_f, it_c, it_a = (int(c) for c in counts)
+    return per_forward + it_f * (ref + nh_c) + it_c * nh_c + it_a * per_forward
+
+
+def _args(ag, x, r, j_prev):
+    w, hp = ag.w, ag.hp
+    la, lf, lc = ag.learning_rates()
+    return ((w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, r, j_prev, ag.uses_reference,
+             hp["alpha"], 0.0, la, lf, lc, hp["n_action_iters"], hp["n_reference_iters"], hp["n_critic_iters"],
+             hp["tol_action"], hp["tol_reference"], hp["tol_critic"], hp["cooperative"], hp["s_path"]))  # fmt: skip
+
+
 def measure(cls, steps):
+    """Time the agent's step, the previous kernel (agents.adp_kernel.adapt) against the fused one
+    (agents.adp_fused.adapt_fused) interleaved on the same inputs, and the numpy reference; check that all three
+    give the same weights bit for bit."""
     obs, act = spaces.Box(-10, 10, (9,), np.float32), spaces.Box(-1, 1, (2,), np.float32)
     kw = dict(tol_action=0.0, tol_critic=0.0, tol_reference=0.0, seed=0, **POWER_SYSTEM_CAPS)
-    ag = cls(observation_space=obs, action_space=act, **kw)
-    ref = cls(observation_space=obs, action_space=act, **kw)
     rng = np.random.default_rng(0)
     xs = rng.normal(0, 0.5, (steps + 1, 9))
     rs = -np.abs(rng.normal(0, 1, steps + 1))
+    # the agent's step (the fused kernel plus the agent's Python: checks, schedule, action scaling)
+    ag = cls(observation_space=obs, action_space=act, **kw)
     ag.step(xs[0], 0.0)
-    times = []
+    t_agent = []
     for k in range(1, steps + 1):
         t = time.perf_counter()
         ag.step(xs[k], rs[k])
-        times.append(time.perf_counter() - t)
+        t_agent.append(time.perf_counter() - t)
+    # previous vs fused kernel, side by side on copies of the same weights, every step compared bit for bit
+    old, new = cls(observation_space=obs, action_space=act, **kw), cls(observation_space=obs, action_space=act, **kw)
+    old.step(xs[0], 0.0)
+    new.step(xs[0], 0.0)
+    j_old = j_new = old._j_prev
+    c_old, c_new = np.zeros(3, np.int64), np.zeros(3, np.int64)
+    work, u_new = new._workspace()
+    t_old, t_new, identical = [], [], True
+    for k in range(1, steps + 1):
+        a_old = _args(old, xs[k], rs[k], j_old)
+        t = time.perf_counter()
+        j_old, u_old = K.adapt(*a_old, c_old)
+        t_old.append(time.perf_counter() - t)
+        a_new = _args(new, xs[k], rs[k], j_new)
+        t = time.perf_counter()
+        j_new = adapt_fused(*a_new, c_new, work, u_new)
+        t_new.append(time.perf_counter() - t)
+        old.trial_steps += 1
+        new.trial_steps += 1
+        identical &= j_old == j_new and np.array_equal(u_old, u_new) and np.array_equal(c_old, c_new)
+        identical &= all(np.array_equal(old.w[n], new.w[n]) for n in old.w)
     # the numpy reference of the same update, on the same inputs and schedule
+    ref = cls(observation_space=obs, action_space=act, **kw)
     wref = {k: v.copy() for k, v in ref.w.items()}
     ref.step(xs[0], 0.0)
     j_prev = ref._j_prev
@@ -144,7 +224,9 @@ def measure(cls, steps):
     for k in range(1, min(steps, AGREE_STEPS) + 1):
         check.step(xs[k], rs[k])
     diff = max(float(np.max(np.abs(check.w[n] - wref[n]))) for n in wref)
-    return statistics.median(times), statistics.median(times_np), diff, ag.last_counts.copy()
+    med = statistics.median
+    return dict(agent=med(t_agent), old=med(t_old), fused=med(t_new), numpy=med(times_np), diff_numpy=diff,
+                identical=bool(identical), counts=c_new.copy(), tanh_calls=tanh_calls(new, c_new))  # fmt: skip
 
 
 def main(argv=None) -> list[tuple]:
@@ -155,16 +237,23 @@ def main(argv=None) -> list[tuple]:
     print("per-step adaptation at the caps (thresholds 0), n_hidden = 6, 9 inputs, 2 actions")
     rows = []
     for cls in (GrHDP, HDP):
-        t, t_np, diff, counts = measure(cls, args.steps)
+        r = measure(cls, args.steps)
+        t_tanh = tanh_ns()
+        floor = r["tanh_calls"] * t_tanh * 1e-3
         print(
-            f"{cls.__name__:6s} compiled {t * 1e6:8.1f} us median (iterations ref/critic/action {tuple(counts)}); "
-            f"numpy reference {t_np * 1e6:9.1f} us; ratio {t_np / t:6.1f}x; max weight difference {diff:.1e}"
+            f"{cls.__name__:6s} iterations ref/critic/action {tuple(int(c) for c in r['counts'])}\n"
+            f"  kernel: previous {r['old'] * 1e6:7.1f} us, fused {r['fused'] * 1e6:7.1f} us median, ratio "
+            f"{r['old'] / r['fused']:4.2f}x; bit-identical over {args.steps} steps: {r['identical']}\n"
+            f"  agent step (fused kernel + Python) {r['agent'] * 1e6:7.1f} us median; numpy reference "
+            f"{r['numpy'] * 1e6:9.1f} us ({r['numpy'] / r['agent']:5.1f}x the agent), max weight difference "
+            f"{r['diff_numpy']:.1e}\n"
+            f"  floor: {r['tanh_calls']} tanh calls x {t_tanh:.1f} ns (libm, measured now) = {floor:.1f} us"
         )
         rows.append(
             (
                 f"{cls.__name__} adaptation at the caps (us, median)",
-                f"{t * 1e6:.1f}",
-                f"{t_np / t:.1f}x numpy",
+                f"{r['agent'] * 1e6:.1f}",
+                f"{r['old'] / r['fused']:.2f}x previous kernel",
                 "<= 50 us",
             )
         )

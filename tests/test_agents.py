@@ -185,7 +185,8 @@ def test_each_net_adapts_only_within_its_own_cycles():
 @pytest.mark.parametrize("cls", [GrHDP, HDP])
 def test_the_compiled_adaptation_equals_the_numpy_statement_of_the_update(cls, cooperative):
     """benchmarks/perf_agents.py writes the update out with numpy arrays (errors, gradient paths, the order of
-    the three nets, the stopping rules); the kernel must give the same weights, step after step."""
+    the three nets, the stopping rules, the summation order); the agent's fused kernel must give the same
+    weights, bit for bit, step after step."""
     from benchmarks.perf_agents import numpy_adapt
 
     ag = cls(observation_space=OBS, action_space=ACT, seed=3, cooperative=cooperative, tol_critic=1e-4,
@@ -204,7 +205,54 @@ def test_the_compiled_adaptation_equals_the_numpy_statement_of_the_update(cls, c
         ag.step(xs[k], rs[k])
         assert ag.last_counts.sum() > 0
         for n in w:
-            np.testing.assert_allclose(ag.w[n], w[n], rtol=0, atol=1e-12, err_msg=f"{n} after step {k}")
+            np.testing.assert_array_equal(ag.w[n], w[n], err_msg=f"{n} after step {k}")
+
+
+def _kernel_pair(use_ref, seed):
+    rng = np.random.default_rng(seed)
+    nx, nh, m = 9, 6, 2
+    shapes = [(nh, nx), (m, nh), (nh, nx + m), (1, nh), (nh, nx + m + (1 if use_ref else 0)), (1, nh)]
+    w = [np.ascontiguousarray(rng.uniform(-1, 1, sh)) for sh in shapes]
+    return w, [a.copy() for a in w], rng
+
+
+@pytest.mark.parametrize("s_path", [True, False])
+@pytest.mark.parametrize("cooperative", [False, True])
+@pytest.mark.parametrize("use_ref", [True, False])
+@pytest.mark.parametrize("tol", [0.0, 1e-3])
+def test_the_fused_adaptation_is_bit_identical_to_the_reference_kernel(use_ref, cooperative, s_path, tol):
+    """agents.adp_fused.adapt_fused (no allocations, partial sums resumed) against agents.adp_kernel.adapt:
+    the same J, u, iteration counts and weights, bit for bit, over 25 steps, with every option and with
+    thresholds that stop the cycles early as well as at the caps."""
+    from agents.adp_fused import adapt_fused, workspace_size
+
+    w_ref, w_new, rng = _kernel_pair(use_ref, seed=7)
+    work, u = np.empty(workspace_size(9, 2, 6, 6, 6, use_ref)), np.empty(2)
+    c_ref, c_new = np.zeros(3, np.int64), np.zeros(3, np.int64)
+    lr = (0.3, 0.3, 0.3) if tol else (0.01, 0.01, 0.01)
+    j_ref = j_new = 0.1
+    for k in range(25):
+        x, r = rng.normal(0, 0.5, 9), -abs(rng.normal(0, 1))
+        common = (x, r, None, use_ref, 0.95, 0.0, *lr, 150, 100, 120, tol, tol, tol, cooperative, s_path)
+        a_ref = (*common[:2], j_ref, *common[3:])
+        a_new = (*common[:2], j_new, *common[3:])
+        j_ref, u_ref = K.adapt(*w_ref, *a_ref, c_ref)
+        j_new = adapt_fused(*w_new, *a_new, c_new, work, u)
+        assert j_ref == j_new and np.array_equal(u_ref, u) and np.array_equal(c_ref, c_new), k
+        for a, b in zip(w_ref, w_new, strict=True):
+            np.testing.assert_array_equal(a, b, err_msg=f"step {k}")
+
+
+def test_the_fused_adaptation_refuses_a_short_workspace_or_a_mismatched_critic():
+    from agents.adp_fused import adapt_fused, workspace_size
+
+    w, _, _ = _kernel_pair(True, seed=0)
+    args = (np.zeros(9), -1.0, 0.0, True, 0.95, 0.0, 0.1, 0.1, 0.1, 5, 5, 5, 0.0, 0.0, 0.0, False, True)
+    n = workspace_size(9, 2, 6, 6, 6, True)
+    with pytest.raises(ValueError, match="workspace_size"):
+        adapt_fused(*w, *args, np.zeros(3, np.int64), np.empty(n - 1), np.empty(2))
+    with pytest.raises(ValueError, match="critic input"):
+        adapt_fused(*w, *args[:3], False, *args[4:], np.zeros(3, np.int64), np.empty(n), np.empty(2))
 
 
 @pytest.mark.parametrize("cls", [GrHDP, HDP])
