@@ -127,33 +127,50 @@ def andes_wind_measure(repeat):
     return min(inc)
 
 
+#: the step schedule measured by benchmarks/step_schedule.py (coarse multiple, window after each event in s)
+WIND_SCHEDULE = (2, 0.1)
+
+
 def wind_case(repeat, andes_ms, big: int = 256):
-    """Scenario I (two_area_wind_s1, its own fault at 5.0-5.1 s) stepped in 20 ms control intervals."""
+    """Scenario I (two_area_wind_s1, its own fault at 5.0-5.1 s) stepped in 20 ms control intervals, with uniform
+    steps and with the fine/coarse schedule side by side (the same run, interleaved repeats)."""
     system = build_system("two_area_wind_s1")
     h = Simulation(system).h
+    n_c, win = WIND_SCHEDULE
     print(
-        f"\ntwo_area_wind_s1 (3 GENROU + DFIG farm + STATCOM, {system.n_states} states), h = {h * 1e3} ms, "
-        f"20 ms steps through the scenario fault:"
+        f"\ntwo_area_wind_s1 (3 GENROU + DFIG farm + STATCOM, {system.n_states} states), 20 ms steps through the "
+        f"scenario fault; uniform h = {h * 1e3} ms, and the schedule {n_c} x {h * 1e3} ms outside {win} s after "
+        f"each event:"
     )
-    print(f"{'B':>5} {'us per 20 ms step':>18} {'per system':>11} {'x real time':>12} {'x ANDES wind':>13}")
+    print(
+        f"{'B':>5} {'schedule':>9} {'us per 20 ms step':>18} {'per system':>11} {'x real time':>12} "
+        f"{'x ANDES wind':>13} {'x uniform':>10}"
+    )
     out = {}
     for batch in (1, big):
-        sim = Simulation(system, events=system.scenario_events, batch=batch)
-        sim.advance(0.04)
-        best = np.inf
+        sims = {
+            "uniform": Simulation(system, events=system.scenario_events, batch=batch),
+            "schedule": Simulation(system, events=system.scenario_events, batch=batch, coarse_step_multiple=n_c,
+                                   event_window_s=win),
+        }  # fmt: skip
+        best = dict.fromkeys(sims, np.inf)
         n_inc = 500 if batch == 1 else 60
+        for sim in sims.values():
+            sim.advance(0.04)
         for _ in range(repeat if batch == 1 else max(1, repeat // 2)):
-            sim.reset(4.0)
-            t = time.perf_counter()
-            for i in range(1, n_inc + 1):
-                sim.advance(4.0 + 0.02 * i)
-            best = min(best, (time.perf_counter() - t) / n_inc)
-        per_sys = best / batch
-        out[batch] = per_sys
-        print(
-            f"{batch:5d} {best * 1e6:18.1f} {per_sys * 1e6:11.2f} {0.02 / per_sys:12.0f} "
-            f"{andes_ms * 1e-3 / per_sys:13.0f}"
-        )
+            for name, sim in sims.items():
+                sim.reset(4.0)
+                t = time.perf_counter()
+                for i in range(1, n_inc + 1):
+                    sim.advance(4.0 + 0.02 * i)
+                best[name] = min(best[name], (time.perf_counter() - t) / n_inc)
+        for name in sims:
+            per_sys = best[name] / batch
+            out[(batch, name)] = per_sys
+            print(
+                f"{batch:5d} {name:>9} {best[name] * 1e6:18.1f} {per_sys * 1e6:11.2f} {0.02 / per_sys:12.0f} "
+                f"{andes_ms * 1e-3 / per_sys:13.0f} {best['uniform'] / best[name]:10.2f}"
+            )
     return out
 
 
@@ -203,9 +220,10 @@ def main(argv=None) -> list[tuple]:
     andes_w = andes_w if andes_w is not None else ANDES_WIND_QUOTED_MS_PER_20MS
     print(f"\nANDES 2.0 kundur_wtdta1 (WECC wind chain), h = 2 ms ({andes_w_label}): {andes_w:.2f} ms per 20 ms step")
     wind = wind_case(args.repeat, andes_w, big)
+    u1, ub, s1, sb = wind[(1, "uniform")], wind[(big, "uniform")], wind[(1, "schedule")], wind[(big, "schedule")]
     print(
-        f"wind case, B = {big} vs B = 1 per-system throughput: {wind[1] / wind[big]:.1f}x; "
-        f"B = {big} aggregate: {0.02 / wind[big]:.0f}x real time"
+        f"wind case, B = {big} vs B = 1 per-system throughput: {u1 / ub:.1f}x uniform, {s1 / sb:.1f}x schedule; "
+        f"B = {big} aggregate: {0.02 / ub:.0f}x real time uniform, {0.02 / sb:.0f}x schedule"
     )
     print()
     for h in (0.002, 0.005, 0.01):
@@ -225,16 +243,22 @@ def main(argv=None) -> list[tuple]:
         ),
         (f"kundur, h = 5 ms, B = {big} vs B = 1 per-system throughput", "", f"{ms5 / b5[0]:.1f}x", ">= 10x (B = 256)"),
         (
-            "wind case S1, B = 1: real-time factor (20 ms steps)",
-            f"{0.02 / wind[1]:.0f}x",
-            f"{andes_w * 1e-3 / wind[1]:.0f}x ANDES wind",
-            ">= 400x real time",
+            "wind case S1, B = 1: real-time factor (20 ms steps, uniform h)",
+            f"{0.02 / u1:.0f}x",
+            f"{andes_w * 1e-3 / u1:.0f}x ANDES wind",
+            ">= 1,000x real time",
         ),
         (
-            f"wind case S1, B = {big}: aggregate real-time factor",
-            f"{0.02 / wind[big]:.0f}x",
-            f"{wind[1] / wind[big]:.1f}x B = 1",
-            ">= 4000x real time",
+            f"wind case S1, B = 1: real-time factor, schedule {WIND_SCHEDULE[0]} x h outside {WIND_SCHEDULE[1]} s",
+            f"{0.02 / s1:.0f}x",
+            f"{u1 / s1:.2f}x uniform",
+            ">= 1,000x real time",
+        ),
+        (
+            f"wind case S1, B = {big}: aggregate real-time factor (uniform h)",
+            f"{0.02 / ub:.0f}x",
+            f"{u1 / ub:.1f}x B = 1",
+            ">= 10x B = 1",
         ),
     ]
 

@@ -43,11 +43,13 @@ class EnvCore:
 
     def __init__(self, systems, events, kind: str, t_start: float, t_end: float, control_dt: float,
                  h: float | None, dq_max_pu: float, dv_max_pu: float, delay_steps: int, noise_std: float,
-                 max_topologies: int = 0):  # fmt: skip
+                 max_topologies: int = 0, coarse_step_multiple: int | None = None,
+                 event_window_s: float | None = None):  # fmt: skip
         self.kind = kind
         self.B = len(systems)
         self.sim = Simulation(list(systems), events=list(events), h=h, max_topologies=max_topologies,
-                              max_events=max_topologies)  # fmt: skip
+                              max_events=max_topologies, coarse_step_multiple=coarse_step_multiple,
+                              event_window_s=event_window_s)  # fmt: skip
         self.t_start, self.t_end, self.dt = float(t_start), float(t_end), float(control_dt)
         self.n_steps = int(round((self.t_end - self.t_start) / self.dt))
         self.dq_max, self.dv_max = float(dq_max_pu), float(dv_max_pu)

@@ -193,10 +193,15 @@ class WindGridEnv(gym.Env):
 
     ## Arguments
     ``gym.make("WindGrid/TwoArea-v0", control_dt=0.02, h=None, delay_steps=0, noise_std=0.0, dq_max_pu=0.1,
-    dv_max_pu=0.02, fault_bus=None, fault_duration_s=None, render_mode=None, oracle_state=False)``; the random
+    dv_max_pu=0.02, fault_bus=None, fault_duration_s=None, render_mode=None, oracle_state=False,
+    coarse_step_multiple=None, event_window_s=None)``; the random
     envs also take ``split="train"`` or ``"test"`` (a fixed held-out list, never sampled in training).
 
     * ``control_dt``: control interval, s (a multiple of the integration step ``h``; default 20 ms).
+    * ``coarse_step_multiple``, ``event_window_s``: the simulator's step schedule (steps of ``h`` within the
+      window after each fault or switching, ``coarse_step_multiple`` x ``h`` elsewhere;
+      :class:`wind_grid_envs.sim.Simulation`; default: the case file's, uniform steps today). ``2, 0.1`` is the
+      schedule measured by benchmarks/step_schedule.py to stay within 0.5 % of the uniform run.
     * ``delay_steps``: communication delay of the action, in control steps (the paper's practical concern).
     * ``noise_std``: Gaussian measurement noise on the observed signals, pu (seeded by ``reset(seed=...)``).
     * ``fault_bus``, ``fault_duration_s``: move the paper's fault or change its duration (checked at make).
@@ -252,6 +257,8 @@ class WindGridEnv(gym.Env):
         fault_duration_s: float | None = None,
         render_mode: str | None = None,
         oracle_state: bool = False,
+        coarse_step_multiple: int | None = None,
+        event_window_s: float | None = None,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
@@ -287,7 +294,8 @@ class WindGridEnv(gym.Env):
         t_fault = ev[0].t_on_s
         self.kind = "zhangdong" if system.case.name == "zhangdong" else "two_area"
         self.core = EnvCore([system], [ev], self.kind, t_fault - window[0], t_fault + window[1], control_dt, h,
-                            dq_max_pu, dv_max_pu, int(delay_steps), float(noise_std), max_topologies=4)  # fmt: skip
+                            dq_max_pu, dv_max_pu, int(delay_steps), float(noise_std), max_topologies=4,
+                            coarse_step_multiple=coarse_step_multiple, event_window_s=event_window_s)  # fmt: skip
         if abs(control_dt / self.core.sim.h - round(control_dt / self.core.sim.h)) > 1e-9:
             raise ValueError(
                 f"control_dt = {control_dt} s must be a multiple of the integration step {self.core.sim.h} s"

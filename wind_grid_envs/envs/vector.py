@@ -56,7 +56,8 @@ class WindGridVectorEnv(VectorEnv):
         c = t.core
         self.core = EnvCore([e.scenario.system() for e in self.envs], [e.scenario.events() for e in self.envs],
                             t.kind, c.t_start, c.t_end, c.dt, c.sim.h, c.dq_max, c.dv_max, c.delay, c.noise_std,
-                            max_topologies=4)  # fmt: skip
+                            max_topologies=4, coarse_step_multiple=c.sim.coarse_step_multiple,
+                            event_window_s=c.sim.event_window_s)  # fmt: skip
         if max_episode_steps is not None:  # the TimeLimit of a single env, applied by the core's truncation
             self.core.n_steps = min(self.core.n_steps, int(max_episode_steps))
         self._autoreset = np.zeros(self.num_envs, bool)

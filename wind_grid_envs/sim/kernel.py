@@ -214,6 +214,8 @@ def _advance_one(
     t_end,
     h,
     t0,
+    n_coarse,
+    window,
     mtype,
     etype,
     ptype,
@@ -286,7 +288,12 @@ def _advance_one(
             evp[b] += 1
         if tc >= t_end[b] - eps:
             break
-        t_grid = t0 + (kstep[b] + 1) * h
+        # the step: h within ``window`` s after the last event applied, else n_coarse h, ending on the coarse grid
+        # (multiples of n_coarse h from t0), so a run outside the windows takes the same steps whatever came before
+        k_next = kstep[b] + 1
+        if n_coarse > 1 and not (evp[b] > 0 and tc < ev_t[b, evp[b] - 1] + window - eps):
+            k_next = (kstep[b] // n_coarse + 1) * n_coarse
+        t_grid = t0 + k_next * h
         tn = min(t_grid, t_end[b])
         if evp[b] < ev_n[b]:
             tn = min(tn, ev_t[b, evp[b]])
@@ -358,7 +365,7 @@ def _advance_one(
         for i in range(n):
             xb[i] = xn[i]
         if abs(tn - t_grid) <= eps:
-            kstep[b] += 1
+            kstep[b] = k_next
             tn = t_grid
         t[b] = tn
         if not ok:
@@ -385,6 +392,8 @@ def advance_serial(
     t_end,
     h,
     t0,
+    n_coarse,
+    window,
     mtype,
     etype,
     ptype,
@@ -429,6 +438,8 @@ def advance_serial(
             t_end,
             h,
             t0,
+            n_coarse,
+            window,
             mtype,
             etype,
             ptype,
@@ -473,6 +484,8 @@ def advance_parallel(
     t_end,
     h,
     t0,
+    n_coarse,
+    window,
     mtype,
     etype,
     ptype,
@@ -520,6 +533,8 @@ def advance_parallel(
             t_end,
             h,
             t0,
+            n_coarse,
+            window,
             mtype,
             etype,
             ptype,

@@ -254,6 +254,12 @@ class Simulation:
         structure (same machines, models and buses) that may differ in any parameter or operating point.
     :param events: one event list for every system, or a sequence of per-system event lists.
     :param h: integration step, s; default: the case header's ``default_step_s``, else ``DEFAULT_STEP_S``.
+    :param coarse_step_multiple: away from events the step is this many ``h`` (an integer >= 1; default: the
+        header's ``coarse_step_multiple``, else 1). Steps of ``h`` are taken within ``event_window_s`` after
+        every event (fault, clearing, switching), where the converter loops' fast transients live; elsewhere
+        the coarse steps end on the grid t0 + k * coarse_step_multiple * h.
+    :param event_window_s: length of that fine-step window after each event, s (default: the header's
+        ``event_window_s``, else 0).
     :param batch: number of copies when a single system is given.
     :param angle_limit_rad: rotor-angle spread that counts as loss of synchronism.
     :param max_topologies: room for at least this many network topologies per system (for replace_system).
@@ -275,6 +281,8 @@ class Simulation:
         parallel: bool | None = None,
         max_topologies: int = 0,
         max_events: int = 0,
+        coarse_step_multiple: int | None = None,
+        event_window_s: float | None = None,
     ):
         if isinstance(systems, System):
             systems = [systems] * (1 if batch is None else int(batch))
@@ -294,6 +302,16 @@ class Simulation:
         if h is None:
             h = float(s0.case.header.get("default_step_s", DEFAULT_STEP_S))
         self.h = _check_step(h)
+        hd = s0.case.header
+        n_c = hd.get("coarse_step_multiple", 1) if coarse_step_multiple is None else coarse_step_multiple
+        if isinstance(n_c, bool) or not isinstance(n_c, (int, np.integer)) or n_c < 1:
+            raise SimulationError(f"coarse_step_multiple must be an integer >= 1, got {n_c!r}")
+        win = hd.get("event_window_s", 0.0) if event_window_s is None else event_window_s
+        if isinstance(win, bool) or not isinstance(win, (int, float, np.integer, np.floating)):
+            raise SimulationError(f"event_window_s must be a number of seconds, got {win!r}")
+        if not (math.isfinite(float(win)) and float(win) >= 0):
+            raise SimulationError(f"event_window_s must be finite and >= 0, got {win!r}")
+        self.coarse_step_multiple, self.event_window_s = int(n_c), float(win)
         self.angle_limit = float(angle_limit_rad)
         self.parallel = self.B >= PARALLEL_MIN_BATCH if parallel is None else bool(parallel)
         self.mtype, self.etype, self.ptype, self.gtype = s0.mtype, s0.etype, s0.ptype, s0.gtype
@@ -479,7 +497,8 @@ class Simulation:
         rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p = bufs
         self._kernel(
             self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_arr, self.h,
-            self.t0, self.mtype, self.etype, self.ptype, self.gtype, self.mp, self.ep, self.pp, self.gp, self.gen_a,
+            self.t0, self.coarse_step_multiple, self.event_window_s, self.mtype, self.etype, self.ptype, self.gtype,
+            self.mp, self.ep, self.pp, self.gp, self.gen_a,
             self.zaa, self.nl_a, self.nlp, self.dp, self.sp, self.dfig_a, self.stat_a, self.pod_a, self.podp,
             self.ev_t, self.ev_topo,
             self.ev_n, rec_t_arr, rec_x, rec_v, rec_i,
