@@ -12,16 +12,18 @@ SPEED_TOL_PU = 2e-4
 TIE_TOL_FRACTION_OF_RANGE = 0.02
 
 
-@pytest.mark.parametrize("h", [0.002, DEFAULT_STEP_S])
-def test_bus8_fault_speeds_and_tie_power_match_andes_at_every_sample(andes_system, fault8_reference, h):
+@pytest.mark.parametrize("h, coarse", [(0.002, 1), (DEFAULT_STEP_S, 1), (0.002, 5)])
+def test_bus8_fault_speeds_and_tie_power_match_andes_at_every_sample(andes_system, fault8_reference, h, coarse):
+    """Uniform steps, and the step schedule (``coarse`` x h outside 0.1 s after each event)."""
     ref = fault8_reference
-    sim = Simulation(andes_system, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=h)
+    sim = Simulation(andes_system, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=h, coarse_step_multiple=coarse,
+                     event_window_s=0.1)  # fmt: skip
     cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
     assert sim.stable[0]
     worst_speed = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in range(1, 5))
     tie = ref["P_tie_area1to2_total"]
     tie_err = np.max(np.abs(cols["P_tie_area1to2_total"] - tie)) / (tie.max() - tie.min())
-    print(f"h={h}: max |d omega| = {worst_speed:.2e} pu, max |d P_tie| = {tie_err * 100:.3f} % of range")
+    print(f"h={h} x{coarse}: max |d omega| = {worst_speed:.2e} pu, max |d P_tie| = {tie_err * 100:.3f} % of range")
     assert worst_speed < SPEED_TOL_PU
     assert tie_err < TIE_TOL_FRACTION_OF_RANGE
     # the per-line tie flows and the fault-bus voltage dip are right too
