@@ -20,8 +20,12 @@ import wind_grid_envs  # noqa: F401
 ENV_ID = "WindGrid/TwoArea-v0"
 
 
-def single(steps: int) -> float:
-    env = gym.make(ENV_ID)
+#: the step schedule measured by benchmarks/step_schedule.py, as env kwargs
+SCHEDULE = dict(coarse_step_multiple=2, event_window_s=0.1)
+
+
+def single(steps: int, **kwargs) -> float:
+    env = gym.make(ENV_ID, **kwargs)
     env.reset(seed=0)
     a = np.zeros(env.action_space.shape, np.float32)
     for _ in range(20):
@@ -59,15 +63,18 @@ def main(argv=None) -> list[tuple]:
     ap.add_argument("--steps", type=int, default=300)
     args = ap.parse_args(argv)
     s = single(max(args.steps, 500))
+    s_sched = single(max(args.steps, 500), **SCHEDULE)
     nat = vector("native", args.num_envs, args.steps)
     syn = vector("sync", args.num_envs, max(5, args.steps // 10))
     print(f"{ENV_ID}, 20 ms control steps (h = 2.5 ms), zero actions")
     print(f"single env via gym.make:            {s:10.0f} env steps/s   (target 20,000)")
+    print(f"  with the step schedule {SCHEDULE}: {s_sched:10.0f} env steps/s ({s_sched / s:.2f}x)")
     print(f"native vector env, N = {args.num_envs:4d}:      {nat:10.0f} env steps/s   (target 200,000)")
     print(f"SyncVectorEnv, N = {args.num_envs:4d}:          {syn:10.0f} env steps/s")
     print(f"native / SyncVectorEnv:             {nat / syn:10.1f}x   (target 20x)")
     return [
         ("single env, gym.make, TwoArea-v0 (steps/s)", f"{s:.0f}", "", ">= 20,000"),
+        ("single env, gym.make, step schedule (steps/s)", f"{s_sched:.0f}", f"{s_sched / s:.2f}x uniform", ">= 20,000"),
         (
             f"native vector env N = {args.num_envs} (env steps/s)",
             f"{nat:.0f}",
