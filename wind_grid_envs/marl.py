@@ -35,7 +35,7 @@ class WindGridParallelEnv(ParallelEnv):
 
     def __init__(self, scenario: str = "two_area_1", render_mode: str | None = None, **kwargs: Any) -> None:
         self.env = WindGridEnv(scenario=scenario, render_mode=render_mode, **kwargs)
-        if self.env.kind != "two_area" or self.env.action_space.shape[0] != 2:
+        if self.env.core.n_act != 2:  # a farm agent and a STATCOM agent
             raise ValueError("the multi-agent env needs a two-area scenario with a STATCOM")
         self.possible_agents = list(AGENTS)
         self.agents: list[str] = []

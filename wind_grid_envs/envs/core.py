@@ -21,9 +21,9 @@ from dataclasses import replace
 import numpy as np
 
 from ..sim import Simulation
-from ..sim import kernel as K
-from ..sim.layout import DP_DQREF, DS_IR, DS_PE, DS_QE, DS_V, SP_DVREF, SS_Q
+from ..sim.layout import DP_DQREF, SP_DVREF
 from ..sim.modal import LinearModel, linearise
+from .tasks import task_named
 from .update import post_step
 
 OBS_LIMIT = 10.0
@@ -38,14 +38,15 @@ class EnvCore:
     """A batch of B episodes of one environment family.
 
     :param systems: one system per batch slot (same structure).
-    :param kind: ``"two_area"`` or ``"zhangdong"``.
+    :param kind: the task's name, ``"two_area"`` or ``"zhangdong"`` (:mod:`.tasks`).
     """
 
     def __init__(self, systems, events, kind: str, t_start: float, t_end: float, control_dt: float,
                  h: float | None, dq_max_pu: float, dv_max_pu: float, delay_steps: int, noise_std: float,
                  max_topologies: int = 0, coarse_step_multiple: int | None = None,
                  event_window_s: float | None = None):  # fmt: skip
-        self.kind = kind
+        self.task = task_named(kind)
+        self.kind = self.task.name
         self.B = len(systems)
         self.sim = Simulation(list(systems), events=list(events), h=h, max_topologies=max_topologies,
                               max_events=max_topologies, coarse_step_multiple=coarse_step_multiple,
@@ -57,7 +58,7 @@ class EnvCore:
         self.noise_std = float(noise_std)
         s0 = systems[0]
         self.has_statcom = bool(s0.statcom_ids)
-        self.n_act = 2 if (kind == "two_area" and self.has_statcom) else 1
+        self.n_act = self.task.n_act(self.has_statcom)
         self._plan(s0)
         self.k = np.zeros(self.B, np.int64)
         self.hist = np.zeros((self.B, 3, self.n_sig))  # deviations at t, t-1, t-2 (noise-free)
@@ -72,36 +73,10 @@ class EnvCore:
 
     # -- measurement plan -------------------------------------------------------------------------------------
     def _plan(self, s0) -> None:
-        spec = []
-        w = 0
-        if self.kind == "two_area":
-            spec.append([K.M_FARM, w, DS_V, 0])
-            spec.append([K.M_FARM, w, DS_PE, 1])
-            for k in s0.tie_branches:
-                br = s0.branches
-                from_in_1 = s0.case["bus"]["area"][br.f[k]] == int(s0.case.header.get("tie_from_area", 1))
-                spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 2])
-            pair = s0.case.header["angle_pair"]
-            k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
-            spec.append([K.M_ANGLE_DIFF, k1, k2, 3])
-            spec.append([K.M_FARM, w, DS_QE, 4])
-            spec.append([K.M_FARM, w, DS_IR, 5])
-            if self.has_statcom:
-                spec.append([K.M_STATCOM, 0, SS_Q, 6])
-                spec.append([K.M_VBUS, s0.stat_bus[0], 0, 7])
-            self.n_sig = 3
-            self.obs_dim = 9
-            self.sig_names = ("v_wind", "p_wind", "p12")
-        else:
-            bus = s0.bus_pos[int(s0.case.header.get("farm_bus", 15))]
-            spec.append([K.M_VBUS, bus, 0, 0])
-            spec.append([K.M_FARM, w, DS_PE, 1])
-            spec.append([K.M_FARM, w, DS_QE, 2])
-            spec.append([K.M_FARM, w, DS_V, 3])
-            spec.append([K.M_FARM, w, DS_IR, 4])
-            self.n_sig = 2
-            self.obs_dim = 6
-            self.sig_names = ("v_b15", "p_b15")
+        spec = self.task.measurement_plan(s0, self.has_statcom)
+        self.sig_names = self.task.sig_names
+        self.n_sig = len(self.sig_names)
+        self.obs_dim = 3 * self.n_sig  # each signal at t, t-1, t-2
         self.spec = np.asarray(spec, dtype=np.int64)
         self.sim.measurement_plan(spec)
         self.n_meas = int(np.max(np.asarray(spec)[:, 3])) + 1
@@ -112,9 +87,7 @@ class EnvCore:
 
     def _signals(self, m: np.ndarray) -> np.ndarray:
         """(B, n_sig) raw signals in the documented units from measurements (B, n_meas)."""
-        if self.kind == "two_area":
-            return np.stack([m[:, 0], m[:, 1], m[:, 2] * self.p12_to_unit], axis=1)
-        return np.stack([m[:, 0], m[:, 1]], axis=1)
+        return self.task.signals(m, self.p12_to_unit)
 
     # -- linearisation (the engineer's baselines) ---------------------------------------------------------------
     def linear_model(self, b: int = 0, topology: int = 0) -> LinearModel:
@@ -126,10 +99,7 @@ class EnvCore:
         of the slot's events, as :meth:`network_in_force` counts)."""
         system = self.sim.systems[b]
         lm = linearise(system, self.spec, events=self.sim.events[b], topology=topology)
-        if self.kind == "two_area":
-            rows, names, scale = [0, 1, 2, 3], ["v_wind", "p_wind", "p12", "delta12"], [1.0, 1.0, self.p12_to_unit, 1.0]
-        else:
-            rows, names, scale = [0, 1], ["v_b15", "p_b15"], [1.0, 1.0]
+        rows, names, scale = self.task.linear_outputs(self.p12_to_unit)
         nd = len(system.dfig_ids)
         cols, u_scale, u_names = [0], [self.dq_max], ["dq_ref"]
         if self.n_act == 2:
@@ -198,7 +168,7 @@ class EnvCore:
         reward = np.empty(self.B)
         finite = np.empty(self.B, np.bool_)
         post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self.p12_to_unit,
-                  self.kind == "two_area", self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
+                  self.task.has_angle_term, self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
                   finite)  # fmt: skip
         terminated |= ~finite
         truncated = (self.k >= self.n_steps) & ~terminated
@@ -222,13 +192,13 @@ def reward_from_info(kind: str, history: list[dict]) -> float:
     ref = cur["ref"]
     lags = [history[-1 - i] if len(history) > i else None for i in range(3)]
     total = 0.0
-    names = ("v_wind_pu", "p_wind_pu", "p12_pu") if kind == "two_area" else ("v_b15_pu", "p_b15_pu")
-    for n in names:
+    task = task_named(kind)
+    for n in task.reward_keys:
         for i, info in enumerate(lags):
             if info is not None:
                 total -= w[i] * (info[n] - ref[n]) ** 2
-    if kind == "two_area":
-        total -= ANGLE_WEIGHT * (cur["delta12_rad"] - ref["delta12_rad"]) ** 2
+    if task.has_angle_term:
+        total -= ANGLE_WEIGHT * (cur[task.angle_key] - ref[task.angle_key]) ** 2
     return total
 
 

@@ -12,6 +12,7 @@ from numpy.typing import ArrayLike
 from ..sim.modal import LinearModel, network_count
 from .core import OBS_LIMIT, EnvCore
 from .scenarios import PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
+from .tasks import task_of
 
 #: episode window around the fault, s: (before the fault, after it)
 WINDOW = {"paper": (0.5, 10.0), "random": (0.5, 8.0)}
@@ -61,39 +62,8 @@ def validate_action(action: ArrayLike, n: int) -> tuple[np.ndarray, int]:
 def info_from_measurements(core: EnvCore, m: np.ndarray, ref: np.ndarray, t: float) -> dict:
     """Physical signals of one slot (measurement row ``m``, pre-fault reference ``ref``) for ``info``."""
     base = core.sim.systems[0].case.base_mva
-    m = m.tolist()  # Python floats: cheaper arithmetic than numpy scalars, and plain floats in info
-    ref = ref.tolist()
-    if core.kind == "two_area":
-        info = {
-            "t": t,
-            "v_wind_pu": m[0],
-            "p_wind_pu": m[1],
-            "p_wind_mw": m[1] * core.farm_mva,
-            "q_wind_mvar": m[4] * core.farm_mva,
-            "p12_pu": m[2] * core.p12_to_unit,
-            "p12_mw": m[2] * base,
-            "delta12_rad": m[3],
-            "i_rotor_pu": m[5],
-        }
-        if core.has_statcom:
-            stat_mva = float(core.sim.sp[0, 0, 0] * base)
-            info["q_statcom_mvar"] = m[6] * stat_mva
-            info["v_pcc_pu"] = m[7]
-        info["ref"] = {"v_wind_pu": ref[0], "p_wind_pu": ref[1], "p12_pu": ref[2] * core.p12_to_unit,
-                       "delta12_rad": ref[3]}  # fmt: skip
-    else:
-        i_pu = float(np.hypot(m[1], m[2])) / max(m[3], 1e-6) * core.farm_mva / base  # as the vector env
-        info = {
-            "t": t,
-            "v_b15_pu": m[0],
-            "p_b15_pu": m[1],
-            "p_b15_mw": m[1] * core.farm_mva,
-            "q_b15_mvar": m[2] * core.farm_mva,
-            "i_b15_pu": i_pu,
-            "i_rotor_pu": m[4],
-            "ref": {"v_b15_pu": ref[0], "p_b15_pu": ref[1]},
-        }
-    return info
+    # Python floats: cheaper arithmetic than numpy scalars, and plain floats in info
+    return core.task.info(core, m.tolist(), ref.tolist(), t, base)
 
 
 class WindGridEnv(gym.Env):
@@ -292,7 +262,7 @@ class WindGridEnv(gym.Env):
         system = first.system()
         ev = first.events()
         t_fault = ev[0].t_on_s
-        self.kind = "zhangdong" if system.case.name == "zhangdong" else "two_area"
+        self.kind = task_of(system).name
         self.core = EnvCore([system], [ev], self.kind, t_fault - window[0], t_fault + window[1], control_dt, h,
                             dq_max_pu, dv_max_pu, int(delay_steps), float(noise_std), max_topologies=4,
                             coarse_step_multiple=coarse_step_multiple, event_window_s=event_window_s)  # fmt: skip
@@ -322,8 +292,8 @@ class WindGridEnv(gym.Env):
         if self.oracle_state:
             info["oracle_state"] = self.core.oracle_state(0)
             info["oracle_network"] = self.core.network_in_force(0)
-        self._trace = [(self.core.t_start, info.get("p12_mw", info.get("p_b15_mw")), info.get("v_wind_pu",
-                        info.get("v_b15_pu")), 0.0, 0.0)]  # fmt: skip
+        p_key, v_key = self.core.task.trace_keys
+        self._trace = [(self.core.t_start, info[p_key], info[v_key], 0.0, 0.0)]
         if self.render_mode == "human":
             self._draw_window()
         return self.core.last_obs[0].copy(), info
@@ -353,8 +323,8 @@ class WindGridEnv(gym.Env):
         if self.oracle_state:
             info["oracle_state"] = self.core.oracle_state(0)
             info["oracle_network"] = self.core.network_in_force(0)
-        self._trace.append((float(t), info.get("p12_mw", info.get("p_b15_mw")),
-                            info.get("v_wind_pu", info.get("v_b15_pu")), float(a[0]), float(a[-1])))  # fmt: skip
+        p_key, v_key = self.core.task.trace_keys
+        self._trace.append((float(t), info[p_key], info[v_key], float(a[0]), float(a[-1])))
         if self.render_mode == "human":
             self._draw_window()
         return obs[0].copy(), float(reward[0]), bool(term[0]), bool(trunc[0]), info
@@ -385,7 +355,7 @@ class WindGridEnv(gym.Env):
         if self.render_mode == "rgb_array":
             from .render import render_traces
 
-            return render_traces(self._trace, self.kind, self.scenario.name)
+            return render_traces(self._trace, self.core.task, self.scenario.name)
         if self.render_mode == "human":
             self._draw_window()
         return None
@@ -394,7 +364,7 @@ class WindGridEnv(gym.Env):
         from .render import TraceWindow
 
         if self._window is None:
-            self._window = TraceWindow(self.kind)
+            self._window = TraceWindow(self.core.task)
         self._window.update(self._trace, self.scenario.name, 1.0 / self.metadata["render_fps"])
 
     def close(self) -> None:

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 
-def _draw(fig, trace: list[tuple], kind: str, title: str) -> list:
+def _draw(fig, trace: list[tuple], task, title: str) -> list:
     """The three panels of ``trace`` rows (t, P, V, action 0, action 1) into the empty figure ``fig``; returns
     the lines (P, V, action 0[, action 1])."""
     arr = np.array(trace, dtype=float)
@@ -16,10 +16,10 @@ def _draw(fig, trace: list[tuple], kind: str, title: str) -> list:
     t = arr[:, 0]
     lines = [axes[0].plot(t, arr[:, 1], color="tab:blue")[0], axes[1].plot(t, arr[:, 2], color="tab:green")[0],
              axes[2].plot(t, arr[:, 3], label="dQref")[0]]  # fmt: skip
-    axes[0].set_ylabel("P12 (MW)" if kind == "two_area" else "P_B15 (MW)")
-    axes[1].set_ylabel("V wind (pu)" if kind == "two_area" else "V_B15 (pu)")
-    if kind == "two_area":
-        lines.append(axes[2].plot(t, arr[:, 4], label="dVref")[0])
+    axes[0].set_ylabel(task.trace_labels[0])
+    axes[1].set_ylabel(task.trace_labels[1])
+    if task.second_action_label is not None:
+        lines.append(axes[2].plot(t, arr[:, 4], label=task.second_action_label)[0])
     axes[2].set_ylim(-1.05, 1.05)
     axes[2].set_ylabel("action")
     axes[2].set_xlabel("time (s)")
@@ -31,14 +31,14 @@ def _draw(fig, trace: list[tuple], kind: str, title: str) -> list:
     return lines
 
 
-def render_traces(trace: list[tuple], kind: str, title: str) -> np.ndarray:
+def render_traces(trace: list[tuple], task, title: str) -> np.ndarray:
     """An RGB frame (uint8, 384 x 512 x 3) of the traces."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(6.4, 4.8), dpi=80)
     canvas = FigureCanvasAgg(fig)
-    _draw(fig, trace, kind, title)
+    _draw(fig, trace, task, title)
     canvas.draw()
     return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
 
@@ -46,11 +46,11 @@ def render_traces(trace: list[tuple], kind: str, title: str) -> np.ndarray:
 class TraceWindow:
     """A matplotlib window (pyplot's interactive backend) showing the traces, redrawn by :meth:`update`."""
 
-    def __init__(self, kind: str):
+    def __init__(self, task):
         import matplotlib.pyplot as plt
 
         self._plt = plt
-        self.kind = kind
+        self.task = task
         self.fig = plt.figure("wind_grid_envs", figsize=(6.4, 4.8), dpi=80)
         self.lines: list = []
         self.title = None
@@ -61,7 +61,7 @@ class TraceWindow:
         """Show ``trace`` and let the window's event loop run for ``pause_s`` seconds."""
         if title != self.title or not self.lines:  # a new episode: lay the panels out again
             self.fig.clear()
-            self.lines = _draw(self.fig, trace, self.kind, title)
+            self.lines = _draw(self.fig, trace, self.task, title)
             self.title = title
         else:
             arr = np.array(trace, dtype=float)

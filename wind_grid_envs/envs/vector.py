@@ -149,29 +149,7 @@ class WindGridVectorEnv(VectorEnv):
         m = meas
         base = core.sim.systems[0].case.base_mva
         infos: dict = {"t": core.t_start + core.k * core.dt}
-        if core.kind == "two_area":
-            infos.update(
-                v_wind_pu=m[:, 0].copy(),
-                p_wind_pu=m[:, 1].copy(),
-                p_wind_mw=m[:, 1] * core.farm_mva,
-                q_wind_mvar=m[:, 4] * core.farm_mva,
-                p12_pu=m[:, 2] * core.p12_to_unit,
-                p12_mw=m[:, 2] * base,
-                delta12_rad=m[:, 3].copy(),
-                i_rotor_pu=m[:, 5].copy(),
-            )
-            if core.has_statcom:
-                infos["q_statcom_mvar"] = m[:, 6] * core.sim.sp[:, 0, 0] * base
-                infos["v_pcc_pu"] = m[:, 7].copy()
-        else:
-            infos.update(
-                v_b15_pu=m[:, 0].copy(),
-                p_b15_pu=m[:, 1].copy(),
-                p_b15_mw=m[:, 1] * core.farm_mva,
-                q_b15_mvar=m[:, 2] * core.farm_mva,
-                i_b15_pu=np.hypot(m[:, 1], m[:, 2]) / np.maximum(m[:, 3], 1e-6) * core.farm_mva / base,
-                i_rotor_pu=m[:, 4].copy(),
-            )
+        infos.update(core.task.infos(core, m, base))
         infos["clipped"] = clipped
         infos["dq_ref_pu"] = core.applied[:, 0] * core.dq_max
         if core.n_act == 2:

@@ -1,0 +1,183 @@
+"""One object per env family: what it measures, observes, rewards and reports (as PettingZoo's MPE has one
+scenario object per task). The env core, the single and vector envs and the renderer ask the task instead of
+branching on the family's name.
+
+* :class:`TwoAreaTask`: the paper's eqs. (8), (9) on the two-area systems (Scenarios I and II);
+* :class:`ZhangdongTask`: eqs. (10), (11) on the Zhangdong system.
+
+Units as in :mod:`wind_grid_envs.envs.core`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..sim import kernel as K
+from ..sim.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
+
+
+class TwoAreaTask:
+    """dV_wind, dP_wind, dP12 (pu of one unit) and the G1-G3 angle difference; actions on the farm's dQ_ref and,
+    with a STATCOM, its dV_ref."""
+
+    name = "two_area"
+    #: the observed and rewarded signals, in the observation's order
+    sig_names = ("v_wind", "p_wind", "p12")
+    #: eq. (9)'s angle-difference term (measurement column 3)
+    has_angle_term = True
+    #: info keys of the signals the reward is made of (eq. (9)), and of the angle difference
+    reward_keys = ("v_wind_pu", "p_wind_pu", "p12_pu")
+    angle_key = "delta12_rad"
+    #: info keys of the traces the renderer draws (power, voltage) and their axis labels
+    trace_keys = ("p12_mw", "v_wind_pu")
+    trace_labels = ("P12 (MW)", "V wind (pu)")
+    #: legend of the renderer's second action trace (the STATCOM's), None when there is none to draw
+    second_action_label = "dVref"
+
+    @staticmethod
+    def n_act(has_statcom: bool) -> int:
+        return 2 if has_statcom else 1
+
+    @staticmethod
+    def measurement_plan(s0, has_statcom: bool) -> list[list[int]]:
+        """Measurement columns: 0 farm V, 1 farm P, 2 tie power (area 1 -> 2), 3 angle difference, 4 farm Q,
+        5 rotor current, then the STATCOM's Q (6) and its bus voltage (7)."""
+        w = 0
+        spec = [[K.M_FARM, w, DS_V, 0], [K.M_FARM, w, DS_PE, 1]]
+        for k in s0.tie_branches:
+            br = s0.branches
+            from_in_1 = s0.case["bus"]["area"][br.f[k]] == int(s0.case.header.get("tie_from_area", 1))
+            spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 2])
+        pair = s0.case.header["angle_pair"]
+        k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
+        spec.append([K.M_ANGLE_DIFF, k1, k2, 3])
+        spec.append([K.M_FARM, w, DS_QE, 4])
+        spec.append([K.M_FARM, w, DS_IR, 5])
+        if has_statcom:
+            spec.append([K.M_STATCOM, 0, SS_Q, 6])
+            spec.append([K.M_VBUS, s0.stat_bus[0], 0, 7])
+        return spec
+
+    @staticmethod
+    def signals(m: np.ndarray, p12_to_unit: float) -> np.ndarray:
+        """(B, 3) signals from measurements (B, n_meas)."""
+        return np.stack([m[:, 0], m[:, 1], m[:, 2] * p12_to_unit], axis=1)
+
+    @staticmethod
+    def linear_outputs(p12_to_unit: float) -> tuple[list[int], list[str], list[float]]:
+        """Measurement rows, names and scales of the linear model's outputs (the reward's signals)."""
+        return [0, 1, 2, 3], ["v_wind", "p_wind", "p12", "delta12"], [1.0, 1.0, p12_to_unit, 1.0]
+
+    @staticmethod
+    def info(core, m: list, ref: list, t: float, base: float) -> dict:
+        """The single env's ``info`` from one slot's measurement row and reference (Python floats)."""
+        info = {
+            "t": t,
+            "v_wind_pu": m[0],
+            "p_wind_pu": m[1],
+            "p_wind_mw": m[1] * core.farm_mva,
+            "q_wind_mvar": m[4] * core.farm_mva,
+            "p12_pu": m[2] * core.p12_to_unit,
+            "p12_mw": m[2] * base,
+            "delta12_rad": m[3],
+            "i_rotor_pu": m[5],
+        }
+        if core.has_statcom:
+            stat_mva = float(core.sim.sp[0, 0, 0] * base)
+            info["q_statcom_mvar"] = m[6] * stat_mva
+            info["v_pcc_pu"] = m[7]
+        info["ref"] = {"v_wind_pu": ref[0], "p_wind_pu": ref[1], "p12_pu": ref[2] * core.p12_to_unit,
+                       "delta12_rad": ref[3]}  # fmt: skip
+        return info
+
+    @staticmethod
+    def infos(core, m: np.ndarray, base: float) -> dict:
+        """The same keys as :meth:`info` (without ``ref``) as arrays over the batch."""
+        out = dict(
+            v_wind_pu=m[:, 0].copy(),
+            p_wind_pu=m[:, 1].copy(),
+            p_wind_mw=m[:, 1] * core.farm_mva,
+            q_wind_mvar=m[:, 4] * core.farm_mva,
+            p12_pu=m[:, 2] * core.p12_to_unit,
+            p12_mw=m[:, 2] * base,
+            delta12_rad=m[:, 3].copy(),
+            i_rotor_pu=m[:, 5].copy(),
+        )
+        if core.has_statcom:
+            out["q_statcom_mvar"] = m[:, 6] * core.sim.sp[:, 0, 0] * base
+            out["v_pcc_pu"] = m[:, 7].copy()
+        return out
+
+
+class ZhangdongTask:
+    """dV_B15 and dP_B15 (pu of the farm rating) at the farm's 35 kV bus; one action, the farm's dQ_ref."""
+
+    name = "zhangdong"
+    sig_names = ("v_b15", "p_b15")
+    has_angle_term = False
+    reward_keys = ("v_b15_pu", "p_b15_pu")
+    angle_key = None
+    trace_keys = ("p_b15_mw", "v_b15_pu")
+    trace_labels = ("P_B15 (MW)", "V_B15 (pu)")
+    second_action_label = None
+
+    @staticmethod
+    def n_act(has_statcom: bool) -> int:
+        return 1
+
+    @staticmethod
+    def measurement_plan(s0, has_statcom: bool) -> list[list[int]]:
+        """Measurement columns: 0 bus-15 V, 1 farm P, 2 farm Q, 3 farm terminal V, 4 rotor current."""
+        w = 0
+        bus = s0.bus_pos[int(s0.case.header.get("farm_bus", 15))]
+        return [[K.M_VBUS, bus, 0, 0], [K.M_FARM, w, DS_PE, 1], [K.M_FARM, w, DS_QE, 2], [K.M_FARM, w, DS_V, 3],
+                [K.M_FARM, w, DS_IR, 4]]  # fmt: skip
+
+    @staticmethod
+    def signals(m: np.ndarray, p12_to_unit: float) -> np.ndarray:
+        return np.stack([m[:, 0], m[:, 1]], axis=1)
+
+    @staticmethod
+    def linear_outputs(p12_to_unit: float) -> tuple[list[int], list[str], list[float]]:
+        return [0, 1], ["v_b15", "p_b15"], [1.0, 1.0]
+
+    @staticmethod
+    def info(core, m: list, ref: list, t: float, base: float) -> dict:
+        i_pu = float(np.hypot(m[1], m[2])) / max(m[3], 1e-6) * core.farm_mva / base  # as the vector env
+        return {
+            "t": t,
+            "v_b15_pu": m[0],
+            "p_b15_pu": m[1],
+            "p_b15_mw": m[1] * core.farm_mva,
+            "q_b15_mvar": m[2] * core.farm_mva,
+            "i_b15_pu": i_pu,
+            "i_rotor_pu": m[4],
+            "ref": {"v_b15_pu": ref[0], "p_b15_pu": ref[1]},
+        }
+
+    @staticmethod
+    def infos(core, m: np.ndarray, base: float) -> dict:
+        return dict(
+            v_b15_pu=m[:, 0].copy(),
+            p_b15_pu=m[:, 1].copy(),
+            p_b15_mw=m[:, 1] * core.farm_mva,
+            q_b15_mvar=m[:, 2] * core.farm_mva,
+            i_b15_pu=np.hypot(m[:, 1], m[:, 2]) / np.maximum(m[:, 3], 1e-6) * core.farm_mva / base,
+            i_rotor_pu=m[:, 4].copy(),
+        )
+
+
+#: the tasks by name (``env.unwrapped.kind``)
+TASKS = {t.name: t for t in (TwoAreaTask, ZhangdongTask)}
+
+
+def task_of(system) -> type:
+    """The task a case's system poses: Zhangdong for the ``zhangdong`` case, the two-area task otherwise."""
+    return ZhangdongTask if system.case.name == "zhangdong" else TwoAreaTask
+
+
+def task_named(kind: str) -> type:
+    """The task called ``kind``; ``ValueError`` naming the known ones otherwise."""
+    if kind not in TASKS:
+        raise ValueError(f"unknown task kind {kind!r}; known: {sorted(TASKS)}")
+    return TASKS[kind]
