@@ -27,6 +27,7 @@ QUICK = {
     "python benchmarks/perf_sim.py": "--repeat 1 --batch 8",
     "python benchmarks/perf_envs.py": "--steps 20 --num-envs 16",
     "python benchmarks/perf_agents.py": "--steps 20",
+    "python benchmarks/step_schedule.py": "--cases zhangdong --schedules 2:0.1",
     "python benchmarks/soak.py": "--steps 2000 --episodes 20 --num-envs 8",
     "python benchmarks/scenario2_study.py": "--dispatch-mw 296",
     "python benchmarks/adp_cartpole.py": "--runs 2 --max-trials 3 --steps 50 --noise none --workers 1",
