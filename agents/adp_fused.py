@@ -128,7 +128,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
     o += nh_a
     hf = work[o : o + nh_f]
     o += nh_f
-    zf = work[o : o + nh_f]  # reference net hidden pre-activations; also holds its x prefix between passes
+    zf = work[o : o + nh_f]  # reference net hidden pre-activations
     o += nh_f
     hc = work[o : o + nh_c]
     o += nh_c
@@ -140,7 +140,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
     o += n_cin
     dz1 = work[o : o + max(nh_a, nh_f, nh_c)]
     o += max(nh_a, nh_f, nh_c)
-    za = work[o : o + m]  # action output pre-activations, then dE/d(action output pre-activation)
+    za = work[o : o + m]  # dE/d(action net output pre-activation)
     o += m
     g_u = work[o : o + m]
     o += m

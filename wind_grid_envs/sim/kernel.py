@@ -5,8 +5,8 @@ machine's sub-transient Norton admittance) is linear and pre-factorised for each
 ``Zaa`` seen from the "active" buses (machine buses and buses with voltage-dependent loads). At each RK stage the
 machines' Norton currents give the active-bus voltages V_a = Zaa @ I_a; voltage-dependent loads are solved by
 a small damped Newton iteration on their buses. States advance with the classical 4th-order Runge-Kutta
-method on a fixed grid
-t0 + k*h; events split a step at their exact time.
+method on a fixed grid t0 + k*h (with a step schedule, ``n_coarse`` > 1: steps of h within ``window`` s after
+each event, otherwise to the next point of the grid t0 + k*n_coarse*h); events split a step at their exact time.
 
 Equations (all on the system base, time in s):
 
