@@ -25,16 +25,15 @@ import math
 from numba import njit
 
 
-def workspace_size(nx: int, m: int, nh_a: int, nh_f: int, nh_c: int, use_ref: bool) -> int:
-    """Length of the float64 workspace :func:`adapt_fused` needs for these net sizes."""
-    n_cin = nx + m + (1 if use_ref else 0)
+@njit(cache=True, error_model="numpy")
+def _workspace_len(nx, m, nh_a, nh_f, nh_c, n_cin):
+    """The workspace's length for these sizes (``n_cin``: the critic's inputs); its layout is in adapt_fused."""
     return nh_a + 3 * nh_f + 3 * nh_c + n_cin + max(nh_a, nh_f, nh_c) + 2 * m
 
 
-@njit(cache=True, error_model="numpy")
-def cin_len_mismatch(wc1, nx, m, use_ref):
-    """True unless the critic takes [x, u, s] (GrHDP) or [x, u] (HDP)."""
-    return wc1.shape[1] != nx + m + (1 if use_ref else 0)
+def workspace_size(nx: int, m: int, nh_a: int, nh_f: int, nh_c: int, use_ref: bool) -> int:
+    """Length of the float64 workspace :func:`adapt_fused` needs for these net sizes."""
+    return int(_workspace_len(nx, m, nh_a, nh_f, nh_c, nx + m + (1 if use_ref else 0)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -52,6 +51,14 @@ def _hidden(w1, inp, start, stop, acc, h):
 
 
 @njit(cache=True, error_model="numpy")
+def _fresh(w1, inp, stop, acc, h):
+    """Hidden layer from scratch: acc = 0, then :func:`_hidden` over [0, stop)."""
+    for i in range(acc.shape[0]):
+        acc[i] = 0.0
+    _hidden(w1, inp, 0, stop, acc, h)
+
+
+@njit(cache=True, error_model="numpy")
 def _output(w2, h, k):
     """The k-th output pre-activation sum_j w2_kj h_j (from 0.0, j ascending)."""
     z = 0.0
@@ -66,6 +73,23 @@ def _resume(w1, inp, start, stop, prefix, acc, h):
     for i in range(acc.shape[0]):
         acc[i] = prefix[i]
     _hidden(w1, inp, start, stop, acc, h)
+
+
+@njit(cache=True, error_model="numpy")
+def _action_forward(wa1, wa2, x, ha, u, cin):
+    """u = A(x) (reference: the action net's part of forward_all), copied into the critic's inputs after x.
+
+    Row by row with the sum in a register: its weights change every cycle, so no partial sum is kept (measured
+    faster here than :func:`_hidden`'s column order)."""
+    nx = x.shape[0]
+    for i in range(wa1.shape[0]):
+        z = 0.0
+        for j in range(nx):
+            z += wa1[i, j] * x[j]
+        ha[i] = math.tanh(0.5 * z)
+    for k in range(u.shape[0]):
+        u[k] = math.tanh(0.5 * _output(wa2, ha, k))
+        cin[nx + k] = u[k]
 
 
 @njit(cache=True, error_model="numpy")
@@ -119,9 +143,9 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
     nh_c = wc1.shape[0]
     n_cin = wc1.shape[1]
     n_fin = nx + m
-    if work.shape[0] < nh_a + 3 * nh_f + 3 * nh_c + n_cin + max(nh_a, nh_f, nh_c) + 2 * m:
+    if work.shape[0] < _workspace_len(nx, m, nh_a, nh_f, nh_c, n_cin):
         raise ValueError("adapt_fused: work is shorter than workspace_size(...)")
-    if u.shape[0] != m or cin_len_mismatch(wc1, nx, m, use_ref):
+    if u.shape[0] != m or n_cin != nx + m + (1 if use_ref else 0):  # the critic takes [x, u, s] or [x, u]
         raise ValueError("adapt_fused: u must have one entry per action and wc1 one column per critic input")
     o = 0
     ha = work[o : o + nh_a]
@@ -150,24 +174,13 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
         cin[i] = x[i]
 
     # ---- forward pass at x (reference: forward_all) -------------------------------------------------------------
-    for i in range(nh_a):
-        z = 0.0
-        for jj in range(nx):
-            z += wa1[i, jj] * x[jj]
-        ha[i] = math.tanh(0.5 * z)
-    for k in range(m):
-        u[k] = math.tanh(0.5 * _output(wa2, ha, k))
-        cin[nx + k] = u[k]
+    _action_forward(wa1, wa2, x, ha, u, cin)
     s = 0.0
     if use_ref:
-        for i in range(nh_f):
-            zf[i] = 0.0
-        _hidden(wf1, cin, 0, n_fin, zf, hf)
+        _fresh(wf1, cin, n_fin, zf, hf)
         s = math.tanh(0.5 * _output(wf2, hf, 0))
         cin[n_fin] = s
-    for i in range(nh_c):
-        zc[i] = 0.0
-    _hidden(wc1, cin, 0, n_cin, zc, hc)
+    _fresh(wc1, cin, n_cin, zc, hc)
     jv = _output(wc2, hc, 0)
 
     # ---- reference net and critic ------------------------------------------------------------------------------
@@ -185,33 +198,27 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
             if use_ref and (cooperative or p == 0) and it_f < n_f:
                 e_f = alpha * jv - (j_prev - r)
                 if 0.5 * e_f * e_f > tol_f:
-                    g_s = _input_grad(wc1, wc2, hc, 1.0 * 1.0, n_fin)  # dJ/ds
+                    g_s = _input_grad(wc1, wc2, hc, 1.0, n_fin)  # dJ/ds
                     dz2 = g_s * (0.5 * (1.0 - s * s))
                     _descend_one_output(wf1, wf2, cin[:n_fin], hf, dz2, lr_f * alpha * e_f, dz1)
                     it_f += 1
                     progressed = True
-                    for i in range(nh_f):
-                        zf[i] = 0.0
-                    _hidden(wf1, cin, 0, n_fin, zf, hf)
+                    _fresh(wf1, cin, n_fin, zf, hf)
                     s = math.tanh(0.5 * _output(wf2, hf, 0))
                     cin[n_fin] = s
                     if crit_xu_ok:
                         _resume(wc1, cin, n_fin, n_cin, pc, zc, hc)
                     else:
-                        for i in range(nh_c):
-                            zc[i] = 0.0
-                        _hidden(wc1, cin, 0, n_cin, zc, hc)
+                        _fresh(wc1, cin, n_cin, zc, hc)
                     jv = _output(wc2, hc, 0)
             if (cooperative or p == 1 or not use_ref) and it_c < n_c:
                 e_c = alpha * jv - (j_prev - (s if use_ref else r))
                 if 0.5 * e_c * e_c > tol_c:
-                    _descend_one_output(wc1, wc2, cin, hc, 1.0 * 1.0, lr_c * alpha * e_c, dz1)
+                    _descend_one_output(wc1, wc2, cin, hc, 1.0, lr_c * alpha * e_c, dz1)
                     it_c += 1
                     progressed = True
                     crit_xu_ok = False
-                    for i in range(nh_c):
-                        zc[i] = 0.0
-                    _hidden(wc1, cin, 0, n_cin, zc, hc)
+                    _fresh(wc1, cin, n_cin, zc, hc)
                     jv = _output(wc2, hc, 0)
             if not progressed:
                 break
@@ -229,9 +236,9 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
         if 0.5 * e_a * e_a <= tol_a:
             break
         for k in range(m):
-            g_u[k] = _input_grad(wc1, wc2, hc, 1.0 * 1.0, nx + k)
+            g_u[k] = _input_grad(wc1, wc2, hc, 1.0, nx + k)
         if use_ref and s_path:
-            g_s = _input_grad(wc1, wc2, hc, 1.0 * 1.0, n_fin)
+            g_s = _input_grad(wc1, wc2, hc, 1.0, n_fin)
             dz2f = g_s * (0.5 * (1.0 - s * s))
             for k in range(m):
                 g_u[k] += _input_grad(wf1, wf2, hf, dz2f, nx + k)
@@ -253,14 +260,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
                 wa2[k, j] -= step * (za[k] * ha[j])
         it_a += 1
         # forward pass (reference: forward_all), the critic and reference net resuming after x
-        for i in range(nh_a):
-            z = 0.0
-            for jj in range(nx):
-                z += wa1[i, jj] * x[jj]
-            ha[i] = math.tanh(0.5 * z)
-        for k in range(m):
-            u[k] = math.tanh(0.5 * _output(wa2, ha, k))
-            cin[nx + k] = u[k]
+        _action_forward(wa1, wa2, x, ha, u, cin)
         if use_ref:
             _resume(wf1, cin, nx, n_fin, pf, zf, hf)
             s = math.tanh(0.5 * _output(wf2, hf, 0))
