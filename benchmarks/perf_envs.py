@@ -16,12 +16,13 @@ import gymnasium as gym
 import numpy as np
 
 import wind_grid_envs  # noqa: F401
+from benchmarks import step_schedule
 
 ENV_ID = "WindGrid/TwoArea-v0"
 
 
 #: the step schedule measured by benchmarks/step_schedule.py, as env kwargs
-SCHEDULE = dict(coarse_step_multiple=2, event_window_s=0.1)
+SCHEDULE = dict(zip(("coarse_step_multiple", "event_window_s"), step_schedule.CHOSEN, strict=True))
 
 
 def single(steps: int, **kwargs) -> float:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks import step_schedule
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 
 REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_kundur_full_fault8_h0.002.csv"
@@ -128,7 +129,7 @@ def andes_wind_measure(repeat):
 
 
 #: the step schedule measured by benchmarks/step_schedule.py (coarse multiple, window after each event in s)
-WIND_SCHEDULE = (2, 0.1)
+WIND_SCHEDULE = step_schedule.CHOSEN
 
 
 def wind_case(repeat, andes_ms, big: int = 256):

@@ -33,6 +33,9 @@ from wind_grid_envs.sim import Simulation, build_system
 
 CASES = ("two_area_wind_s1", "two_area_wind_s2", "zhangdong")
 REFERENCE_STEP_S = 0.000625
+#: the schedule this study chose (coarse multiple, window after each event in s): every check below 0.5 % on every
+#: wind case (perf_sim, perf_envs and tests/test_step_schedule.py use it)
+CHOSEN = (2, 0.1)
 INPUT_AMPLITUDE_PU = 0.1
 
 

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from benchmarks.step_schedule import random_inputs, scenario, worst_change
+from benchmarks.step_schedule import CHOSEN, random_inputs, scenario, worst_change
 from wind_grid_envs.sim import BusFault, LineTrip, Simulation, SimulationError, build_system
 
 WIND_CASES = ["two_area_wind_s1", "two_area_wind_s2", "zhangdong"]
 #: the schedule measured by benchmarks/step_schedule.py to keep every check below 0.5 % on every wind case
-COARSE, WINDOW_S = 2, 0.1
+COARSE, WINDOW_S = CHOSEN
 
 
 def _run(system, ev, t0, t_eval, h, n, window, inputs=()):
