@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from conftest import pypower_case
 
+from benchmarks.step_schedule import scenario, worst_change
 from wind_grid_envs.analysis import dominant_mode, settling_time
 from wind_grid_envs.sim import (
     BusFault,
@@ -244,10 +245,7 @@ def test_dv_ref_step_moves_statcom_voltage_and_is_bounded_by_its_rating(s1):
 
 @pytest.mark.parametrize("case", WIND_CASES)
 def test_halving_the_step_changes_no_scenario_signal_by_more_than_half_a_percent(case):
-    system = build_system(case)
-    ev = system.scenario_events
-    t0 = max(0.0, ev[0].t_on_s - 0.5)
-    t_eval = np.round(np.arange(t0, ev[0].t_off_s + 5.0, 0.01), 10)
+    system, ev, t0, t_eval = scenario(case)  # the scenario fault, from 0.5 s before it to 5 s after clearing
     runs = []
     h0 = Simulation(system).h  # the case's default step
     assert h0 == system.case.header["default_step_s"]
@@ -256,12 +254,7 @@ def test_halving_the_step_changes_no_scenario_signal_by_more_than_half_a_percent
         sim.reset(t0)
         runs.append(sim.run(float(t_eval[-1]), t_eval=t_eval).columns())
         assert sim.stable[0]
-    worst, name = 0.0, ""
-    for k in runs[0]:
-        span = max(np.ptp(runs[1][k]), 1e-9)
-        rel = np.max(np.abs(runs[0][k] - runs[1][k])) / span
-        if rel > worst:
-            worst, name = rel, k
+    worst, name = worst_change(runs[0], runs[1])
     print(f"{case}: halving h = {h0 * 1e3} ms: worst change {worst * 100:.3f} % of range ({name})")
     assert worst < 0.005
 
