@@ -19,7 +19,8 @@ For each wind case and schedule it prints:
 * the wall time of the scenario run relative to uniform steps of the case's default, best of three, in one run.
 
 Usage: ``python benchmarks/step_schedule.py [--cases two_area_wind_s1,...] [--schedules 1:0,4:0.1,...]``
-(each schedule ``n:W``: the coarse multiple of the case's default step and the window in s).
+(each schedule ``n:W`` or ``n:W:exponential``: the coarse multiple of the case's default step, the window in s,
+and optionally the exponential step of the converters' lags, ``Simulation(stiff_step="exponential")``).
 """
 
 from __future__ import annotations
@@ -68,8 +69,8 @@ def random_inputs(system, ev, t_end: float, seed: int = 0) -> list:
     return [(float(t), {k: float(INPUT_AMPLITUDE_PU * rng.uniform(-1, 1)) for k in keys}) for t in times]
 
 
-def run(system, ev, t0, t_eval, h, n=1, window=0.0, inputs=()) -> tuple[dict, float]:
-    sim = Simulation(system, events=ev, h=h, coarse_step_multiple=n, event_window_s=window)
+def run(system, ev, t0, t_eval, h, n=1, window=0.0, inputs=(), stiff="rk4") -> tuple[dict, float]:
+    sim = Simulation(system, events=ev, h=h, coarse_step_multiple=n, event_window_s=window, stiff_step=stiff)
     sim.reset(t0)
     t = time.perf_counter()
     cols = sim.run(float(t_eval[-1]), t_eval=t_eval, inputs=inputs).columns()
@@ -79,8 +80,8 @@ def run(system, ev, t0, t_eval, h, n=1, window=0.0, inputs=()) -> tuple[dict, fl
     return cols, wall
 
 
-def best_wall(system, ev, t0, t_eval, h, n, window, repeat=3) -> float:
-    return min(run(system, ev, t0, t_eval, h, n, window)[1] for _ in range(repeat))
+def best_wall(system, ev, t0, t_eval, h, n, window, stiff="rk4", repeat=3) -> float:
+    return min(run(system, ev, t0, t_eval, h, n, window, stiff=stiff)[1] for _ in range(repeat))
 
 
 def study(case: str, schedules) -> list[dict]:
@@ -91,17 +92,18 @@ def study(case: str, schedules) -> list[dict]:
     ref_in, _ = run(system, ev, t0, t_eval, REFERENCE_STEP_S, inputs=inputs)
     wall_uniform = best_wall(system, ev, t0, t_eval, h, 1, 0.0)
     rows = []
-    for n, window in schedules:
-        cols, _ = run(system, ev, t0, t_eval, h, n, window)
-        halved, _ = run(system, ev, t0, t_eval, h / 2, n, window)
-        with_in, _ = run(system, ev, t0, t_eval, h, n, window, inputs)
-        wall = best_wall(system, ev, t0, t_eval, h, n, window)
+    for n, window, stiff in schedules:
+        cols, _ = run(system, ev, t0, t_eval, h, n, window, stiff=stiff)
+        halved, _ = run(system, ev, t0, t_eval, h / 2, n, window, stiff=stiff)
+        with_in, _ = run(system, ev, t0, t_eval, h, n, window, inputs, stiff)
+        wall = best_wall(system, ev, t0, t_eval, h, n, window, stiff)
         rows.append(
             dict(
                 case=case,
                 h=h,
                 n=n,
                 window=window,
+                stiff=stiff,
                 halving=worst_change(cols, halved),
                 reference=worst_change(cols, ref),
                 inputs=worst_change(with_in, ref_in),
@@ -114,20 +116,20 @@ def study(case: str, schedules) -> list[dict]:
 def main(argv=None) -> list[dict]:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cases", default=",".join(CASES))
-    ap.add_argument("--schedules", default="1:0,2:0.1,4:0.1,4:0.2")
+    ap.add_argument("--schedules", default="1:0,2:0.1,4:0.1,4:0.2,2:0.1:exponential,4:0.1:exponential")
     args = ap.parse_args(argv)
     schedules = []
     for item in args.schedules.split(","):
-        n, w = item.split(":")
-        schedules.append((int(n), float(w)))
-    print("case | fine h (ms) | coarse step (ms) | window (s) | halving: worst % of range | vs 0.625 ms | with random "
-          "inputs vs 0.625 ms | speed vs uniform")  # fmt: skip
+        n, w, *stiff = item.split(":")
+        schedules.append((int(n), float(w), stiff[0] if stiff else "rk4"))
+    print("case | fine h (ms) | coarse step (ms) | window (s) | lags | halving: worst % of range | vs 0.625 ms | "
+          "with random inputs vs 0.625 ms | speed vs uniform")  # fmt: skip
     out = []
     for case in args.cases.split(","):
         for r in study(case, schedules):
             out.append(r)
             print(
-                f"{r['case']} | {r['h'] * 1e3:.2f} | {r['n'] * r['h'] * 1e3:.2f} | {r['window']:.2f} | "
+                f"{r['case']} | {r['h'] * 1e3:.2f} | {r['n'] * r['h'] * 1e3:.2f} | {r['window']:.2f} | {r['stiff']} | "
                 f"{r['halving'][0] * 100:.3f} ({r['halving'][1]}) | "
                 f"{r['reference'][0] * 100:.3f} ({r['reference'][1]}) | "
                 f"{r['inputs'][0] * 100:.3f} ({r['inputs'][1]}) | {r['speedup']:.2f}x",

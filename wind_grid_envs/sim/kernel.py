@@ -32,6 +32,18 @@ from numba import prange
 
 from .controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
 from .dfig import dfig_clamp, dfig_eval
+from .exponential import (
+    ETD_A,
+    ETD_E,
+    ETD_E2,
+    ETD_F1,
+    ETD_F2,
+    ETD_F3,
+    ETD_Q,
+    ETD_ROWS,
+    etd_coefficients,
+    lag_rates,
+)
 from .jit import njit, njit_parallel
 from .layout import (
     D_WG,
@@ -120,6 +132,41 @@ def _pod_sum(pod_a, y_pod, kind, j):
 
 
 @njit
+def _etd_stage(stage, x, k, xt, lam, cf, dt, k1):
+    """Turn ``k`` = f(stage state) into N = f - lam x for the lag states and form the next stage's state in
+    ``xt`` (stage 0: a, 1: b, 2: c; :mod:`.exponential`); the other states take the classical RK4 stage."""
+    for i in range(x.shape[0]):
+        if lam[i] == 0.0:
+            xt[i] = x[i] + (dt if stage == 2 else 0.5 * dt) * k[i]
+        elif stage == 0:
+            k[i] -= lam[i] * x[i]  # N(x_n)
+            xt[i] = cf[ETD_E2, i] * x[i] + cf[ETD_Q, i] * k[i]
+            cf[ETD_A, i] = xt[i]
+        elif stage == 1:
+            k[i] -= lam[i] * xt[i]  # N(a)
+            xt[i] = cf[ETD_E2, i] * x[i] + cf[ETD_Q, i] * k[i]
+        else:
+            k[i] -= lam[i] * xt[i]  # N(b)
+            xt[i] = cf[ETD_E2, i] * cf[ETD_A, i] + cf[ETD_Q, i] * (2.0 * k[i] - k1[i])
+
+
+@njit
+def _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout):
+    """The step's result from the four stages (N(c) from ``k4`` at the state ``xt`` = c)."""
+    for i in range(x.shape[0]):
+        if lam[i] == 0.0:
+            xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        else:
+            k4[i] -= lam[i] * xt[i]  # N(c)
+            xout[i] = (
+                cf[ETD_E, i] * x[i]
+                + cf[ETD_F1, i] * k1[i]
+                + 2.0 * cf[ETD_F2, i] * (k2[i] + k3[i])
+                + cf[ETD_F3, i] * k4[i]
+            )
+
+
+@njit
 def rk4_step(
     x,
     dt,
@@ -146,21 +193,45 @@ def rk4_step(
     k4,
     xt,
     xout,
+    stiff,
+    lam,
+    cf,
+    cf_dt,
 ):
-    """One classical RK4 step of size ``dt`` from ``x`` into ``xout``; returns False on network failure."""
+    """One RK4 step of size ``dt`` from ``x`` into ``xout``; returns False on network failure.
+
+    With ``stiff`` = 1 the states with a lag rate ``lam[i]`` != 0 take the exponential (ETDRK4) form of
+    :mod:`.exponential` (its coefficients in ``cf``, recomputed when ``dt`` differs from ``cf_dt[0]``), the others
+    the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had."""
     n = x.shape[0]
+    etd = stiff == 1
+    if etd and dt != cf_dt[0]:
+        etd_coefficients(lam, dt, cf)
+        cf_dt[0] = dt
     ok = derivs(x, k1, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k1[i]
+    if etd:
+        _etd_stage(0, x, k1, xt, lam, cf, dt, k1)
+    else:
+        for i in range(n):
+            xt[i] = x[i] + 0.5 * dt * k1[i]
     ok &= derivs(xt, k2, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
-    for i in range(n):
-        xt[i] = x[i] + 0.5 * dt * k2[i]
+    if etd:
+        _etd_stage(1, x, k2, xt, lam, cf, dt, k1)
+    else:
+        for i in range(n):
+            xt[i] = x[i] + 0.5 * dt * k2[i]
     ok &= derivs(xt, k3, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
-    for i in range(n):
-        xt[i] = x[i] + dt * k3[i]
+    if etd:
+        _etd_stage(2, x, k3, xt, lam, cf, dt, k1)
+    else:
+        for i in range(n):
+            xt[i] = x[i] + dt * k3[i]
     ok &= derivs(xt, k4, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
-    for i in range(n):
-        xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    if etd:
+        _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout)
+    else:
+        for i in range(n):
+            xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     clamp_limited_states(xout, gen_a.shape[0], etype, ep, gtype, gp)
     dp = conv[0]
     off = gen_a.shape[0] * NS_MACH
@@ -216,6 +287,7 @@ def _advance_one(
     t0,
     n_coarse,
     window,
+    stiff,
     mtype,
     etype,
     ptype,
@@ -271,6 +343,12 @@ def _advance_one(
     y_pod = np.empty(pod_a.shape[0])
     conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)
     ng = gen_a.shape[0]
+    # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
+    lam = np.zeros(n)
+    if stiff == 1:
+        lag_rates(ng, etype, ep[b], dp[b], sp[b], lam)
+    cf = np.zeros((ETD_ROWS, n))
+    cf_dt = np.full(1, np.nan)
     while status[b] == ST_OK:
         tc = t[b]
         # records at the current time see the state before any event at that time (ANDES convention)
@@ -330,6 +408,10 @@ def _advance_one(
                 k4,
                 xt,
                 xn,
+                stiff,
+                lam,
+                cf,
+                cf_dt,
             )
             fill_trig(xn, ng, trig)
             solve_network(xn, mtype, mpb, gen_a, z, nl_a, nlpb, vtmp, ia, trig, conv)
@@ -361,6 +443,10 @@ def _advance_one(
             k4,
             xt,
             xn,
+            stiff,
+            lam,
+            cf,
+            cf_dt,
         )
         for i in range(n):
             xb[i] = xn[i]
@@ -394,6 +480,7 @@ def advance_serial(
     t0,
     n_coarse,
     window,
+    stiff,
     mtype,
     etype,
     ptype,
@@ -440,6 +527,7 @@ def advance_serial(
             t0,
             n_coarse,
             window,
+            stiff,
             mtype,
             etype,
             ptype,
@@ -486,6 +574,7 @@ def advance_parallel(
     t0,
     n_coarse,
     window,
+    stiff,
     mtype,
     etype,
     ptype,
@@ -535,6 +624,7 @@ def advance_parallel(
             t0,
             n_coarse,
             window,
+            stiff,
             mtype,
             etype,
             ptype,

@@ -247,6 +247,10 @@ class Trajectory:
         os.replace(tmp, path)
 
 
+#: the kernel's codes of the ways to step the fast first-order lags (:func:`.kernel.rk4_step`)
+STIFF_STEPS = {"rk4": 0, "exponential": 1}
+
+
 class Simulation:
     """A batch of systems stepped together by the compiled engine.
 
@@ -260,6 +264,10 @@ class Simulation:
         the coarse steps end on the grid t0 + k * coarse_step_multiple * h.
     :param event_window_s: length of that fine-step window after each event, s (default: the header's
         ``event_window_s``, else 0).
+    :param stiff_step: how the fast first-order linear lags (converter current loops and measurements, exciter
+        transducers) are stepped: ``"rk4"`` (with every other state) or ``"exponential"`` (exact for the lag
+        itself, ETDRK4 of Cox and Matthews; :mod:`.exponential`, which says what it was measured to give).
+        Default: the header's ``stiff_step``, else ``"rk4"``.
     :param batch: number of copies when a single system is given.
     :param angle_limit_rad: rotor-angle spread that counts as loss of synchronism.
     :param max_topologies: room for at least this many network topologies per system (for replace_system).
@@ -283,6 +291,7 @@ class Simulation:
         max_events: int = 0,
         coarse_step_multiple: int | None = None,
         event_window_s: float | None = None,
+        stiff_step: str | None = None,
     ):
         if isinstance(systems, System):
             systems = [systems] * (1 if batch is None else int(batch))
@@ -312,6 +321,10 @@ class Simulation:
         if not (math.isfinite(float(win)) and float(win) >= 0):
             raise SimulationError(f"event_window_s must be finite and >= 0, got {win!r}")
         self.coarse_step_multiple, self.event_window_s = int(n_c), float(win)
+        stiff = hd.get("stiff_step", "rk4") if stiff_step is None else stiff_step
+        if stiff not in STIFF_STEPS:
+            raise SimulationError(f"stiff_step must be one of {sorted(STIFF_STEPS)}, got {stiff!r}")
+        self.stiff_step = stiff
         self.angle_limit = float(angle_limit_rad)
         self.parallel = self.B >= PARALLEL_MIN_BATCH if parallel is None else bool(parallel)
         self.mtype, self.etype, self.ptype, self.gtype = s0.mtype, s0.etype, s0.ptype, s0.gtype
@@ -488,23 +501,39 @@ class Simulation:
         if bufs is not None:  # go on where the last call stopped, never before the current time
             bufs[-1][:] = np.maximum(bufs[-1], np.searchsorted(bufs[0], self.t - 1e-9 * self.h, side="left"))
         elif rec_t is None:
-            if self._norec is None:
-                self._norec = self._record_buffers(np.empty(0))
-            bufs = self._norec
+            bufs = self._no_records()
         else:
             bufs = self._record_buffers(np.ascontiguousarray(rec_t, dtype=float))
             bufs[-1][:] = np.searchsorted(bufs[0], self.t - 1e-9 * self.h, side="left")
-        rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p = bufs
-        self._kernel(
-            self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_arr, self.h,
-            self.t0, self.coarse_step_multiple, self.event_window_s, self.mtype, self.etype, self.ptype, self.gtype,
-            self.mp, self.ep, self.pp, self.gp, self.gen_a,
+        self._kernel(*self.kernel_args(t_arr, bufs))
+        return bufs[1:]  # rec_x, rec_v, rec_i, rec_topo, rec_p
+
+    def kernel_args(self, t_end: np.ndarray, bufs: tuple | None = None) -> tuple:
+        """The arguments of the advance kernel (:func:`.kernel.advance_serial`) taking every system to ``t_end``
+        (B,), recording into ``bufs`` (:meth:`_record_buffers`; default: no records), for a compiled caller such
+        as the env step. Arrays are the batch's own (the kernel updates them in place)."""
+        rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p = self._no_records() if bufs is None else bufs
+        return (
+            self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_end, self.h,
+            self.t0, self.coarse_step_multiple, self.event_window_s, STIFF_STEPS[self.stiff_step], self.mtype,
+            self.etype, self.ptype, self.gtype, self.mp, self.ep, self.pp, self.gp, self.gen_a,
             self.zaa, self.nl_a, self.nlp, self.dp, self.sp, self.dfig_a, self.stat_a, self.pod_a, self.podp,
             self.ev_t, self.ev_topo,
             self.ev_n, rec_t_arr, rec_x, rec_v, rec_i,
             rec_topo, rec_p, self.angle_limit,
         )  # fmt: skip
-        return rec_x, rec_v, rec_i, rec_topo, rec_p
+
+    def measure_args(self) -> tuple:
+        """The arguments of the measurement kernel (:func:`.kernel.measure_serial`) for the plan in force."""
+        return (
+            self.x, self.va, self.topo, self.mtype, self.mp, self.gen_a, self.zaa, self.nl_a, self.nlp, self.dp,
+            self.sp, self.dfig_a, self.stat_a, self.zba, *self._br, self._br_on, self._mspec, self._mout,
+        )  # fmt: skip
+
+    def _no_records(self) -> tuple:
+        if self._norec is None:
+            self._norec = self._record_buffers(np.empty(0))
+        return self._norec
 
     def _record_buffers(self, rec_t: np.ndarray):
         nr, nx, na = len(rec_t), self.x.shape[1], self.va.shape[1]
@@ -608,10 +637,7 @@ class Simulation:
 
     def measure(self) -> np.ndarray:
         """The planned measurements of every system at its current state, (B, n_columns) (a view, reused)."""
-        self._measure(
-            self.x, self.va, self.topo, self.mtype, self.mp, self.gen_a, self.zaa, self.nl_a, self.nlp, self.dp,
-            self.sp, self.dfig_a, self.stat_a, self.zba, *self._br, self._br_on, self._mspec, self._mout,
-        )  # fmt: skip
+        self._measure(*self.measure_args())
         return self._mout
 
     # -- status ---------------------------------------------------------------------------------------------
