@@ -24,7 +24,7 @@ from ..sim import Simulation
 from ..sim.layout import DP_DQREF, SP_DVREF
 from ..sim.modal import LinearModel, linearise
 from .tasks import task_named
-from .update import post_step
+from .update import EI_N_STEPS, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
@@ -32,6 +32,14 @@ OBS_SCALE = {"v_wind": 0.2, "p_wind": 0.5, "p12": 0.5, "v_b15": 0.2, "p_b15": 0.
 #: eq. (9)/(11) weights of the signal at t, t-1, t-2
 LAG_WEIGHTS = (1.0, 0.5, 0.1)
 ANGLE_WEIGHT = 3.0
+
+
+class NonFiniteActionError(ValueError):
+    """Action element ``index`` of slot ``slot`` is not finite (nothing was changed)."""
+
+    def __init__(self, slot: int, index: int, value: float):
+        self.slot, self.index, self.value = slot, index, value
+        super().__init__(f"actions[{slot}, {index}] is {value}: actions must be finite")
 
 
 class EnvCore:
@@ -69,7 +77,23 @@ class EnvCore:
         self.applied = np.zeros((self.B, self.n_act))
         self._zero_noise = np.zeros((self.B, self.n_sig))
         self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
+        # the compiled step's constants (envs/update.py: EF_*, EI_*)
+        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, self.p12_to_unit, ANGLE_WEIGHT,
+                               OBS_LIMIT])  # fmt: skip
+        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.has_angle_term, self.sim.parallel],
+                              np.int64)  # fmt: skip
         self.sim.reset(self.t_start)
+
+    @property
+    def n_steps(self) -> int:
+        """Control steps per episode (the last one truncates)."""
+        return self._n_steps
+
+    @n_steps.setter
+    def n_steps(self, value: int) -> None:
+        self._n_steps = int(value)
+        if hasattr(self, "_envi"):
+            self._envi[EI_N_STEPS] = self._n_steps
 
     # -- measurement plan -------------------------------------------------------------------------------------
     def _plan(self, s0) -> None:
@@ -136,10 +160,52 @@ class EnvCore:
         self.last_obs[idx] = 0.0
 
     def step(self, actions: np.ndarray, rngs) -> tuple:
-        """Advance every slot one control interval with ``actions`` in [-1, 1] (B, n_act), already validated.
+        """Advance every slot one control interval with ``actions`` (B, n_act), in one compiled call
+        (:func:`.update.env_step`): a non-finite element raises ``ValueError`` naming it (nothing changes), the
+        others are clipped to [-1, 1].
 
-        Returns (obs, reward, terminated, truncated, meas, reasons).
+        Returns (obs, reward, terminated, truncated, meas, reasons, clipped per slot).
         """
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape != (self.B, self.n_act):
+            raise ValueError(f"actions must have shape {(self.B, self.n_act)}, got {np.shape(actions)}")
+        sim = self.sim
+        noise = self._noise(rngs)
+        obs = np.empty((self.B, self.obs_dim), np.float32)
+        reward = np.empty(self.B)
+        terminated = np.empty(self.B, np.bool_)
+        truncated = np.empty(self.B, np.bool_)
+        clipped = np.empty(self.B, np.int64)
+        bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
+                       self.hist_obs, noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated,
+                       truncated, sim.kernel_args(sim._t_end_buf), sim.measure_args())  # fmt: skip
+        if bad >= 0:
+            b, i = divmod(int(bad), self.n_act)
+            raise NonFiniteActionError(b, i, float(a[b, i]))
+        return obs, reward, terminated, truncated, sim._mout.copy(), self._reasons(terminated), clipped
+
+    def _noise(self, rngs) -> np.ndarray:
+        if self.noise_std > 0:
+            return np.stack([r.normal(0.0, self.noise_std, self.n_sig) for r in rngs])
+        return self._zero_noise
+
+    def _reasons(self, terminated: np.ndarray) -> list[str]:
+        """Why each terminated slot's engine stopped ("" if it did not: a non-finite measurement, or running)."""
+        if not terminated.any():
+            return [""] * self.B
+        return [self.sim.status_text(b) if terminated[b] and self.sim.status[b] != 0 else "" for b in range(self.B)]
+
+    def step_numpy(self, actions: np.ndarray, rngs) -> tuple:
+        """:meth:`step` as numpy and separate compiled calls (the implementation before the compiled step),
+        kept as its reference: tests/test_envs.py checks that both agree bit for bit, ``wind-grid-bench perf``
+        times one against the other."""
+        actions = np.asarray(actions, dtype=np.float64)
+        bad = np.argwhere(~np.isfinite(actions))
+        if len(bad):
+            b, i = bad[0]
+            raise NonFiniteActionError(int(b), int(i), float(actions[b, i]))
+        clipped = np.sum(np.abs(actions) > 1.0, axis=1)
+        actions = np.clip(actions, -1.0, 1.0)
         if self.delay > 0:
             self.queue[:, :-1] = self.queue[:, 1:]
             self.queue[:, -1] = actions
@@ -151,29 +217,19 @@ class EnvCore:
         if self.n_act == 2:
             self.sim.sp[:, 0, SP_DVREF] = act[:, 1] * self.dv_max
         self.k += 1
-        t_target = self.t_start + self.k * self.dt
-        self.sim.advance(t_target)  # each slot to its own time (autoreset desynchronises them)
+        self.sim.advance(self.t_start + self.k * self.dt)  # each slot to its own time (autoreset desynchronises)
         meas = self.sim.measure().copy()
-        terminated = self.sim.status != 0
-        reasons = (
-            [self.sim.status_text(b) if terminated[b] else "" for b in range(self.B)]
-            if terminated.any()
-            else [""] * self.B
-        )
-        if self.noise_std > 0:
-            noise = np.stack([r.normal(0.0, self.noise_std, self.n_sig) for r in rngs])
-        else:
-            noise = self._zero_noise
+        noise = self._noise(rngs)
         obs = np.empty((self.B, self.obs_dim), np.float32)
         reward = np.empty(self.B)
         finite = np.empty(self.B, np.bool_)
         post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self.p12_to_unit,
                   self.task.has_angle_term, self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
                   finite)  # fmt: skip
-        terminated |= ~finite
+        terminated = (self.sim.status != 0) | ~finite
         truncated = (self.k >= self.n_steps) & ~terminated
         self.last_obs[:] = obs
-        return obs, reward, terminated, truncated, meas, reasons
+        return obs, reward, terminated, truncated, meas, self._reasons(terminated), clipped
 
 
 def _unit_mva(system) -> float:
@@ -202,4 +258,4 @@ def reward_from_info(kind: str, history: list[dict]) -> float:
     return total
 
 
-__all__ = ["EnvCore", "OBS_LIMIT", "OBS_SCALE", "reward_from_info"]
+__all__ = ["EnvCore", "NonFiniteActionError", "OBS_LIMIT", "OBS_SCALE", "reward_from_info"]

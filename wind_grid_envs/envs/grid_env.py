@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import math
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike
 
 from ..sim.modal import LinearModel, network_count
-from .core import OBS_LIMIT, EnvCore
+from .core import OBS_LIMIT, EnvCore, NonFiniteActionError
 from .scenarios import PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
 from .tasks import task_of
 
@@ -40,23 +38,6 @@ def check_reset_options(options: dict | None) -> dict:
     if unknown:
         raise ValueError(f"unknown reset option(s) {', '.join(map(repr, unknown))}; known: {', '.join(RESET_OPTIONS)}")
     return options
-
-
-def validate_action(action: ArrayLike, n: int) -> tuple[np.ndarray, int]:
-    """Check an action: finite (else ``ValueError`` naming the element), clipped to [-1, 1] (count returned)."""
-    a = np.asarray(action, dtype=np.float64).reshape(-1)
-    if a.shape[0] != n:
-        raise ValueError(f"action must have {n} elements, got shape {np.shape(action)}")
-    out = np.empty(n)
-    clipped = 0
-    for i, v in enumerate(a.tolist()):  # a few elements: plain floats beat numpy's per-call overhead
-        if not math.isfinite(v):
-            raise ValueError(f"action[{i}] is {v}: actions must be finite")
-        if v > 1.0 or v < -1.0:
-            clipped += 1
-            v = 1.0 if v > 1.0 else -1.0
-        out[i] = v
-    return out, clipped
 
 
 def info_from_measurements(core: EnvCore, m: np.ndarray, ref: np.ndarray, t: float) -> dict:
@@ -310,21 +291,29 @@ class WindGridEnv(gym.Env):
         return self.distribution.scenario_at(index, self.split)
 
     def step(self, action: ArrayLike) -> tuple[np.ndarray, float, bool, bool, dict]:
-        a, clipped = validate_action(action, self.core.n_act)
-        obs, reward, term, trunc, meas, reasons = self.core.step(a[None, :], [self._rng_noise])
-        t = self.core.t_start + self.core.k[0] * self.core.dt
-        info = info_from_measurements(self.core, meas[0], self.core.ref[0], float(t))
-        info["clipped"] = clipped
-        info["dq_ref_pu"] = float(self.core.applied[0, 0] * self.core.dq_max)
-        if self.core.n_act == 2:
-            info["dv_ref_pu"] = float(self.core.applied[0, 1] * self.core.dv_max)
+        core = self.core
+        a = np.asarray(action, dtype=np.float64)
+        if a.size != core.n_act:
+            raise ValueError(f"action must have {core.n_act} elements, got shape {np.shape(action)}")
+        try:  # checked (finite), clipped to [-1, 1] and applied in one compiled call
+            obs, reward, term, trunc, meas, reasons, clipped = core.step(a.reshape(1, -1), [self._rng_noise])
+        except NonFiniteActionError as e:
+            raise ValueError(f"action[{e.index}] is {e.value}: actions must be finite") from None
+        t = core.t_start + int(core.k[0]) * core.dt
+        info = info_from_measurements(core, meas[0], core.ref[0], t)
+        info["clipped"] = int(clipped[0])
+        applied = core.applied[0].tolist()
+        info["dq_ref_pu"] = applied[0] * core.dq_max
+        if core.n_act == 2:
+            info["dv_ref_pu"] = applied[1] * core.dv_max
         if term[0]:
             info["reason"] = reasons[0] or "non-finite measurement"
         if self.oracle_state:
             info["oracle_state"] = self.core.oracle_state(0)
             info["oracle_network"] = self.core.network_in_force(0)
         p_key, v_key = self.core.task.trace_keys
-        self._trace.append((float(t), info[p_key], info[v_key], float(a[0]), float(a[-1])))
+        act = [min(max(v, -1.0), 1.0) for v in a.reshape(-1).tolist()]  # as applied before any delay
+        self._trace.append((t, info[p_key], info[v_key], act[0], act[-1]))
         if self.render_mode == "human":
             self._draw_window()
         return obs[0].copy(), float(reward[0]), bool(term[0]), bool(trunc[0]), info
@@ -396,5 +385,4 @@ __all__ = [
     "check_reset_options",
     "episode_steps",
     "info_from_measurements",
-    "validate_action",
 ]

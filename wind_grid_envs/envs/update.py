@@ -1,4 +1,5 @@
-"""Compiled per-step update of the env core: deviations, lag history, observation and reward for the batch.
+"""Compiled env step of the env core: actions in, one control interval of the engine, measurements,
+deviations, lag history, observation and reward out, for the whole batch in one call (issue 14 item 4).
 
 Kept out of ``sim`` (it is env logic) but compiled, because numpy on arrays of a few elements costs more than the
 simulation step. Each slot is processed in a fixed order, so results are bit-identical for any batch size.
@@ -8,10 +9,90 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
+import numpy as np
+
+from ..sim import kernel
+from ..sim.jit import njit
+from ..sim.layout import DP_DQREF, SP_DVREF
+
+#: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
+EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMIT = range(7)
+EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA, EI_PARALLEL = range(5)
 
 
-@njit(cache=True, error_model="numpy")
+@njit
+def check_actions(actions, clipped):
+    """-1 if every element of ``actions`` (B, n_act) is finite, else the flat index of the first that is not;
+    ``clipped[b]``: how many of row b's elements lie outside [-1, 1]."""
+    for b in range(actions.shape[0]):
+        clipped[b] = 0
+        for a in range(actions.shape[1]):
+            v = actions[b, a]
+            if not math.isfinite(v):
+                return b * actions.shape[1] + a
+            if v > 1.0 or v < -1.0:
+                clipped[b] += 1
+    return -1
+
+
+@njit
+def apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp):
+    """Push ``actions`` (B, n_act, finite), clipped to [-1, 1], through the delay queue, write the applied ones
+    into the farm's Delta Q_ref and the STATCOM's Delta V_ref (pu), count the step and set each slot's target
+    time ``t_end``."""
+    delay = envi[EI_DELAY]
+    n_act = envi[EI_N_ACT]
+    for b in range(actions.shape[0]):
+        for a in range(n_act):
+            v = min(max(actions[b, a], -1.0), 1.0)
+            if delay > 0:
+                for j in range(queue.shape[1] - 1):
+                    queue[b, j, a] = queue[b, j + 1, a]
+                queue[b, queue.shape[1] - 1, a] = v
+                applied[b, a] = queue[b, 0, a]
+            else:
+                applied[b, a] = v
+        dp[b, 0, DP_DQREF] = applied[b, 0] * envf[EF_DQ_MAX]
+        if n_act == 2:
+            sp[b, 0, SP_DVREF] = applied[b, 1] * envf[EF_DV_MAX]
+        k[b] += 1
+        t_end[b] = envf[EF_T_START] + k[b] * envf[EF_DT]
+
+
+@njit
+def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs,
+             obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
+    """One control interval of every slot: :func:`check_actions` (a non-finite element: nothing changes and its
+    flat index is returned; otherwise -1), :func:`apply_actions`, the engine to each slot's ``t_end``
+    (``adv``: the arguments of :func:`..sim.kernel.advance_serial`, ``Simulation.kernel_args``), the planned
+    measurements (``meas_args``, ``Simulation.measure_args``; the last is the output), :func:`post_step`, and
+    the episode flags: terminated when the engine stopped or a measurement is not finite, truncated at the
+    last step otherwise. With ``envi[EI_PARALLEL]`` the engine and the measurements run on numba threads (the
+    same arithmetic per slot)."""
+    x, status, dp, sp, t_end = adv[0], adv[5], adv[26], adv[27], adv[8]
+    bad = check_actions(actions, clipped)
+    if bad >= 0:
+        return bad
+    apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp)
+    if envi[EI_PARALLEL]:
+        kernel.advance_parallel(*adv)
+        kernel.measure(*meas_args)
+    else:
+        kernel.advance_serial(*adv)
+        kernel.measure_serial(*meas_args)
+    meas = meas_args[-1]
+    finite = np.empty(x.shape[0], np.bool_)
+    post_step(meas, ref, hist, hist_obs, noise, scale, envf[EF_P12_TO_UNIT], envi[EI_TWO_AREA] != 0, lag_w,
+              envf[EF_ANGLE_W], envf[EF_OBS_LIMIT], last_obs, obs, reward, finite)  # fmt: skip
+    for b in range(x.shape[0]):
+        terminated[b] = status[b] != 0 or not finite[b]
+        truncated[b] = k[b] >= envi[EI_N_STEPS] and not terminated[b]
+        for i in range(obs.shape[1]):
+            last_obs[b, i] = obs[b, i]
+    return -1
+
+
+@njit
 def post_step(meas, ref, hist, hist_obs, noise, scale, p12_to_unit, two_area, lag_w, angle_w, obs_limit,
               last_obs, obs_out, rew_out, finite_out):  # fmt: skip
     """Update ``hist``/``hist_obs`` (B, 3, n_sig) with this step's deviations and fill ``obs_out`` (B, 3 n_sig),

@@ -107,16 +107,13 @@ class WindGridVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
-        bad = np.argwhere(~np.isfinite(a))
-        if len(bad):
-            i, k = bad[0]
+        if not np.isfinite(a).all():  # before any slot is reset; the compiled step checks again, naming it
+            i, k = np.argwhere(~np.isfinite(a))[0]
             raise ValueError(f"actions[{i}, {k}] is {float(a[i, k])}: actions must be finite")
-        clipped = np.sum(np.abs(a) > 1.0, axis=1)
-        a = np.clip(a, -1.0, 1.0)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
             idx = np.nonzero(self._autoreset)[0]
             self._reset_slots(idx)
-        obs, rew, term, trunc, meas, reasons = self.core.step(a, self._rngs)
+        obs, rew, term, trunc, meas, reasons, clipped = self.core.step(a, self._rngs)
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
             idx = np.nonzero(self._autoreset)[0]
             obs[idx] = self.core.last_obs[idx]

@@ -2,8 +2,8 @@
 
 numba's cache is keyed on each function's own source file only: a function whose callee lives in another file
 would keep running stale machine code after that file changes. At import this module hashes every compiled
-source file of the package and, when the hash differs from the one stored beside the cache, deletes the cached
-objects so everything is recompiled once.
+source file of the package (``sim`` and the env's compiled step, which calls the engine) and, when the hash
+differs from the one stored beside the cache, deletes the cached objects so everything is recompiled once.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ _HERE = Path(__file__).resolve().parent
 
 
 def _compiled_sources() -> list[Path]:
-    """Every module of the package (a compiled function may call into any of them)."""
-    return sorted(_HERE.glob("*.py"))
+    """Every module of ``sim`` (a compiled function may call into any of them) and the env's compiled step."""
+    return sorted(_HERE.glob("*.py")) + [_HERE.parent / "envs" / "update.py"]
 
 
 def _guard_cache() -> None:
@@ -31,8 +31,9 @@ def _guard_cache() -> None:
         if stamp.exists() and stamp.read_text() == digest.hexdigest():
             return
         stamp.parent.mkdir(exist_ok=True)
-        for f in stamp.parent.glob("*.nb[ic]"):
-            f.unlink(missing_ok=True)
+        for p in _compiled_sources():
+            for f in (p.parent / "__pycache__").glob(f"{p.stem}.*.nb[ic]"):
+                f.unlink(missing_ok=True)
         stamp.write_text(digest.hexdigest())
     except OSError:  # read-only install: numba then uses its own user cache directory
         pass

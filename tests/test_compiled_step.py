@@ -1,0 +1,80 @@
+"""The env step in one compiled call (issue 14 item 4): the same numbers as the numpy implementation it
+replaced (``EnvCore.step_numpy``), bit for bit, and bad actions refused before anything changes."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import wind_grid_envs  # noqa: F401  (registers the ids)
+from wind_grid_envs.envs.core import NonFiniteActionError
+from wind_grid_envs.sim.simulation import PARALLEL_MIN_BATCH
+
+
+def _episode(env_id: str, reference: bool, n_envs: int = 0, steps: int = 60, **kwargs) -> list[np.ndarray]:
+    """Observations, rewards, flags, clipped counts and the engine state of a run with random actions (some out
+    of range), through the single env (``n_envs`` = 0) or the native vector env (both autoreset modes apply)."""
+    if n_envs:
+        env = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
+        core = env.unwrapped.core
+        shape = (n_envs,) + env.single_action_space.shape
+    else:
+        env = gym.make(env_id, **kwargs)
+        core = env.unwrapped.core
+        shape = env.action_space.shape
+    if reference:
+        core.step = core.step_numpy
+    rng = np.random.default_rng(7)
+    obs, _ = env.reset(seed=11)
+    out = [np.asarray(obs, float).ravel()]
+    for _ in range(steps):
+        o, r, te, tr, info = env.step(rng.uniform(-1.3, 1.3, shape))
+        out += [np.asarray(o, float).ravel(), np.atleast_1d(r), np.atleast_1d(te), np.atleast_1d(tr)]
+        out += [np.atleast_1d(info["clipped"]), np.atleast_1d(info["dq_ref_pu"])]
+        if not n_envs and (te or tr):
+            out.append(np.asarray(env.reset()[0], float).ravel())
+    out.append(core.sim.x.ravel())
+    return out
+
+
+@pytest.mark.parametrize(
+    ("env_id", "n_envs", "kwargs"),
+    [
+        ("WindGrid/TwoArea-v0", 0, {}),
+        ("WindGrid/TwoArea-v0", 0, dict(delay_steps=2, noise_std=0.01)),
+        ("WindGrid/Zhangdong-v0", 0, dict(coarse_step_multiple=2, event_window_s=0.1)),
+        ("WindGrid/TwoAreaRandom-v0", 3, dict(max_episode_steps=40)),
+        ("WindGrid/TwoArea-v0", PARALLEL_MIN_BATCH, dict(max_episode_steps=30)),  # the threaded engine
+    ],
+)
+def test_the_compiled_step_gives_the_numpy_steps_numbers_bit_for_bit(env_id, n_envs, kwargs):
+    compiled = _episode(env_id, False, n_envs, **kwargs)
+    reference = _episode(env_id, True, n_envs, **kwargs)
+    assert len(compiled) == len(reference)
+    for a, b in zip(compiled, reference, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_non_finite_action_changes_nothing_and_names_its_slot_and_element():
+    venv = gym.make_vec("WindGrid/TwoArea-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    core = venv.unwrapped.core
+    before = (core.sim.x.copy(), core.k.copy(), core.hist.copy(), core.sim.dp.copy(), core.queue.copy())
+    bad = np.zeros((3, 2))
+    bad[2, 1] = np.inf
+    with pytest.raises(NonFiniteActionError, match=r"actions\[2, 1\] is inf") as err:
+        core.step(bad, [np.random.default_rng(0)] * 3)
+    assert (err.value.slot, err.value.index) == (2, 1)
+    after = (core.sim.x, core.k, core.hist, core.sim.dp, core.queue)
+    for a, b in zip(before, after, strict=True):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match=r"actions\[2, 1\] is inf"):
+        venv.step(bad)
+
+
+def test_an_action_of_the_wrong_shape_is_refused_with_the_expected_shape():
+    env = gym.make("WindGrid/TwoArea-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must have 2 elements"):
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match=r"actions must have shape \(1, 2\)"):
+        env.unwrapped.core.step(np.zeros((1, 3)), [np.random.default_rng(0)])
