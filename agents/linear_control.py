@@ -2,7 +2,7 @@
 zero-order-hold and Tustin discretisation, closed-loop eigenvalues, and the discrete LQR.
 
 Pure numpy/scipy on the (A, B, C, D) of ``env.unwrapped.linear_model()`` (a
-:class:`wind_grid_envs.sim.modal.LinearModel`: states the deviations of ``info["oracle_state"]``, inputs the
+:class:`wind_grid_envs.sim.studies.modal.LinearModel`: states the deviations of ``info["oracle_state"]``, inputs the
 action elements, outputs the reward's signals); nothing here reaches into the simulator.
 
 * POD (power-oscillation damper), the lead-lag stabiliser structure of Kundur (1994) section 12.5 / Example 12.6:

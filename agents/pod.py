@@ -55,7 +55,7 @@ def channel_from_settings(ch: dict) -> tuple[str, str, PODParams]:
 def action_unit_channels(case: str, output_names, action_limits_pu, settings_path=SETTINGS_PATH) -> list[tuple]:
     """The settings' channels of ``case`` in the env's action units, as :mod:`agents.linear_control`'s closed-loop
     functions take them: (PODParams with gain and limit divided by the output's action limit, action index, index
-    of the input in ``output_names`` (a :class:`~wind_grid_envs.sim.modal.LinearModel`'s), input scale 1)."""
+    of the input in ``output_names`` (a :class:`~wind_grid_envs.sim.studies.modal.LinearModel`'s), input scale 1)."""
     out = []
     for ch in load_settings(settings_path)[case]["channel"]:
         inp, o, p = channel_from_settings(ch)

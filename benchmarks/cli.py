@@ -298,7 +298,7 @@ def warmup(argv: list[str] | None = None) -> int:
 
     import wind_grid_envs  # noqa: F401
     from agents import GrHDP
-    from wind_grid_envs.sim.warmup import warmup as warmup_engine
+    from wind_grid_envs.sim.engine.warmup import warmup as warmup_engine
 
     t0 = time.perf_counter()
     warmup_engine(report=lambda name, s: print(f"engine, {name}: {s:.1f} s", flush=True))

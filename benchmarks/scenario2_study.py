@@ -7,7 +7,7 @@
    output, the PI-only inter-area mode (eigenvalues) and the critical clearing times of the three-phase 0.01 ohm
    fault at B8 (the scenario's) and at B9 (Scenario I's location).
 2. The transfer limits: the largest dispatch with an equilibrium (every device within its steady-state limits;
-   :func:`~wind_grid_envs.sim.stability.transfer_limit`), the nose of the P-V curve with the STATCOM's rating
+   :func:`~wind_grid_envs.sim.studies.stability.transfer_limit`), the nose of the P-V curve with the STATCOM's rating
    lifted (continuation from the previous solution), and the margin of the case's dispatch to both.
 3. Scenario I, Scenario II and its ``ohmic`` variant side by side: the inter-area mode from the eigenvalues and from
    the matrix-pencil fit of the PI-only scenario's P12 (the test protocol: 15 s after clearing, from 0.3 s after
@@ -24,11 +24,11 @@ import numpy as np
 
 from wind_grid_envs.analysis import dominant_mode, settling_time
 from wind_grid_envs.sim import Simulation, build_system, load_case
-from wind_grid_envs.sim.devices import device_tables
-from wind_grid_envs.sim.modal import modal_analysis
-from wind_grid_envs.sim.network import bus_positions
-from wind_grid_envs.sim.powerflow import PowerFlowError
-from wind_grid_envs.sim.stability import critical_clearing_time, tie_power_pu, transfer_limit, with_dispatch
+from wind_grid_envs.sim.models.devices import device_tables
+from wind_grid_envs.sim.network.network import bus_positions
+from wind_grid_envs.sim.network.powerflow import PowerFlowError
+from wind_grid_envs.sim.studies.modal import modal_analysis
+from wind_grid_envs.sim.studies.stability import critical_clearing_time, tie_power_pu, transfer_limit, with_dispatch
 from wind_grid_envs.sim.system import _device_power_flow  # the power flow build_system runs, devices included
 
 AREA1_UNITS = (1, 2)

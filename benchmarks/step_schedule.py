@@ -2,8 +2,8 @@
 elsewhere (``Simulation(coarse_step_multiple=n, event_window_s=W)``).
 
 Why a schedule and not a smaller uniform step: at the operating point the fastest poles of the wind cases sit at
--200 rad/s (the STATCOM's voltage measurement and the GSC current loop; ``sim/modal.py``), inside RK4's stability
-interval at h = 10 ms (|lambda h| = 2.0 < 2.79), and away from events a 10 ms step moves no signal measurably.
+-200 rad/s (the STATCOM's voltage measurement and the GSC current loop; ``sim/studies/modal.py``), inside RK4's
+stability interval at h = 10 ms (|lambda h| = 2.0 < 2.79), and away from events a 10 ms step moves no signal measurably.
 What limits the step is accuracy in the fast transients after a fault, its clearing or a switching (the dc
 links, the rotor currents, the thyristor exciters' field voltages), which last well under 0.1 s. So the schedule
 takes the fine step within W after every event and n times it elsewhere, ending on the coarse grid.

@@ -46,7 +46,7 @@ from agents.linear_control import (
 )
 from agents.pod import OBS_LAYOUT, OUTPUTS, SETTINGS_PATH
 from benchmarks.episodes import post_fault_metrics, run_episode
-from wind_grid_envs.sim.modal import modal_analysis
+from wind_grid_envs.sim.studies.modal import modal_analysis
 
 SCENARIOS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
              "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip

@@ -5,8 +5,8 @@ import pytest
 from conftest import read_csv
 
 from wind_grid_envs.sim import BusFault, Simulation
-from wind_grid_envs.sim.modal import modal_analysis
-from wind_grid_envs.sim.simulation import DEFAULT_STEP_S
+from wind_grid_envs.sim.engine.simulation import DEFAULT_STEP_S
+from wind_grid_envs.sim.studies.modal import modal_analysis
 
 SPEED_TOL_PU = 2e-4
 TIE_TOL_FRACTION_OF_RANGE = 0.02

@@ -25,7 +25,7 @@ from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import core
 from wind_grid_envs.envs.scenarios import PAPER_SCENARIOS
 from wind_grid_envs.sim import Simulation
-from wind_grid_envs.sim.modal import linearise
+from wind_grid_envs.sim.studies.modal import linearise
 
 IDS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
        "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip

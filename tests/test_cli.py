@@ -7,7 +7,7 @@ import pytest
 
 from wind_grid_envs.sim import Simulation, SimulationError, build_system
 from wind_grid_envs.sim.cli import main
-from wind_grid_envs.sim.events import parse_fault_spec
+from wind_grid_envs.sim.network.events import parse_fault_spec
 
 
 def test_cli_lists_cases(capsys):
@@ -206,13 +206,13 @@ def test_run_writes_each_event_instant_before_and_after_the_event(tmp_path):
 
 
 def test_warmup_compiles_every_engine_entry_point(capsys):
-    from wind_grid_envs.sim import kernel
+    from wind_grid_envs.sim.engine import kernel
 
     assert main(["warmup"]) == 0
     assert "compiled" in capsys.readouterr().out
     for name in ("advance_serial", "advance_parallel", "measure", "measure_serial", "machine_signals",
                  "device_signals", "eval_derivs"):  # fmt: skip
         assert getattr(kernel, name).signatures, name
-    from wind_grid_envs.sim import pod
+    from wind_grid_envs.sim.models import pod
 
     assert pod.pod_inputs.signatures

@@ -7,7 +7,7 @@ import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
 from wind_grid_envs.envs.core import NonFiniteActionError
-from wind_grid_envs.sim.simulation import PARALLEL_MIN_BATCH
+from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
 
 def _episode(env_id: str, reference: bool, n_envs: int = 0, steps: int = 60, **kwargs) -> list[np.ndarray]:

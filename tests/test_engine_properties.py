@@ -7,7 +7,7 @@ import pytest
 
 from wind_grid_envs.sim import BusFault, LineClose, LineTrip, Simulation, SimulationError, build_system
 from wind_grid_envs.sim.case import CASES_DIR, parse_case
-from wind_grid_envs.sim.simulation import DEFAULT_STEP_S
+from wind_grid_envs.sim.engine.simulation import DEFAULT_STEP_S
 
 
 @pytest.mark.parametrize(
@@ -114,7 +114,7 @@ def test_serial_and_threaded_kernels_give_identical_trajectories(andes_system):
 
 def test_small_batches_default_to_the_serial_kernels(andes_system):
     """A threaded call waits for all its threads, which stalls small batches on a loaded machine."""
-    from wind_grid_envs.sim.simulation import PARALLEL_MIN_BATCH
+    from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
     assert not Simulation(andes_system).parallel
     assert Simulation(andes_system, batch=PARALLEL_MIN_BATCH).parallel
@@ -166,7 +166,7 @@ def test_gencls_machines_hold_steady_state_and_swing_after_a_fault():
     cols = sim.run(5.0).columns()
     assert sim.stable[0]
     assert np.ptp(cols["omega_G1"]) > 1e-3
-    from wind_grid_envs.sim.modal import modal_analysis
+    from wind_grid_envs.sim.studies.modal import modal_analysis
 
     modes = modal_analysis(system)
     em = modes.electromechanical()

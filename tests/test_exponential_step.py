@@ -8,7 +8,7 @@ import pytest
 
 from benchmarks.step_schedule import scenario, worst_change
 from wind_grid_envs.sim import Simulation, SimulationError, build_system
-from wind_grid_envs.sim.exponential import (
+from wind_grid_envs.sim.engine.exponential import (
     ETD_E,
     ETD_E2,
     ETD_F1,

@@ -3,7 +3,7 @@
 import numpy as np
 
 from wind_grid_envs.sim import build_system
-from wind_grid_envs.sim.modal import modal_analysis
+from wind_grid_envs.sim.studies.modal import modal_analysis
 
 
 def test_manual_excitation_modes_match_the_book():

@@ -1,4 +1,4 @@
-"""The POD as a device of the case file (``[pod_leadlag]``, ``wind_grid_envs/sim/pod.py``; issue 13): the paper
+"""The POD as a device of the case file (``[pod_leadlag]``, ``wind_grid_envs/sim/models/pod.py``; issue 13): the paper
 cases' ``pod`` variants hold their flat start, their linearisation has the closed-loop modes that
 ``agents.linear_control`` predicts from the PI-only plant and the POD's transfer function, the Scenario I fault
 with the device matches the env with ``agents.POD`` acting up to the sampling, the tie-power input follows a trip,
@@ -21,11 +21,11 @@ from agents.pod import action_unit_channels, load_settings
 from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import scenarios
 from wind_grid_envs.sim import CaseError, LineTrip, Simulation, build_system
-from wind_grid_envs.sim import kernel as K
 from wind_grid_envs.sim.case import CASES_DIR, parse_case
-from wind_grid_envs.sim.layout import NDP, PD_TIE0, PD_U0
-from wind_grid_envs.sim.modal import linearise
-from wind_grid_envs.sim.pod import pod_inputs
+from wind_grid_envs.sim.engine import kernel as K
+from wind_grid_envs.sim.models.layout import NDP, PD_TIE0, PD_U0
+from wind_grid_envs.sim.models.pod import pod_inputs
+from wind_grid_envs.sim.studies.modal import linearise
 
 IDS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
        "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from wind_grid_envs.sim import BusFault, build_system
-from wind_grid_envs.sim.stability import (
+from wind_grid_envs.sim.studies.stability import (
     StabilityStudyError,
     critical_clearing_time,
     fault_outcome,

@@ -17,8 +17,8 @@ from wind_grid_envs.sim import (
     build_system,
     load_case,
 )
-from wind_grid_envs.sim.devices import DeviceInitError, cp_optimum
-from wind_grid_envs.sim.layout import (
+from wind_grid_envs.sim.models.devices import DeviceInitError, cp_optimum
+from wind_grid_envs.sim.models.layout import (
     D_IGD,
     D_IGQ,
     D_VDC,
@@ -46,8 +46,8 @@ from wind_grid_envs.sim.layout import (
     SP_SRATIO,
     SP_VREF0,
 )  # fmt: skip
-from wind_grid_envs.sim.modal import modal_analysis
-from wind_grid_envs.sim.stability import tie_power_pu, transfer_limit, with_dispatch
+from wind_grid_envs.sim.studies.modal import modal_analysis
+from wind_grid_envs.sim.studies.stability import tie_power_pu, transfer_limit, with_dispatch
 
 WIND_CASES = ["two_area_wind_s1", "two_area_wind_s2", "zhangdong"]
 
@@ -64,17 +64,17 @@ def s1():
 
 def _farm_signals(system, x):
     """Signals of farm 0 at state x, using the pre-disturbance network."""
-    from wind_grid_envs.sim import kernel
+    from wind_grid_envs.sim.engine import kernel
 
     zaa = system._zaa0
     va = system.va0.copy()
-    from wind_grid_envs.sim.machines import fill_trig
-    from wind_grid_envs.sim.netsolve import solve_network
+    from wind_grid_envs.sim.models.machines import fill_trig
+    from wind_grid_envs.sim.network.netsolve import solve_network
 
     trig = np.empty(2 * len(system.machine_ids))
     fill_trig(x, len(system.machine_ids), trig)
     ia = np.empty_like(va)
-    from wind_grid_envs.sim.netsolve import work_arrays
+    from wind_grid_envs.sim.network.netsolve import work_arrays
 
     conv = (system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)))
     assert solve_network(x, system.mtype, system.mp, system.gen_a, zaa, system.nl_a, system.nlp, va, ia, trig, conv)
@@ -325,7 +325,7 @@ def test_non_finite_supplementary_inputs_are_refused(s1):
 
 def test_statcom_dc_link_energy_matches_table_iii(s1):
     # Table III Scenario I: 3333 uF at 12 kV on 10 MVA -> H_dc = C V^2 / (2 S) = 24 ms
-    from wind_grid_envs.sim.layout import SP_HDC
+    from wind_grid_envs.sim.models.layout import SP_HDC
 
     assert s1.sp[0, SP_HDC] == pytest.approx(0.5 * 3333e-6 * 12e3**2 / 10e6)
     s2 = build_system("two_area_wind_s2")
@@ -336,7 +336,7 @@ def test_statcom_dc_link_energy_matches_table_iii(s1):
 
 def test_statcom_power_is_v_times_conjugate_of_its_injected_current(s1):
     """Regression: the STATCOM's reported P and Q are V conj(I) of the current it actually injects."""
-    from wind_grid_envs.sim.statcom import statcom_injection
+    from wind_grid_envs.sim.models.statcom import statcom_injection
 
     sim = Simulation(s1, events=s1.scenario_events)
     sim.reset(4.9)

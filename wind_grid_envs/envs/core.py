@@ -21,8 +21,8 @@ from dataclasses import replace
 import numpy as np
 
 from ..sim import Simulation
-from ..sim.layout import DP_DQREF, SP_DVREF
-from ..sim.modal import LinearModel, linearise
+from ..sim.models.layout import DP_DQREF, SP_DVREF
+from ..sim.studies.modal import LinearModel, linearise
 from .tasks import task_named
 from .update import EI_N_STEPS, env_step, post_step
 
@@ -115,12 +115,13 @@ class EnvCore:
 
     # -- linearisation (the engineer's baselines) ---------------------------------------------------------------
     def linear_model(self, b: int = 0, topology: int = 0) -> LinearModel:
-        """Slot ``b``'s plant linearised at its pre-fault operating point (:func:`wind_grid_envs.sim.modal.linearise`)
-        in the env's units: inputs the action elements (dimensionless, Box [-1, 1], so B's columns are scaled by
-        ``dq_max_pu`` / ``dv_max_pu``), outputs the reward's signals in the reward's units (two-area: v_wind,
-        p_wind, p12 in pu of one unit's rating, delta12 in rad; Zhangdong: v_b15, p_b15), states the deviations of
-        :meth:`oracle_state`. ``topology``: the network (0 pre-fault, k the one after the k-th switching instant
-        of the slot's events, as :meth:`network_in_force` counts)."""
+        """Slot ``b``'s plant linearised at its pre-fault operating point
+        (:func:`wind_grid_envs.sim.studies.modal.linearise`) in the env's units: inputs the action elements
+        (dimensionless, Box [-1, 1], so B's columns are scaled by ``dq_max_pu`` / ``dv_max_pu``), outputs the
+        reward's signals in the reward's units (two-area: v_wind, p_wind, p12 in pu of one unit's rating, delta12
+        in rad; Zhangdong: v_b15, p_b15), states the deviations of :meth:`oracle_state`. ``topology``: the network
+        (0 pre-fault, k the one after the k-th switching instant of the slot's events, as
+        :meth:`network_in_force` counts)."""
         system = self.sim.systems[b]
         lm = linearise(system, self.spec, events=self.sim.events[b], topology=topology)
         rows, names, scale = self.task.linear_outputs(self.p12_to_unit)

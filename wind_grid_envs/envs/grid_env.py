@@ -7,7 +7,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike
 
-from ..sim.modal import LinearModel, network_count
+from ..sim.studies.modal import LinearModel, network_count
 from .core import OBS_LIMIT, EnvCore, NonFiniteActionError
 from .scenarios import PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
 from .tasks import task_of
@@ -162,7 +162,7 @@ class WindGridEnv(gym.Env):
 
     ## Linearisation
     ``linear_model(network=0)`` returns the plant linearised at the current scenario's pre-fault operating point
-    (:class:`wind_grid_envs.sim.modal.LinearModel`, central differences): dx' = A dx + B a (+ f0), y - y_ref =
+    (:class:`wind_grid_envs.sim.studies.modal.LinearModel`, central differences): dx' = A dx + B a (+ f0), y - y_ref =
     C dx + D a + (y0 - y_ref), with ``a`` the action (Box [-1, 1], so B's columns carry ``dq_max_pu`` /
     ``dv_max_pu``), ``y`` the reward's signals in the reward's units (two-area ``v_wind``, ``p_wind``, ``p12``,
     ``delta12``; Zhangdong ``v_b15``, ``p_b15``) and ``dx`` the coordinates of ``info["oracle_state"]``.
@@ -321,7 +321,7 @@ class WindGridEnv(gym.Env):
     def linear_model(self, network: int = 0) -> LinearModel:
         """The plant linearised at the current scenario's pre-fault operating point in network ``network`` (0 the
         pre-fault one, see ``info["oracle_network"]``), in the env's units (see the class docstring,
-        Linearisation): a :class:`wind_grid_envs.sim.modal.LinearModel`."""
+        Linearisation): a :class:`wind_grid_envs.sim.studies.modal.LinearModel`."""
         return self.core.linear_model(0, network)
 
     @property

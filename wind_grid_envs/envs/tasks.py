@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sim import kernel as K
-from ..sim.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
+from ..sim.engine import kernel as K
+from ..sim.models.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
 
 
 class TwoAreaTask:

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from ..sim import kernel
+from ..sim.engine import kernel
 from ..sim.jit import njit
-from ..sim.layout import DP_DQREF, SP_DVREF
+from ..sim.models.layout import DP_DQREF, SP_DVREF
 
 #: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
 EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMIT = range(7)

@@ -4,9 +4,9 @@ Imports nothing above it (no gymnasium, no torch).
 """
 
 from .case import Case, CaseError, available_cases, load_case
-from .events import BusFault, EventError, LineClose, LineTrip
-from .powerflow import PowerFlowError, solve_power_flow
-from .simulation import Simulation, SimulationError, Trajectory
+from .engine.simulation import Simulation, SimulationError, Trajectory
+from .network.events import BusFault, EventError, LineClose, LineTrip
+from .network.powerflow import PowerFlowError, solve_power_flow
 from .system import InitError, System, build_system
 
 __all__ = [

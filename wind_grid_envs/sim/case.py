@@ -188,7 +188,7 @@ SCHEMA["statcom"] = {
     "vs0_pu": (_F, 1.0, "pos"),
 }
 
-# POD on a converter's supplementary input (sim/pod.py): the PSS structure of Kundur (1994) Example 12.6 on a
+# POD on a converter's supplementary input (sim/models/pod.py): the PSS structure of Kundur (1994) Example 12.6 on a
 # measured deviation; K in pu of the output per pu of the input, limit in pu of the output
 SCHEMA["pod_leadlag"] = {
     "id": (_I, REQUIRED, "any"),
@@ -497,7 +497,7 @@ def _check_refs(case: Case) -> None:
             m = case[t]["machine"].tolist()
             if len(set(m)) != len(m):
                 raise _err(n, f"table [{t}]: a machine appears twice")
-    from .pod import check_table
+    from .models.pod import check_table
 
     check_table(case)
     _check_connected(case)

@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from .case import CaseError, available_cases, load_case
-from .events import EventError, parse_fault_spec, parse_trip_spec
-from .modal import modal_analysis
-from .powerflow import PowerFlowError
-from .simulation import DEFAULT_STEP_S, Simulation, SimulationError
+from .engine.simulation import DEFAULT_STEP_S, Simulation, SimulationError
+from .network.events import EventError, parse_fault_spec, parse_trip_spec
+from .network.powerflow import PowerFlowError
+from .studies.modal import modal_analysis
 from .system import InitError, build_system
 
 
@@ -116,7 +116,7 @@ def scenario_columns(system, tf: float | None = None, h: float | None = None) ->
 
 
 def _cmd_plot(args) -> int:
-    from .plots import plot_scenario
+    from .studies.plots import plot_scenario
 
     _positive("tf", args.tf)
     _positive("step", args.step)
@@ -129,7 +129,7 @@ def _cmd_plot(args) -> int:
 
 
 def _cmd_warmup(args) -> int:
-    from .warmup import warmup
+    from .engine.warmup import warmup
 
     t0 = time.perf_counter()
     warmup(report=lambda name, s: print(f"{name}: {s:.1f} s", flush=True))

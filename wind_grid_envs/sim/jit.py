@@ -18,14 +18,14 @@ _HERE = Path(__file__).resolve().parent
 
 def _compiled_sources() -> list[Path]:
     """Every module of ``sim`` (a compiled function may call into any of them) and the env's compiled step."""
-    return sorted(_HERE.glob("*.py")) + [_HERE.parent / "envs" / "update.py"]
+    return sorted(_HERE.rglob("*.py")) + [_HERE.parent / "envs" / "update.py"]
 
 
 def _guard_cache() -> None:
     try:
         digest = hashlib.sha1()
         for p in _compiled_sources():
-            digest.update(p.name.encode())
+            digest.update(str(p.relative_to(_HERE.parent)).encode())
             digest.update(p.read_bytes())
         stamp = _HERE / "__pycache__" / "numba_sources.sha1"
         if stamp.exists() and stamp.read_text() == digest.hexdigest():

@@ -1,23 +1,25 @@
 """Assembly of a case into engine arrays, and the steady-state initialisation from the power flow.
 
-Machine and control data are converted from their own base to the system base as PSS/E and ANDES do:
-impedances by (V_n^2 / S_n) / (V_b^2 / S_b), powers and inertia (M = 2H) by S_n / S_b, droop R by S_b / S_n.
+``build_system`` runs named steps: the converters' tables and the power flow with their set-points
+(:mod:`.models.devices`), the synchronous machines and their controls (:mod:`.models.synchronous`), the loads,
+the tie, the active buses and the base network, the initial state, the PODs, and a check that it is an
+equilibrium.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import kernel, machines
-from . import pod as pod_model
 from .case import Case, CaseError, load_case
-from .devices import cp_optimum, device_tables, dfig_steady_state, statcom_steady_state
-from .events import compile_events
-from .layout import (
+from .engine import kernel
+from .models import machines
+from .models import pod as pod_model
+from .models.devices import cp_optimum, device_tables, dfig_steady_state, statcom_steady_state
+from .models.layout import (
+    DFIG_STATE_NAMES,
     DP_C1,
     DP_C6,
     DP_KOPT,
@@ -30,72 +32,16 @@ from .layout import (
     DP_YRE,
     DS_PE,
     DS_QE,
-    EP_KA,
-    EP_KE,
-    EP_KF1,
-    EP_SATA,
-    EP_SATB,
-    EP_TA,
-    EP_TB,
-    EP_TC,
-    EP_TE,
-    EP_TF1,
-    EP_TR,
-    EP_VREF,
-    EP_VRMAX,
-    EP_VRMIN,
-    ET_EXDC2,
-    ET_ST_TGR,
-    GP_DT,
-    GP_PREF,
-    GP_R,
-    GP_T1,
-    GP_T2,
-    GP_T3,
-    GP_VMAX,
-    GP_VMIN,
-    GP_WREF,
-    GT_TGOV1,
     LP_PI,
     LP_PP,
     LP_QI,
     LP_QP,
     LP_V0,
     LP_VBRK,
-    MP_D,
-    MP_GD1,
-    MP_GD2,
-    MP_GQ1,
-    MP_GQ2,
-    MP_GQD,
-    MP_M,
-    MP_RA,
-    MP_SATA,
-    MP_SATB,
-    MP_TD10,
-    MP_TD20,
-    MP_TM0,
-    MP_TQ10,
-    MP_TQ20,
-    MP_VF0,
-    MP_WB,
-    MP_XD,
-    MP_XD1,
-    MP_XD2,
-    MP_XL,
-    MP_XQ,
-    MP_XQ1,
-    MP_XQ2,
-    MT_GENCLS,
-    MT_GENROU,
     NDP,
-    NEP,
-    NGP,
     NLP,
-    NMP,
     NPODA,
     NPODP,
-    NPP,
     NS_DFIG,
     NS_MACH,
     NS_POD,
@@ -103,110 +49,21 @@ from .layout import (
     PD_U0,
     POD_MAX_TIE,
     POD_STATE_NAMES,
-    PP_K,
-    PP_MAX,
-    PP_MIN,
-    PP_T1,
-    PP_T2,
-    PP_T3,
-    PP_T4,
-    PP_TW,
-    PT_LEADLAG,
-    S_DELTA,
-    S_E1D,
-    S_E1Q,
-    S_E2D,
-    S_E2Q,
-    S_EXDC2_LA,
-    S_EXDC2_LL,
-    S_EXDC2_LS,
-    S_EXDC2_VP,
-    S_EXDC2_W,
-    S_GOV_LAG,
-    S_GOV_LL,
-    S_OMEGA,
-    S_PSS_L1,
-    S_PSS_L2,
-    S_PSS_W,
-    S_ST_LL,
-    S_ST_VM,
     SP_DROOP,
     SP_SRATIO,
     SP_VREF0,
+    STAT_STATE_NAMES,
 )
-from .network import Branches, bus_positions
-from .powerflow import PowerFlowResult, solve_power_flow
-
-
-class InitError(RuntimeError):
-    """The case has no consistent steady state (e.g. a control output outside its limits)."""
-
-
-def quad_saturation(e1: float, se1: float, e2: float, se2: float) -> tuple[float, float]:
-    """Coefficients (A, B) of the PSS/E quadratic saturation Se(x) = B (x - A)^2 / x through (e1, se1), (e2, se2).
-
-    As ANDES 2.0 ``ExcQuadSat``: a = sqrt(se1 e1 / (se2 e2)), A = e2 - (e1 - e2)/(a - 1),
-    B = se2 e2 (a - 1)^2 / (e1 - e2)^2; se1 = 0 or se2 = 0 disables saturation (B = 0).
-    """
-    if se2 == 0.0:
-        e2, se2 = e2 + 2.0, se2 + 2.0
-    a = math.sqrt(se1 * e1 / (se2 * e2)) if e2 * se2 != 0 else 0.0
-    if a == 0.0:
-        return (e2 - (e1 - e2) / (a - 1.0)), 0.0
-    if abs(a - 1.0) < 1e-12 or e1 == e2:
-        raise CaseError(f"saturation points ({e1}, {se1}) and ({e2}, {se2}) give no quadratic curve")
-    return e2 - (e1 - e2) / (a - 1.0), se2 * e2 * (a - 1.0) ** 2 / (e1 - e2) ** 2
-
-
-def derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp) -> None:
-    """Fill the derived parameter columns (Norton admittance, reciprocals, lead-lag ratios) in place.
-
-    Arrays may carry a leading batch axis. Call again after changing any base parameter.
-    """
-    from .layout import (
-        EP_ITA,
-        EP_ITB,
-        EP_ITE,
-        EP_ITF1,
-        EP_ITR,
-        EP_KF1TF1,
-        EP_LLR,
-        GP_IR,
-        GP_IT1,
-        GP_IT3,
-        GP_R23,
-        MP_IM,
-        MP_ITD10,
-        MP_ITD20,
-        MP_ITQ10,
-        MP_ITQ20,
-        MP_YIM,
-        MP_YRE,
-        PP_IT2,
-        PP_IT4,
-        PP_ITW,
-        PP_R12,
-        PP_R34,
-    )
-
-    def inv(a):
-        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
-
-    is_rou = mtype == MT_GENROU
-    y = 1.0 / (mp[..., MP_RA] + 1j * np.where(is_rou, mp[..., MP_XD2], mp[..., MP_XD1]))
-    mp[..., MP_YRE], mp[..., MP_YIM] = y.real, y.imag
-    for src, dst in ((MP_TD10, MP_ITD10), (MP_TD20, MP_ITD20), (MP_TQ10, MP_ITQ10), (MP_TQ20, MP_ITQ20), (MP_M, MP_IM)):
-        mp[..., dst] = inv(mp[..., src])
-    for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
-        ep[..., dst] = inv(ep[..., src])
-    lead = np.where(etype == ET_EXDC2, ep[..., EP_TC], ep[..., EP_TA])
-    ep[..., EP_LLR] = lead * inv(ep[..., EP_TB])
-    ep[..., EP_KF1TF1] = ep[..., EP_KF1] * inv(ep[..., EP_TF1])
-    pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = inv(pp[..., PP_TW]), inv(pp[..., PP_T2]), inv(pp[..., PP_T4])
-    pp[..., PP_R12] = pp[..., PP_T1] * pp[..., PP_IT2]
-    pp[..., PP_R34] = pp[..., PP_T3] * pp[..., PP_IT4]
-    gp[..., GP_IR], gp[..., GP_IT1], gp[..., GP_IT3] = inv(gp[..., GP_R]), inv(gp[..., GP_T1]), inv(gp[..., GP_T3])
-    gp[..., GP_R23] = gp[..., GP_T2] * gp[..., GP_IT3]
+from .models.synchronous import (
+    InitError,
+    MachineSet,
+    machine_parameters,
+    machine_state_names,
+    machine_steady_state,
+)
+from .network.events import compile_events
+from .network.network import Branches, bus_positions
+from .network.powerflow import PowerFlowResult, solve_power_flow
 
 
 @dataclass
@@ -265,7 +122,7 @@ class System:
     @property
     def scenario_events(self) -> list:
         """The disturbance the case file declares ([event] table): the paper's scenario for the wind cases."""
-        from .events import events_from_case
+        from .network.events import events_from_case
 
         return events_from_case(self.case)
 
@@ -409,189 +266,88 @@ class System:
         return va
 
 
-def _table_rows(case: Case, name: str):
-    if not case.has(name):
-        return {}
-    tb = case[name]
-    return {int(tb["machine"][i]): tb.row(i) for i in range(len(tb))}
-
-
-def _genrou_init(mtype, mp, v: complex, s: complex):
-    """Steady state of one machine from its terminal voltage and power (Newton on the GENROU equations)."""
-    it = np.conj(s / v)
-    if mtype == MT_GENCLS:
-        e = v + complex(mp[MP_RA], mp[MP_XD1]) * it
-        return np.array([np.angle(e), abs(e)]), None
-    ra, xq, xd, xd1, xq1, xl = (mp[MP_RA], mp[MP_XQ], mp[MP_XD], mp[MP_XD1], mp[MP_XQ1], mp[MP_XL])
-    d0 = np.angle(v + complex(ra, xq) * it)
-    rot = complex(math.sin(d0), math.cos(d0))
-    vdq, idq = v * rot, it * rot
-    i_d, i_q = idq.real, idq.imag
-    e1q = idq.imag * 0 + vdq.imag + ra * i_q + xd1 * i_d
-    e1d = (xq - xq1) * i_q
-    u = np.array([d0, e1q, e1d, e1q - (xd1 - xl) * i_d, e1d + (xq1 - xl) * i_q, e1q + (xd - xd1) * i_d])
-    x = np.zeros(NS_MACH)
-    out = np.empty(10)
-
-    def resid(u):
-        x[S_DELTA], x[S_E1Q], x[S_E1D], x[S_E2D], x[S_E2Q] = u[:5]
-        machines.genrou_eval(x, 0, 0, mtype, mp.reshape(1, -1), v, u[5], math.sin(u[0]), math.cos(u[0]), out)
-        inet = complex(out[0], out[1]) * complex(math.sin(u[0]), -math.cos(u[0]))
-        return np.array([out[5], out[6], out[7], out[8], inet.real - it.real, inet.imag - it.imag])
-
-    for _ in range(30):
-        r = resid(u)
-        if np.max(np.abs(r)) < 1e-14:
-            break
-        jac = np.empty((6, 6))
-        for j in range(6):
-            du = np.zeros(6)
-            du[j] = 1e-7
-            jac[:, j] = (resid(u + du) - resid(u - du)) / 2e-7
-        u = u - np.linalg.solve(jac, r)
-    else:
-        raise InitError(f"GENROU initialisation did not converge (residual {np.max(np.abs(resid(u))):.3g})")
-    return u[:5], u[5]
-
-
 def build_system(case: Case | str, variant: str | None = None) -> System:
     """Assemble and initialise ``case`` (a :class:`Case` or a case name)."""
     if isinstance(case, str):
         case = load_case(case, variant=variant)
-    base = case.base_mva
     bus_pos = bus_positions(case)
     farms, stats, dp, sp = device_tables(case)
     pf, x_farm, x_stat = _device_power_flow(case, bus_pos, farms, stats, dp, sp)
-    bus_ids = [int(b) for b in case["bus"]["id"]]
-    vn_bus = case["bus"]["vn_kv"]
     gen = case["generator"]
     gen_bus = {int(gen["id"][i]): bus_pos[int(gen["bus"][i])] for i in range(len(gen))}
+    ms = machine_parameters(case, gen_bus)
+    y_load, nl_bus, nlp = _loads(case, pf, bus_pos)
+    dfig_bus = np.array([bus_pos[int(r["bus"])] for r, _ in farms], np.int64)
+    stat_bus = np.array([bus_pos[int(r["bus"])] for r, _ in stats], np.int64)
+    tie = _tie_branches(case, pf)
+    pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
+    active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses)
+    gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
+                                   for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
+    y_base = _base_network(pf, y_load, ms, dfig_bus, dp)
+    x0 = machine_steady_state(case, ms, pf)
+    names, mask = machine_state_names(ms)
+    x0, names, mask = _with_converter_states(x0, names, mask, farms, stats, x_farm, x_stat)
+    dfig_ids = [int(r["id"]) for r, _ in farms]
+    statcom_ids = [int(r["id"]) for r, _ in stats]
+    pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
+                                                         tie)  # fmt: skip
+    x0, names, mask = _with_pod_states(x0, names, mask, pod_ids, podp)
+    system = System(
+        case,
+        pf,
+        pf.branches,
+        [int(b) for b in case["bus"]["id"]],
+        bus_pos,
+        ms.ids,
+        ms.machine_bus,
+        ms.mtype,
+        ms.etype,
+        ms.ptype,
+        ms.gtype,
+        ms.mp,
+        ms.ep,
+        ms.pp,
+        ms.gp,
+        np.array(active, np.int64),
+        gen_a,
+        nl_a,
+        nlp,
+        y_base,
+        x0,
+        pf.v[np.array(active, np.int64)].astype(complex),
+        names,
+        mask,
+        tie,
+        dp,
+        sp,
+        dfig_a,
+        stat_a,
+        dfig_ids,
+        statcom_ids,
+        dfig_bus,
+        stat_bus,
+        pod_ids,
+        pod_a,
+        podp,
+        pod_tie,
+    )
+    _, _, zaa, _ = system.topology_matrices([])
+    system._zaa0 = zaa[0]
+    if pod_ids:  # each POD's input at the steady state, from the network solution at x0
+        va = system.network_solution(x0)
+        nd = len(dfig_ids)
+        podp[:, PD_U0] = pod_model.pod_inputs(x0, va, pod_a, podp, np.ascontiguousarray(dp.reshape(nd, NDP)),
+                                              dfig_a, len(ms.ids))  # fmt: skip
+    _check_equilibrium(case, system)
+    return system
 
-    rows = []  # (id, mtype, row)
-    for tname, mt in (("genrou", MT_GENROU), ("gencls", MT_GENCLS)):
-        if case.has(tname):
-            tb = case[tname]
-            rows += [(int(tb["id"][i]), mt, tb.row(i)) for i in range(len(tb))]
-    if not rows:
-        raise CaseError(f"case {case.name!r}: no synchronous machine ([genrou] or [gencls])")
-    rows.sort(key=lambda r: r[0])
-    ng = len(rows)
-    machined = {r[0]: k for k, r in enumerate(rows)}
-    exdc2 = _table_rows(case, "exdc2")
-    sttgr = _table_rows(case, "st_tgr")
-    pss = _table_rows(case, "pss_leadlag")
-    tgov = _table_rows(case, "tgov1")
 
-    mtype = np.zeros(ng, np.int64)
-    etype = np.zeros(ng, np.int64)
-    ptype = np.zeros(ng, np.int64)
-    gtype = np.zeros(ng, np.int64)
-    mp = np.zeros((ng, NMP))
-    ep = np.zeros((ng, NEP))
-    pp = np.zeros((ng, NPP))
-    gp = np.zeros((ng, NGP))
-    machine_bus = np.zeros(ng, np.int64)
-    wb = 2 * math.pi * case.freq_hz
-    for k, (mid, mt, r) in enumerate(rows):
-        b = gen_bus[int(r["gen"])]
-        machine_bus[k] = b
-        zs = (r["vn_kv"] ** 2 / r["sn_mva"]) / (vn_bus[b] ** 2 / base)
-        ps = r["sn_mva"] / base
-        mtype[k] = mt
-        mp[k, MP_M] = r["M"] * ps
-        mp[k, MP_D] = r["D"] * ps
-        mp[k, MP_RA] = r["ra"] * zs
-        mp[k, MP_XD1] = r["xd1"] * zs
-        mp[k, MP_WB] = wb
-        if mt == MT_GENROU:
-            for col, idx in (
-                ("xl", MP_XL),
-                ("xd", MP_XD),
-                ("xq", MP_XQ),
-                ("xq1", MP_XQ1),
-                ("xd2", MP_XD2),
-                ("xq2", MP_XQ2),
-            ):
-                mp[k, idx] = r[col] * zs
-            for col, idx in (("Td10", MP_TD10), ("Td20", MP_TD20), ("Tq10", MP_TQ10), ("Tq20", MP_TQ20)):
-                mp[k, idx] = r[col]
-            where = f"case {case.name!r}: genrou {mid}"
-            if abs(r["xd2"] - r["xq2"]) > 1e-12:
-                raise CaseError(f"{where}: xd2 must equal xq2 (GENROU with x''d = x''q), got {r['xd2']}, {r['xq2']}")
-            if not r["xl"] < r["xd2"] < r["xd1"] < r["xd"]:
-                raise CaseError(f"{where}: needs xl < xd2 < xd1 < xd, got {r['xl']}, {r['xd2']}, {r['xd1']}, {r['xd']}")
-            if not r["xl"] < r["xq2"] < r["xq1"] < r["xq"]:
-                raise CaseError(f"{where}: needs xl < xq2 < xq1 < xq, got {r['xl']}, {r['xq2']}, {r['xq1']}, {r['xq']}")
-            if not r["Td20"] < r["Td10"] or not r["Tq20"] < r["Tq10"]:
-                raise CaseError(f"{where}: sub-transient time constants must be below the transient ones")
-            xl, xd, xq, xd1, xq1, xd2 = (mp[k, i] for i in (MP_XL, MP_XD, MP_XQ, MP_XD1, MP_XQ1, MP_XD2))
-            mp[k, MP_GD1] = (xd2 - xl) / (xd1 - xl)
-            mp[k, MP_GQ1] = (xd2 - xl) / (xq1 - xl)
-            mp[k, MP_GD2] = (xd1 - xd2) / (xd1 - xl) ** 2
-            mp[k, MP_GQ2] = (xq1 - xd2) / (xq1 - xl) ** 2
-            mp[k, MP_GQD] = (xq - xl) / (xd - xl)
-            s12 = r["S12"] if r["S12"] != 0 else 1.0
-            mp[k, MP_SATA], mp[k, MP_SATB] = quad_saturation(1.0, r["S10"], 1.2, s12)
-        if mid in exdc2:
-            e = exdc2[mid]
-            etype[k] = ET_EXDC2
-            for col, idx in (
-                ("TR", EP_TR),
-                ("TA", EP_TA),
-                ("TC", EP_TC),
-                ("TB", EP_TB),
-                ("TE", EP_TE),
-                ("TF1", EP_TF1),
-                ("KF1", EP_KF1),
-                ("KA", EP_KA),
-                ("KE", EP_KE),
-                ("VRMAX", EP_VRMAX),
-                ("VRMIN", EP_VRMIN),
-            ):
-                ep[k, idx] = e[col]
-            ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(e["E1"], e["SE1"], e["E2"], e["SE2"])
-        elif mid in sttgr:
-            e = sttgr[mid]
-            etype[k] = ET_ST_TGR
-            ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = e["KA"], e["TR"], e["TB"]
-            ep[k, EP_TA] = e["TA"] if e["TA"] > 0 else e["TB"]  # TA = 0: no transient gain reduction
-            ep[k, EP_VRMAX], ep[k, EP_VRMIN] = e["EFD_MAX"], e["EFD_MIN"]
-        if mid in pss:
-            s = pss[mid]
-            ptype[k] = PT_LEADLAG
-            for col, idx in (
-                ("KSTAB", PP_K),
-                ("TW", PP_TW),
-                ("T1", PP_T1),
-                ("T2", PP_T2),
-                ("T3", PP_T3),
-                ("T4", PP_T4),
-                ("VS_MAX", PP_MAX),
-                ("VS_MIN", PP_MIN),
-            ):
-                pp[k, idx] = s[col]
-        if mid in tgov:
-            g = tgov[mid]
-            gtype[k] = GT_TGOV1
-            gp[k, GP_R] = g["R"] / ps
-            gp[k, GP_VMAX], gp[k, GP_VMIN], gp[k, GP_DT] = g["VMAX"] * ps, g["VMIN"] * ps, g["Dt"] * ps
-            gp[k, GP_T1], gp[k, GP_T2], gp[k, GP_T3] = g["T1"], g["T2"], g["T3"]
-            gp[k, GP_WREF] = 1.0
-    for tname, rowsd in (("exdc2", exdc2), ("st_tgr", sttgr), ("pss_leadlag", pss), ("tgov1", tgov)):
-        for mid in rowsd:
-            if mid not in machined:
-                raise CaseError(f"case {case.name!r}: [{tname}] refers to machine {mid}, which does not exist")
-
-    derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
-
-    # machines take the whole generation at their bus
-    mbus_set = set(machine_bus.tolist())
-    for i in range(len(gen)):
-        if gen_bus[int(gen["id"][i])] not in mbus_set:
-            raise CaseError(f"case {case.name!r}: generator {int(gen['id'][i])} has no dynamic machine")
-
-    # loads: constant-impedance part into Y, the rest as voltage-dependent injections
-    n = len(bus_ids)
+def _loads(case: Case, pf, bus_pos) -> tuple[np.ndarray, list[int], np.ndarray]:
+    """Loads: their constant-impedance part as a shunt admittance per bus (system pu, into the base network), the
+    rest (constant current and power, ZIP) as one voltage-dependent injection per bus: (Y per bus, the buses of
+    the injections, their parameters (n, NLP))."""
+    n = len(case["bus"]["id"])
     y_load = np.zeros(n, complex)
     nl_bus, nl_par = [], []
     v_brk = case_header_value(case, "load_v_brk_pu", 0.5)
@@ -615,9 +371,12 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
                 lp[LP_PP] += ld["p_p"][i] * p
                 lp[LP_QP] += ld["q_p"][i] * q
                 lp[LP_V0], lp[LP_VBRK] = v0, v_brk
-    dfig_bus = np.array([bus_pos[int(r["bus"])] for r, _ in farms], np.int64)
-    stat_bus = np.array([bus_pos[int(r["bus"])] for r, _ in stats], np.int64)
-    # tie: branches whose ends lie in different areas, measured at the from-area end
+    return y_load, nl_bus, np.array(nl_par, dtype=float).reshape(len(nl_par), NLP)
+
+
+def _tie_branches(case: Case, pf) -> list[int]:
+    """The tie: branches whose ends lie in the header's two areas (``tie_from_area``, ``tie_to_area``), measured at
+    the from-area end."""
     tie = []
     fa = int(case_header_value(case, "tie_from_area", 1))
     ta = int(case_header_value(case, "tie_to_area", 2))
@@ -626,184 +385,64 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         af, at = area[pf.branches.f[k]], area[pf.branches.t[k]]
         if (af, at) in ((fa, ta), (ta, fa)):
             tie.append(k)
-    active = list(machine_bus)
-    for b in list(nl_bus) + list(dfig_bus) + list(stat_bus) + pod_model.pod_buses(case, bus_pos, pf.branches, tie):
-        if b not in active:  # the PODs' measured buses are solved directly too (no injection of their own)
-            active.append(b)
-    active_bus = np.array(active, np.int64)
-    gen_a = np.array([active.index(b) for b in machine_bus], np.int64)
-    nl_a = np.array([active.index(b) for b in nl_bus], np.int64)
-    dfig_a = np.array([active.index(b) for b in dfig_bus], np.int64)
-    stat_a = np.array([active.index(b) for b in stat_bus], np.int64)
-    nlp = np.array(nl_par, dtype=float).reshape(len(nl_par), NLP)
+    return tie
 
+
+def _active_buses(machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses) -> list[int]:
+    """The buses the network solution sees directly: machines, voltage-dependent loads, converters, and the PODs'
+    measured buses (no injection of their own), each once, in that order."""
+    active = list(machine_bus)
+    for b in list(nl_bus) + list(dfig_bus) + list(stat_bus) + list(pod_buses):
+        if b not in active:
+            active.append(b)
+    return active
+
+
+def _base_network(pf, y_load, ms: MachineSet, dfig_bus, dp) -> np.ndarray:
+    """The pre-disturbance bus admittance matrix with the loads' impedance part and every machine's and farm's
+    Norton admittance in it (the engine's linear network)."""
+    n = len(y_load)
     y_base = pf.ybus.copy()
     y_base[np.diag_indices(n)] += y_load
-    for k in range(ng):
-        b = machine_bus[k]
-        y_base[b, b] += machines.machine_y(k, mtype[k], mp)
+    for k in range(len(ms.ids)):
+        b = ms.machine_bus[k]
+        y_base[b, b] += machines.machine_y(k, ms.mtype[k], ms.mp)
     for j, b in enumerate(dfig_bus):
         y_base[b, b] += complex(dp[j, DP_YRE], dp[j, DP_YIM]) * dp[j, DP_SRATIO]
+    return y_base
 
-    # steady state of every machine and control
-    x0 = np.zeros(ng * NS_MACH)
-    for k, (mid, _mt, _r) in enumerate(rows):
-        o = k * NS_MACH
-        b = machine_bus[k]
-        v = pf.v[b]
-        s = pf.s_gen[b]
-        where = f"case {case.name!r}: machine {mid}"
-        u, vf0 = _genrou_init(mtype[k], mp[k], v, s)
-        x0[o + S_OMEGA] = 1.0
-        if mtype[k] == MT_GENCLS:
-            x0[o + S_DELTA], x0[o + S_E1Q] = u
-            vf0 = 0.0
-        else:
-            x0[o + S_DELTA], x0[o + S_E1Q], x0[o + S_E1D], x0[o + S_E2D], x0[o + S_E2Q] = u
-        buf = np.empty(10)
-        machines.genrou_eval(x0, o, k, mtype[k], mp, v, vf0, math.sin(x0[o]), math.cos(x0[o]), buf)
-        tm0 = buf[4]
-        vm = abs(v)
-        if etype[k] == ET_EXDC2:
-            a, bsat = ep[k, EP_SATA], ep[k, EP_SATB]
-            se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
-            vr0 = (ep[k, EP_KE] + se0) * vf0
-            if not ep[k, EP_VRMIN] <= vr0 <= ep[k, EP_VRMAX]:
-                raise InitError(f"{where}: EXDC2 regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
-            x0[o + S_EXDC2_VP] = vf0
-            x0[o + S_EXDC2_LS] = vm
-            x0[o + S_EXDC2_LL] = vr0 / ep[k, EP_KA]
-            x0[o + S_EXDC2_LA] = vr0
-            x0[o + S_EXDC2_W] = vf0
-            ep[k, EP_VREF] = vm + vr0 / ep[k, EP_KA]
-        elif etype[k] == ET_ST_TGR:
-            if not ep[k, EP_VRMIN] <= vf0 <= ep[k, EP_VRMAX]:
-                raise InitError(f"{where}: field voltage {vf0:.4f} outside [EFD_MIN, EFD_MAX]")
-            x0[o + S_ST_VM] = vm
-            x0[o + S_ST_LL] = vf0 / ep[k, EP_KA]
-            ep[k, EP_VREF] = vm + vf0 / ep[k, EP_KA]
-        mp[k, MP_VF0] = vf0
-        mp[k, MP_TM0] = tm0
-        if gtype[k] == GT_TGOV1:
-            if not gp[k, GP_VMIN] <= tm0 <= gp[k, GP_VMAX]:
-                raise InitError(f"{where}: TGOV1 initial valve position {tm0:.4f} outside [VMIN, VMAX]")
-            x0[o + S_GOV_LAG] = tm0
-            x0[o + S_GOV_LL] = tm0
-            gp[k, GP_PREF] = tm0
-    derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
-    names, mask = [], np.zeros(ng * NS_MACH, bool)
-    slot_names = {
-        S_DELTA: "delta",
-        S_OMEGA: "omega",
-        S_E1Q: "e1q",
-        S_E1D: "e1d",
-        S_E2D: "e2d",
-        S_E2Q: "e2q",
-    }
-    for k, (mid, _mt, _r) in enumerate(rows):
-        o = k * NS_MACH
-        used = [S_DELTA, S_OMEGA] + ([S_E1Q, S_E1D, S_E2D, S_E2Q] if mtype[k] == MT_GENROU else [])
-        labels = dict(slot_names)
-        if etype[k] == ET_EXDC2:
-            used += [S_EXDC2_VP, S_EXDC2_LS, S_EXDC2_LL, S_EXDC2_LA, S_EXDC2_W]
-            labels.update(
-                {
-                    S_EXDC2_VP: "exdc2_vp",
-                    S_EXDC2_LS: "exdc2_ls",
-                    S_EXDC2_LL: "exdc2_ll",
-                    S_EXDC2_LA: "exdc2_la",
-                    S_EXDC2_W: "exdc2_w",
-                }
-            )
-        elif etype[k] == ET_ST_TGR:
-            used += [S_ST_VM, S_ST_LL]
-            labels.update({S_ST_VM: "exc_vm", S_ST_LL: "exc_tgr"})
-        if ptype[k] == PT_LEADLAG:
-            used += [S_PSS_W, S_PSS_L1, S_PSS_L2]
-            labels.update({S_PSS_W: "pss_w", S_PSS_L1: "pss_ll1", S_PSS_L2: "pss_ll2"})
-        if gtype[k] == GT_TGOV1:
-            used += [S_GOV_LAG, S_GOV_LL]
-            labels.update({S_GOV_LAG: "gov_lag", S_GOV_LL: "gov_ll"})
-        for s in range(NS_MACH):
-            names.append(f"{labels.get(s, f'unused{s}')}_G{mid}")
-        for s in used:
-            mask[o + s] = True
-        if mtype[k] == MT_GENCLS:
-            mask[o + S_E1Q] = False  # constant EMF
 
-    from .layout import DFIG_STATE_NAMES, STAT_STATE_NAMES
-
+def _with_converter_states(x0, names, mask, farms, stats, x_farm, x_stat):
+    """The farms' and STATCOMs' states after the machines' (all used), with their names."""
     x0 = np.concatenate([x0, *x_farm, *x_stat]) if (x_farm or x_stat) else x0
     for r, _ in farms:
         names += [f"{n}_W{int(r['id'])}" for n in DFIG_STATE_NAMES]
     for r, _ in stats:
         names += [f"{n}_S{int(r['id'])}" for n in STAT_STATE_NAMES]
-    mask = np.concatenate([mask, np.ones(len(x0) - len(mask), bool)])
+    return x0, names, np.concatenate([mask, np.ones(len(x0) - len(mask), bool)])
 
-    dfig_ids = [int(r["id"]) for r, _ in farms]
-    statcom_ids = [int(r["id"]) for r, _ in stats]
-    pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
-                                                         tie)  # fmt: skip
-    if pod_ids:
-        x0 = np.concatenate([x0, np.zeros(len(pod_ids) * NS_POD)])  # washout output 0 at the steady state
-        for i, pid in enumerate(pod_ids):
-            names += [f"{n}_P{pid}" for n in POD_STATE_NAMES]
-            ll1, ll2 = pod_model.uses_stage(podp[i])
-            mask = np.concatenate([mask, [True, ll1, ll2]])  # a bypassed stage's state stays at 0
 
-    system = System(
-        case,
-        pf,
-        pf.branches,
-        bus_ids,
-        bus_pos,
-        [r[0] for r in rows],
-        machine_bus,
-        mtype,
-        etype,
-        ptype,
-        gtype,
-        mp,
-        ep,
-        pp,
-        gp,
-        active_bus,
-        gen_a,
-        nl_a,
-        nlp,
-        y_base,
-        x0,
-        pf.v[active_bus].astype(complex),
-        names,
-        mask,
-        tie,
-        dp,
-        sp,
-        dfig_a,
-        stat_a,
-        dfig_ids,
-        statcom_ids,
-        dfig_bus,
-        stat_bus,
-        pod_ids,
-        pod_a,
-        podp,
-        pod_tie,
-    )
-    _, _, zaa, _ = system.topology_matrices([])
-    system._zaa0 = zaa[0]
-    if pod_ids:  # each POD's input at the steady state, from the network solution at x0
-        va = system.network_solution(x0)
-        nd = len(dfig_ids)
-        podp[:, PD_U0] = pod_model.pod_inputs(x0, va, pod_a, podp, np.ascontiguousarray(dp.reshape(nd, NDP)),
-                                              dfig_a, ng)  # fmt: skip
-    dx = system.derivs(x0)
+def _with_pod_states(x0, names, mask, pod_ids, podp):
+    """The PODs' states last (washout output 0 at the steady state); a bypassed stage's state stays at 0, unused."""
+    if not pod_ids:
+        return x0, names, mask
+    x0 = np.concatenate([x0, np.zeros(len(pod_ids) * NS_POD)])
+    for i, pid in enumerate(pod_ids):
+        names += [f"{n}_P{pid}" for n in POD_STATE_NAMES]
+        ll1, ll2 = pod_model.uses_stage(podp[i])
+        mask = np.concatenate([mask, [True, ll1, ll2]])
+    return x0, names, mask
+
+
+def _check_equilibrium(case: Case, system: System) -> None:
+    """``InitError`` naming the state whose derivative at x0 is largest, if it exceeds 1e-8."""
+    dx = system.derivs(system.x0)
     worst = int(np.argmax(np.abs(dx)))
     if abs(dx[worst]) > 1e-8:
         raise InitError(
-            f"case {case.name!r}: initial state is not an equilibrium: d{names[worst]}/dt = {dx[worst]:.3g}"
+            f"case {case.name!r}: initial state is not an equilibrium: "
+            f"d{system.state_names[worst]}/dt = {dx[worst]:.3g}"
         )
-    return system
 
 
 def _device_power_flow(case, bus_pos, farms, stats, dp, sp):

@@ -16,8 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import kernel
-from .layout import (
+from ..models.layout import (
     DP_DQREF,
     DP_SRATIO,
     DS_BETA,
@@ -43,8 +42,9 @@ from .layout import (
     ST_OK,
     STATUS_TEXT,
 )  # fmt: skip
-from .network import branch_flows
-from .system import System
+from ..network.network import branch_flows
+from ..system import System
+from . import kernel
 
 #: Default integration step, s. RK4 at 5 ms matches ANDES's 2 ms trapezoid on kundur_andes (tests/).
 DEFAULT_STEP_S = 0.005
@@ -653,6 +653,6 @@ class Simulation:
 
 
 def _topologies(system: System, events):
-    from .events import compile_events
+    from ..network.events import compile_events
 
     return compile_events(events, system.bus_pos, system.branches.ids, system.branches.in_service)

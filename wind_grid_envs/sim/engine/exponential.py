@@ -33,8 +33,8 @@ from __future__ import annotations
 
 import math
 
-from .jit import njit
-from .layout import (
+from ..jit import njit
+from ..models.layout import (
     D_IGD,
     D_IGQ,
     DP_KP_IG,

@@ -50,7 +50,7 @@ NS_MACH = 16
     MP_TM0,
     MP_VF0,
 ) = range(24)
-# derived (filled by system.derive_parameters): Norton admittance, reciprocals of time constants and inertia
+# derived (filled by synchronous.derive_parameters): Norton admittance, reciprocals of time constants and inertia
 MP_YRE, MP_YIM, MP_ITD10, MP_ITD20, MP_ITQ10, MP_ITQ20, MP_IM = range(24, 31)
 NMP = 31
 
@@ -132,7 +132,7 @@ NSP = 17
 SS_P, SS_Q, SS_ID, SS_IQ, SS_V, SS_VDC, SS_VERR = range(7)
 NSS = 7
 
-# --- POD (power-oscillation damper on a converter's supplementary input, sim/pod.py) ----------------------------
+# --- POD (power-oscillation damper on a converter's supplementary input, sim/models/pod.py) ---------------------------
 # state slots: washout, lead-lag 1, lead-lag 2 (a bypassed stage's slot stays at 0 and is masked)
 S_POD_W, S_POD_L1, S_POD_L2 = range(3)
 NS_POD = 3

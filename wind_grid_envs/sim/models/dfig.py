@@ -37,8 +37,8 @@ from __future__ import annotations
 
 import math
 
+from ..jit import njit
 from .converters import T_AW, srf_pll
-from .jit import njit
 from .layout import (
     D_BETA,
     D_EIM,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .jit import njit
+from ..jit import njit
 
 #: tracking time constant of the back-calculation anti-windup of every converter PI, s
 T_AW = 0.02

@@ -16,13 +16,13 @@ import copy
 import dataclasses
 import math
 
-from .case import Case, load_case
-from .devices import DeviceInitError
-from .events import BusFault
-from .network import branch_flows
-from .powerflow import PowerFlowError, PowerFlowResult
-from .simulation import Simulation
-from .system import InitError, System, build_system
+from ..case import Case, load_case
+from ..engine.simulation import Simulation
+from ..models.devices import DeviceInitError
+from ..network.events import BusFault
+from ..network.network import branch_flows
+from ..network.powerflow import PowerFlowError, PowerFlowResult
+from ..system import InitError, System, build_system
 
 
 def e_time(event) -> float:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-from .jit import njit
+from ..jit import njit
 from .layout import (
     MP_GD1,
     MP_GD2,

@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import math
 
+from ..jit import njit
 from .converters import T_AW, srf_pll
-from .jit import njit
 from .layout import (
     SC_ID,
     SC_IQ,

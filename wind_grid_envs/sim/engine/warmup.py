@@ -15,13 +15,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..models.layout import DS_IR, DS_PE, NDP
+from ..models.pod import pod_inputs
+from ..network.events import BusFault
+from ..studies.modal import modal_analysis
+from ..system import build_system
 from . import kernel as K
-from .events import BusFault
-from .layout import DS_IR, DS_PE, NDP
-from .modal import modal_analysis
-from .pod import pod_inputs
 from .simulation import Simulation
-from .system import build_system
 
 
 def warmup(case: str = "two_area_wind_s1", report: Callable[[str, float], None] | None = None) -> dict[str, float]:

@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernel
-from .layout import DP_DQREF, NS_MACH, S_OMEGA, SP_DVREF
-from .system import InitError, System
+from ..engine import kernel
+from ..models.layout import DP_DQREF, NS_MACH, S_OMEGA, SP_DVREF
+from ..system import InitError, System
 
 
 @dataclass
@@ -243,7 +243,7 @@ def output_matrices(system: System, spec, eps: float = 1e-6, events=(),
     at the operating point: C = dy/dx over the used states, D = dy/du over :func:`input_names`, by central
     differences (relative step ``eps`` on states, ``eps`` pu on inputs). The network is solved at every point, in
     topology ``topology`` of ``events`` (0: the pre-disturbance network)."""
-    from .simulation import Simulation
+    from ..engine.simulation import Simulation
 
     sim = Simulation(system, events=list(events))
     sim.measurement_plan(spec)
@@ -296,7 +296,7 @@ def linearise(system: System, spec=(), output_names=None, eps: float = 1e-6, eve
         if not 0 <= topology < len(zaas):
             raise ValueError(f"topology {topology} out of range: the events put {len(zaas)} networks in force")
         zaa = zaas[topology]
-        from .events import compile_events
+        from ..network.events import compile_events
 
         br = system.branches
         podp = system.pod_params(compile_events(list(events), system.bus_pos, br.ids, br.in_service)[2][topology][1])

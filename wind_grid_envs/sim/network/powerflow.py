@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case import Case
+from ..case import Case
 from .network import Branches, build_branches, build_ybus, bus_positions
 
 

@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 
+from ..case import Case, CaseError, ParamSet
 from . import dfig as dfig_model
 from . import statcom as statcom_model
-from .case import Case, CaseError, ParamSet
 from .layout import (
     D_BETA,
     D_EIM,

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dfig import dfig_injection
-from .jit import njit
-from .layout import (
+from ..jit import njit
+from ..models.dfig import dfig_injection
+from ..models.layout import (
     LP_PI,
     LP_PP,
     LP_QI,
@@ -18,8 +18,8 @@ from .layout import (
     NS_MACH,
     NS_STAT,
 )
-from .machines import machine_norton
-from .statcom import statcom_injection
+from ..models.machines import machine_norton
+from ..models.statcom import statcom_injection
 
 NET_TOL = 1e-11  # residual tolerance on voltage-dependent load buses, pu
 NET_MAXIT = 30

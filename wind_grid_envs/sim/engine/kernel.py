@@ -30,22 +30,10 @@ import math
 import numpy as np
 from numba import prange
 
-from .controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
-from .dfig import dfig_clamp, dfig_eval
-from .exponential import (
-    ETD_A,
-    ETD_E,
-    ETD_E2,
-    ETD_F1,
-    ETD_F2,
-    ETD_F3,
-    ETD_Q,
-    ETD_ROWS,
-    etd_coefficients,
-    lag_rates,
-)
-from .jit import njit, njit_parallel
-from .layout import (
+from ..jit import njit, njit_parallel
+from ..models.controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
+from ..models.dfig import dfig_clamp, dfig_eval
+from ..models.layout import (
     D_WG,
     MP_D,
     MP_IM,
@@ -75,10 +63,22 @@ from .layout import (
     ST_OK,
     ST_WIND,
 )
-from .machines import fill_trig, genrou_eval
-from .netsolve import solve_network
-from .pod import pod_eval, pod_input
-from .statcom import statcom_eval
+from ..models.machines import fill_trig, genrou_eval
+from ..models.pod import pod_eval, pod_input
+from ..models.statcom import statcom_eval
+from ..network.netsolve import solve_network
+from .exponential import (
+    ETD_A,
+    ETD_E,
+    ETD_E2,
+    ETD_F1,
+    ETD_F2,
+    ETD_F3,
+    ETD_Q,
+    ETD_ROWS,
+    etd_coefficients,
+    lag_rates,
+)
 
 
 @njit
@@ -167,42 +167,17 @@ def _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout):
 
 
 @njit
-def rk4_step(
-    x,
-    dt,
-    mtype,
-    etype,
-    ptype,
-    gtype,
-    mp,
-    ep,
-    pp,
-    gp,
-    gen_a,
-    zaa,
-    nl_a,
-    nlp,
-    va,
-    ia,
-    buf,
-    trig,
-    conv,
-    k1,
-    k2,
-    k3,
-    k4,
-    xt,
-    xout,
-    stiff,
-    lam,
-    cf,
-    cf_dt,
-):
+def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     """One RK4 step of size ``dt`` from ``x`` into ``xout``; returns False on network failure.
 
     With ``stiff`` = 1 the states with a lag rate ``lam[i]`` != 0 take the exponential (ETDRK4) form of
     :mod:`.exponential` (its coefficients in ``cf``, recomputed when ``dt`` differs from ``cf_dt[0]``), the others
-    the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had."""
+    the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had.
+
+    ``sysv``: the system's model codes, parameters and index maps, ``work``: its work arrays (both as
+    :func:`_advance_one` packs them); ``conv``: the converters' and PODs' arrays with the network in force."""
+    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
+    buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt = work
     n = x.shape[0]
     etd = stiff == 1
     if etd and dt != cf_dt[0]:
@@ -269,6 +244,30 @@ def _record(b, r, x, va, ia, topo, rec_x, rec_v, rec_i, rec_topo):
         rec_v[b, r, i] = va[i]
         rec_i[b, r, i] = ia[i]
     rec_topo[b, r] = topo
+
+
+@njit
+def _apply_due_events(b, tc, eps, topo, evp, ev_t, ev_topo, ev_n):
+    """Put system ``b``'s network of every event due at ``tc`` in force (in order)."""
+    while evp[b] < ev_n[b] and ev_t[b, evp[b]] <= tc + eps:
+        topo[b] = ev_topo[b, evp[b]]
+        evp[b] += 1
+
+
+@njit
+def _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps):
+    """The next step of system ``b`` from ``tc``: (grid index, grid time, end of the step). The step is h within
+    ``window`` s after the last event applied, else n_coarse h, ending on the coarse grid (multiples of n_coarse h
+    from t0), so a run outside the windows takes the same steps whatever came before; it is cut at ``t_end`` and
+    at the next event."""
+    k_next = kstep[b] + 1
+    if n_coarse > 1 and not (evp[b] > 0 and tc < ev_t[b, evp[b] - 1] + window - eps):
+        k_next = (kstep[b] // n_coarse + 1) * n_coarse
+    t_grid = t0 + k_next * h
+    tn = min(t_grid, t_end[b])
+    if evp[b] < ev_n[b]:
+        tn = min(tn, ev_t[b, evp[b]])
+    return k_next, t_grid, tn
 
 
 @njit
@@ -349,6 +348,8 @@ def _advance_one(
         lag_rates(ng, etype, ep[b], dp[b], sp[b], lam)
     cf = np.zeros((ETD_ROWS, n))
     cf_dt = np.full(1, np.nan)
+    sysv = (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb)
+    work = (buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt)
     while status[b] == ST_OK:
         tc = t[b]
         # records at the current time see the state before any event at that time (ANDES convention)
@@ -361,20 +362,10 @@ def _advance_one(
             while rec_p[b] < nrec and rec_t[rec_p[b]] <= tc + eps:
                 _record(b, rec_p[b], xb, vab, ia, topo[b], rec_x, rec_v, rec_i, rec_topo)
                 rec_p[b] += 1
-        while evp[b] < ev_n[b] and ev_t[b, evp[b]] <= tc + eps:
-            topo[b] = ev_topo[b, evp[b]]
-            evp[b] += 1
+        _apply_due_events(b, tc, eps, topo, evp, ev_t, ev_topo, ev_n)
         if tc >= t_end[b] - eps:
             break
-        # the step: h within ``window`` s after the last event applied, else n_coarse h, ending on the coarse grid
-        # (multiples of n_coarse h from t0), so a run outside the windows takes the same steps whatever came before
-        k_next = kstep[b] + 1
-        if n_coarse > 1 and not (evp[b] > 0 and tc < ev_t[b, evp[b] - 1] + window - eps):
-            k_next = (kstep[b] // n_coarse + 1) * n_coarse
-        t_grid = t0 + k_next * h
-        tn = min(t_grid, t_end[b])
-        if evp[b] < ev_n[b]:
-            tn = min(tn, ev_t[b, evp[b]])
+        k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaa[b, topo[b]]
         conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)  # the network in force
         # records strictly inside the step: integrate a copy up to them, without disturbing the grid
@@ -382,72 +373,12 @@ def _advance_one(
             for i in range(vab.shape[0]):
                 vtmp[i] = vab[i]
             dt_r = rec_t[rec_p[b]] - tc
-            rk4_step(
-                xb,
-                dt_r,
-                mtype,
-                etype,
-                ptype,
-                gtype,
-                mpb,
-                epb,
-                ppb,
-                gpb,
-                gen_a,
-                z,
-                nl_a,
-                nlpb,
-                vtmp,
-                ia,
-                buf,
-                trig,
-                conv,
-                k1,
-                k2,
-                k3,
-                k4,
-                xt,
-                xn,
-                stiff,
-                lam,
-                cf,
-                cf_dt,
-            )
+            rk4_step(xb, dt_r, sysv, z, vtmp, ia, conv, work, stiff, xn)
             fill_trig(xn, ng, trig)
             solve_network(xn, mtype, mpb, gen_a, z, nl_a, nlpb, vtmp, ia, trig, conv)
             _record(b, rec_p[b], xn, vtmp, ia, topo[b], rec_x, rec_v, rec_i, rec_topo)
             rec_p[b] += 1
-        ok = rk4_step(
-            xb,
-            tn - tc,
-            mtype,
-            etype,
-            ptype,
-            gtype,
-            mpb,
-            epb,
-            ppb,
-            gpb,
-            gen_a,
-            z,
-            nl_a,
-            nlpb,
-            vab,
-            ia,
-            buf,
-            trig,
-            conv,
-            k1,
-            k2,
-            k3,
-            k4,
-            xt,
-            xn,
-            stiff,
-            lam,
-            cf,
-            cf_dt,
-        )
+        ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
         for i in range(n):
             xb[i] = xn[i]
         if abs(tn - t_grid) <= eps:

@@ -1,5 +1,5 @@
 """Machine controls (compiled): EXDC2, Kundur's thyristor exciter with transient gain reduction, Kundur's PSS and
-TGOV1. Time constants enter as their precomputed reciprocals (see system.derive_parameters).
+TGOV1. Time constants enter as their precomputed reciprocals (see synchronous.derive_parameters).
 
 * EXDC2 (IEEE 421.5-1992 DC2A as PSS/E/ANDES implement it, with the field voltage multiplied by speed).
 * ST_TGR: Kundur (1994) Example 12.6 / Fig. 12.13:
@@ -9,7 +9,7 @@ TGOV1. Time constants enter as their precomputed reciprocals (see system.derive_
 
 from __future__ import annotations
 
-from .jit import njit
+from ..jit import njit
 from .layout import (
     EP_ITA,
     EP_ITB,
