@@ -271,6 +271,32 @@ def _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps
 
 
 @njit
+def _record_due(b, t_lim, x, va, ia, topo, rec_t, rec_p, rec_x, rec_v, rec_i, rec_topo):
+    """Record system ``b``'s state and network solution for every record time up to ``t_lim``."""
+    while rec_p[b] < rec_t.shape[0] and rec_t[rec_p[b]] <= t_lim:
+        _record(b, rec_p[b], x, va, ia, topo, rec_x, rec_v, rec_i, rec_topo)
+        rec_p[b] += 1
+
+
+@njit
+def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo, rec_t, rec_p, rec_x,
+                        rec_v, rec_i, rec_topo):  # fmt: skip
+    """Records strictly inside the step from ``tc``, before ``t_lim``: integrate a copy of the state up to each of
+    them (``xn``, ``vtmp``), without disturbing the step grid."""
+    mtype, mp, gen_a, nl_a, nlp = sysv[0], sysv[4], sysv[8], sysv[9], sysv[10]
+    trig = work[1]
+    while rec_p[b] < rec_t.shape[0] and rec_t[rec_p[b]] < t_lim:
+        for i in range(vab.shape[0]):
+            vtmp[i] = vab[i]
+        dt_r = rec_t[rec_p[b]] - tc
+        rk4_step(xb, dt_r, sysv, z, vtmp, ia, conv, work, stiff, xn)
+        fill_trig(xn, gen_a.shape[0], trig)
+        solve_network(xn, mtype, mp, gen_a, z, nl_a, nlp, vtmp, ia, trig, conv)
+        _record(b, rec_p[b], xn, vtmp, ia, topo, rec_x, rec_v, rec_i, rec_topo)
+        rec_p[b] += 1
+
+
+@njit
 def _advance_one(
     b,
     x,
@@ -359,25 +385,15 @@ def _advance_one(
                 status[b] = ST_NETWORK
                 t_fail[b] = tc
                 break
-            while rec_p[b] < nrec and rec_t[rec_p[b]] <= tc + eps:
-                _record(b, rec_p[b], xb, vab, ia, topo[b], rec_x, rec_v, rec_i, rec_topo)
-                rec_p[b] += 1
+            _record_due(b, tc + eps, xb, vab, ia, topo[b], rec_t, rec_p, rec_x, rec_v, rec_i, rec_topo)
         _apply_due_events(b, tc, eps, topo, evp, ev_t, ev_topo, ev_n)
         if tc >= t_end[b] - eps:
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaa[b, topo[b]]
         conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)  # the network in force
-        # records strictly inside the step: integrate a copy up to them, without disturbing the grid
-        while rec_p[b] < nrec and rec_t[rec_p[b]] < tn - eps:
-            for i in range(vab.shape[0]):
-                vtmp[i] = vab[i]
-            dt_r = rec_t[rec_p[b]] - tc
-            rk4_step(xb, dt_r, sysv, z, vtmp, ia, conv, work, stiff, xn)
-            fill_trig(xn, ng, trig)
-            solve_network(xn, mtype, mpb, gen_a, z, nl_a, nlpb, vtmp, ia, trig, conv)
-            _record(b, rec_p[b], xn, vtmp, ia, topo[b], rec_x, rec_v, rec_i, rec_topo)
-            rec_p[b] += 1
+        _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
+                            rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
         for i in range(n):
             xb[i] = xn[i]
