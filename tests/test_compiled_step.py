@@ -1,6 +1,9 @@
 """The env step in one compiled call (issue 14 item 4): the same numbers as the numpy implementation it
 replaced (``EnvCore.step_numpy``), bit for bit, and bad actions refused before anything changes."""
 
+import subprocess
+import sys
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -78,3 +81,21 @@ def test_an_action_of_the_wrong_shape_is_refused_with_the_expected_shape():
         env.step(np.zeros(3))
     with pytest.raises(ValueError, match=r"actions must have shape \(1, 2\)"):
         env.unwrapped.core.step(np.zeros((1, 3)), [np.random.default_rng(0)])
+
+
+def test_the_compiled_step_runs_when_numba_loads_it_from_its_disk_cache():
+    """A fresh interpreter loads the cached machine code (the first may compile and store it): both must step.
+    (A cached function that called numba's threaded kernels segfaulted on load, exit code -11.)"""
+    script = (
+        "import numpy as np, gymnasium as gym, wind_grid_envs\n"
+        "env = gym.make('WindGrid/TwoArea-v0'); env.reset(seed=0)\n"
+        "for _ in range(60): env.step(np.zeros(2))\n"  # through the fault
+
+        "v = gym.make_vec('WindGrid/TwoArea-v0', num_envs=16, vectorization_mode='vector_entry_point')\n"
+        "v.reset(seed=0)\n"
+        "for _ in range(30): v.step(np.zeros((16, 2)))\n"
+        "print('stepped')\n"
+    )
+    for _ in range(2):
+        run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
+        assert run.returncode == 0 and "stepped" in run.stdout, (run.returncode, run.stderr[-2000:])

@@ -24,7 +24,7 @@ from ..sim import Simulation
 from ..sim.models.layout import DP_DQREF, SP_DVREF
 from ..sim.studies.modal import LinearModel, linearise
 from .tasks import task_named
-from .update import EI_N_STEPS, env_step, post_step
+from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
@@ -80,8 +80,7 @@ class EnvCore:
         # the compiled step's constants (envs/update.py: EF_*, EI_*)
         self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, self.p12_to_unit, ANGLE_WEIGHT,
                                OBS_LIMIT])  # fmt: skip
-        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.has_angle_term, self.sim.parallel],
-                              np.int64)  # fmt: skip
+        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.has_angle_term], np.int64)
         self.sim.reset(self.t_start)
 
     @property
@@ -162,8 +161,8 @@ class EnvCore:
 
     def step(self, actions: np.ndarray, rngs) -> tuple:
         """Advance every slot one control interval with ``actions`` (B, n_act), in one compiled call
-        (:func:`.update.env_step`): a non-finite element raises ``ValueError`` naming it (nothing changes), the
-        others are clipped to [-1, 1].
+        (:func:`.update.env_step`; three with the threaded kernels of a large batch): a non-finite element raises
+        ``ValueError`` naming it (nothing changes), the others are clipped to [-1, 1].
 
         Returns (obs, reward, terminated, truncated, meas, reasons, clipped per slot).
         """
@@ -177,9 +176,19 @@ class EnvCore:
         terminated = np.empty(self.B, np.bool_)
         truncated = np.empty(self.B, np.bool_)
         clipped = np.empty(self.B, np.int64)
-        bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
-                       self.hist_obs, noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated,
-                       truncated, sim.kernel_args(sim._t_end_buf), sim.measure_args())  # fmt: skip
+        adv, meas_args = sim.kernel_args(sim._t_end_buf), sim.measure_args()
+        if not sim.parallel:
+            bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
+                           self.hist_obs, noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated,
+                           truncated, adv, meas_args)  # fmt: skip
+        else:  # the threaded kernels, called from Python (see env_step)
+            bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim._t_end_buf,
+                             sim.dp, sim.sp)  # fmt: skip
+            if bad < 0:
+                sim._kernel(*adv)
+                sim._measure(*meas_args)
+                end_step(sim._mout, sim.status, self._envf, self._envi, self.k, self.ref, self.hist, self.hist_obs,
+                         noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated, truncated)  # fmt: skip
         if bad >= 0:
             b, i = divmod(int(bad), self.n_act)
             raise NonFiniteActionError(b, i, float(a[b, i]))

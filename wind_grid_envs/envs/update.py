@@ -17,7 +17,7 @@ from ..sim.models.layout import DP_DQREF, SP_DVREF
 
 #: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
 EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMIT = range(7)
-EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA, EI_PARALLEL = range(5)
+EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA = range(4)
 
 
 @njit
@@ -60,35 +60,50 @@ def apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp):
 
 
 @njit
-def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs,
-             obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
-    """One control interval of every slot: :func:`check_actions` (a non-finite element: nothing changes and its
-    flat index is returned; otherwise -1), :func:`apply_actions`, the engine to each slot's ``t_end``
-    (``adv``: the arguments of :func:`..sim.kernel.advance_serial`, ``Simulation.kernel_args``), the planned
-    measurements (``meas_args``, ``Simulation.measure_args``; the last is the output), :func:`post_step`, and
-    the episode flags: terminated when the engine stopped or a measurement is not finite, truncated at the
-    last step otherwise. With ``envi[EI_PARALLEL]`` the engine and the measurements run on numba threads (the
-    same arithmetic per slot)."""
-    x, status, dp, sp, t_end = adv[0], adv[5], adv[26], adv[27], adv[8]
+def begin_step(actions, clipped, queue, applied, envf, envi, k, t_end, dp, sp):
+    """:func:`check_actions` (a non-finite element: nothing changes and its flat index is returned), then
+    :func:`apply_actions`; -1."""
     bad = check_actions(actions, clipped)
     if bad >= 0:
         return bad
     apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp)
-    if envi[EI_PARALLEL]:
-        kernel.advance_parallel(*adv)
-        kernel.measure(*meas_args)
-    else:
-        kernel.advance_serial(*adv)
-        kernel.measure_serial(*meas_args)
-    meas = meas_args[-1]
-    finite = np.empty(x.shape[0], np.bool_)
+    return -1
+
+
+@njit
+def end_step(meas, status, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs, reward,
+             terminated, truncated):  # fmt: skip
+    """After the engine and the measurements: :func:`post_step` and the episode flags, terminated when the engine
+    stopped or a measurement is not finite, truncated at the last step otherwise."""
+    finite = np.empty(obs.shape[0], np.bool_)
     post_step(meas, ref, hist, hist_obs, noise, scale, envf[EF_P12_TO_UNIT], envi[EI_TWO_AREA] != 0, lag_w,
               envf[EF_ANGLE_W], envf[EF_OBS_LIMIT], last_obs, obs, reward, finite)  # fmt: skip
-    for b in range(x.shape[0]):
+    for b in range(obs.shape[0]):
         terminated[b] = status[b] != 0 or not finite[b]
         truncated[b] = k[b] >= envi[EI_N_STEPS] and not terminated[b]
         for i in range(obs.shape[1]):
             last_obs[b, i] = obs[b, i]
+
+
+@njit
+def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs,
+             obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
+    """One control interval of every slot in one call: :func:`begin_step` (returns the flat index of a
+    non-finite action element, nothing changed), the engine to each slot's ``t_end`` (``adv``: the arguments of
+    :func:`..sim.engine.kernel.advance_serial`, ``Simulation.kernel_args``), the planned measurements
+    (``meas_args``, ``Simulation.measure_args``; the last is the output) and :func:`end_step`; -1.
+
+    Serial kernels only: a cached function that calls numba's threaded (``parallel=True``) kernels segfaults
+    when it is loaded from the on-disk cache (measured with numba 0.68; tests/test_compiled_step.py loads it in
+    fresh processes), so a threaded batch takes :func:`begin_step`, the threaded kernels and :func:`end_step`
+    as three calls (``EnvCore.step``)."""
+    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[8], adv[26], adv[27])
+    if bad >= 0:
+        return bad
+    kernel.advance_serial(*adv)
+    kernel.measure_serial(*meas_args)
+    end_step(meas_args[-1], adv[5], envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs, reward,
+             terminated, truncated)  # fmt: skip
     return -1
 
 
