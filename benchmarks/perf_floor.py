@@ -28,7 +28,7 @@ from wind_grid_envs.sim.network.netsolve import solve_network
 CASES = ("two_area_wind_s1", "two_area_wind_s2", "zhangdong")
 
 
-@njit(cache=True)
+@njit  # not cached: it calls the engine's kernels, whose changes numba's cache would not see here
 def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a,
           stat_a, pod_a, podp, va):  # fmt: skip
     nx = x.shape[0]

@@ -90,7 +90,6 @@ def test_the_compiled_step_runs_when_numba_loads_it_from_its_disk_cache():
         "import numpy as np, gymnasium as gym, wind_grid_envs\n"
         "env = gym.make('WindGrid/TwoArea-v0'); env.reset(seed=0)\n"
         "for _ in range(60): env.step(np.zeros(2))\n"  # through the fault
-
         "v = gym.make_vec('WindGrid/TwoArea-v0', num_envs=16, vectorization_mode='vector_entry_point')\n"
         "v.reset(seed=0)\n"
         "for _ in range(30): v.step(np.zeros((16, 2)))\n"
