@@ -10,6 +10,7 @@ import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
 from wind_grid_envs.envs.core import NonFiniteActionError
+from wind_grid_envs.envs.update import ADV_DP, ADV_SP, ADV_STATUS, ADV_T_END
 from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
 
@@ -98,3 +99,10 @@ def test_the_compiled_step_runs_when_numba_loads_it_from_its_disk_cache():
     for _ in range(2):
         run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600)
         assert run.returncode == 0 and "stepped" in run.stdout, (run.returncode, run.stderr[-2000:])
+
+
+def test_the_engine_arguments_the_compiled_step_reads_are_the_ones_the_kernel_takes_there():
+    sim = gym.make("WindGrid/TwoArea-v0").unwrapped.core.sim
+    adv = sim.kernel_args(sim._t_end_buf)
+    assert adv[ADV_STATUS] is sim.status and adv[ADV_T_END] is sim._t_end_buf
+    assert adv[ADV_DP] is sim.dp and adv[ADV_SP] is sim.sp

@@ -60,7 +60,7 @@ class EnvCore:
                               max_events=max_topologies, coarse_step_multiple=coarse_step_multiple,
                               event_window_s=event_window_s)  # fmt: skip
         self.t_start, self.t_end, self.dt = float(t_start), float(t_end), float(control_dt)
-        self.n_steps = int(round((self.t_end - self.t_start) / self.dt))
+        self._n_steps = int(round((self.t_end - self.t_start) / self.dt))
         self.dq_max, self.dv_max = float(dq_max_pu), float(dv_max_pu)
         self.delay = int(delay_steps)
         self.noise_std = float(noise_std)
@@ -91,8 +91,7 @@ class EnvCore:
     @n_steps.setter
     def n_steps(self, value: int) -> None:
         self._n_steps = int(value)
-        if hasattr(self, "_envi"):
-            self._envi[EI_N_STEPS] = self._n_steps
+        self._envi[EI_N_STEPS] = self._n_steps
 
     # -- measurement plan -------------------------------------------------------------------------------------
     def _plan(self, s0) -> None:
@@ -207,7 +206,7 @@ class EnvCore:
 
     def step_numpy(self, actions: np.ndarray, rngs) -> tuple:
         """:meth:`step` as numpy and separate compiled calls (the implementation before the compiled step),
-        kept as its reference: tests/test_envs.py checks that both agree bit for bit, ``wind-grid-bench perf``
+        kept as its reference: tests/test_compiled_step.py checks that both agree bit for bit, ``wind-grid-bench perf``
         times one against the other."""
         actions = np.asarray(actions, dtype=np.float64)
         bad = np.argwhere(~np.isfinite(actions))

@@ -7,6 +7,7 @@ simulation step. Each slot is processed in a fixed order, so results are bit-ide
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
@@ -18,6 +19,9 @@ from ..sim.models.layout import DP_DQREF, SP_DVREF
 #: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
 EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMIT = range(7)
 EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA = range(4)
+#: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
+_ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
+ADV_STATUS, ADV_T_END, ADV_DP, ADV_SP = _ADV["status"], _ADV["t_end"], _ADV["dp"], _ADV["sp"]
 
 
 @njit
@@ -97,13 +101,13 @@ def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_ob
     when it is loaded from the on-disk cache (measured with numba 0.68; tests/test_compiled_step.py loads it in
     fresh processes), so a threaded batch takes :func:`begin_step`, the threaded kernels and :func:`end_step`
     as three calls (``EnvCore.step``)."""
-    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[8], adv[26], adv[27])
+    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[ADV_T_END], adv[ADV_DP], adv[ADV_SP])
     if bad >= 0:
         return bad
     kernel.advance_serial(*adv)
     kernel.measure_serial(*meas_args)
-    end_step(meas_args[-1], adv[5], envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs, reward,
-             terminated, truncated)  # fmt: skip
+    end_step(meas_args[-1], adv[ADV_STATUS], envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs,
+             reward, terminated, truncated)  # fmt: skip
     return -1
 
 

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from .core import EnvCore
+from .core import EnvCore, NonFiniteActionError
 from .grid_env import WindGridEnv, check_reset_options
 
 
@@ -107,9 +107,9 @@ class WindGridVectorEnv(VectorEnv):
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
-        if not np.isfinite(a).all():  # before any slot is reset; the compiled step checks again, naming it
+        if not np.isfinite(a).all():  # before any slot is reset (the compiled step checks again)
             i, k = np.argwhere(~np.isfinite(a))[0]
-            raise ValueError(f"actions[{i}, {k}] is {float(a[i, k])}: actions must be finite")
+            raise NonFiniteActionError(int(i), int(k), float(a[i, k]))
         if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
             idx = np.nonzero(self._autoreset)[0]
             self._reset_slots(idx)

@@ -282,6 +282,7 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     tie = _tie_branches(case, pf)
     pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
     active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses)
+    active_bus = np.array(active, np.int64)
     gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
                                    for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
     y_base = _base_network(pf, y_load, ms, dfig_bus, dp)
@@ -309,13 +310,13 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         ms.ep,
         ms.pp,
         ms.gp,
-        np.array(active, np.int64),
+        active_bus,
         gen_a,
         nl_a,
         nlp,
         y_base,
         x0,
-        pf.v[np.array(active, np.int64)].astype(complex),
+        pf.v[active_bus].astype(complex),
         names,
         mask,
         tie,

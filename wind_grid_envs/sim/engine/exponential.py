@@ -24,9 +24,8 @@ range with RK4 and by 2.0 % with this step (Scenario I 0.48 / 0.87 %); at 2 x 2.
 signal is the thyristor exciters' field voltage, E_fd = K_A (V_ref - v_m + v_s) with K_A = 200 and no transient
 gain reduction, which turns a 1e-4 pu error of the measured voltage after an input step into 0.02 pu of E_fd;
 treating the exciters' transducer lag exponentially as well changes nothing measurable. The lags' own error is
-not what limits the step,
-and the rest of the fast dynamics is coupled through the network (PLL, rotor flux, the STATCOM's voltage loop),
-not diagonal. The default stays classical RK4 for every state (``stiff_step="rk4"``).
+not what limits the step, and the rest of the fast dynamics is coupled through the network (PLL, rotor flux, the
+STATCOM's voltage loop), not diagonal. The default stays classical RK4 for every state (``stiff_step="rk4"``).
 """
 
 from __future__ import annotations

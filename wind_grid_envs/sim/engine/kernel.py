@@ -283,8 +283,8 @@ def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, conv, work
                         rec_v, rec_i, rec_topo):  # fmt: skip
     """Records strictly inside the step from ``tc``, before ``t_lim``: integrate a copy of the state up to each of
     them (``xn``, ``vtmp``), without disturbing the step grid."""
-    mtype, mp, gen_a, nl_a, nlp = sysv[0], sysv[4], sysv[8], sysv[9], sysv[10]
-    trig = work[1]
+    mtype, _, _, _, mp, _, _, _, gen_a, nl_a, nlp = sysv
+    trig = work[1]  # (buf, trig, ...), as rk4_step unpacks it
     while rec_p[b] < rec_t.shape[0] and rec_t[rec_p[b]] < t_lim:
         for i in range(vab.shape[0]):
             vtmp[i] = vab[i]
