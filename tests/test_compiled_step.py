@@ -10,7 +10,7 @@ import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
 from wind_grid_envs.envs.core import NonFiniteActionError
-from wind_grid_envs.envs.update import ADV_DP, ADV_SP, ADV_STATUS, ADV_T_END
+from wind_grid_envs.envs.update import ADV_FPAR, ADV_STATUS, ADV_T_END, ADV_TAB
 from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
 
@@ -105,4 +105,6 @@ def test_the_engine_arguments_the_compiled_step_reads_are_the_ones_the_kernel_ta
     sim = gym.make("WindGrid/TwoArea-v0").unwrapped.core.sim
     adv = sim.kernel_args(sim._t_end_buf)
     assert adv[ADV_STATUS] is sim.status and adv[ADV_T_END] is sim._t_end_buf
-    assert adv[ADV_DP] is sim.dp and adv[ADV_SP] is sim.sp
+    assert adv[ADV_TAB] is sim.arena.tab and adv[ADV_FPAR] is sim.arena.fpar
+    # the farm's and the STATCOM's references the step writes are those blocks of the arena
+    assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.sp, sim.arena.fpar)

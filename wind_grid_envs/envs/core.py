@@ -182,7 +182,7 @@ class EnvCore:
                            truncated, adv, meas_args)  # fmt: skip
         else:  # the threaded kernels, called from Python (see env_step)
             bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim._t_end_buf,
-                             sim.dp, sim.sp)  # fmt: skip
+                             sim.arena.tab, sim.arena.fpar)  # fmt: skip
             if bad < 0:
                 sim._kernel(*adv)
                 sim._measure(*meas_args)

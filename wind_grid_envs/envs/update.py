@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from ..sim.engine import kernel
+from ..sim.engine.arena import B_DP, B_SP, view2
 from ..sim.jit import njit
 from ..sim.models.layout import DP_DQREF, SP_DVREF
 
@@ -21,7 +22,7 @@ EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMI
 EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA = range(4)
 #: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
 _ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
-ADV_STATUS, ADV_T_END, ADV_DP, ADV_SP = _ADV["status"], _ADV["t_end"], _ADV["dp"], _ADV["sp"]
+ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = _ADV["status"], _ADV["t_end"], _ADV["tab"], _ADV["fpar"]
 
 
 @njit
@@ -40,10 +41,10 @@ def check_actions(actions, clipped):
 
 
 @njit
-def apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp):
+def apply_actions(actions, queue, applied, envf, envi, k, t_end, tab, fpar):
     """Push ``actions`` (B, n_act, finite), clipped to [-1, 1], through the delay queue, write the applied ones
-    into the farm's Delta Q_ref and the STATCOM's Delta V_ref (pu), count the step and set each slot's target
-    time ``t_end``."""
+    into the farm's Delta Q_ref and the STATCOM's Delta V_ref (pu; their blocks of the engine's arena ``tab``,
+    ``fpar``), count the step and set each slot's target time ``t_end``."""
     delay = envi[EI_DELAY]
     n_act = envi[EI_N_ACT]
     for b in range(actions.shape[0]):
@@ -56,21 +57,21 @@ def apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp):
                 applied[b, a] = queue[b, 0, a]
             else:
                 applied[b, a] = v
-        dp[b, 0, DP_DQREF] = applied[b, 0] * envf[EF_DQ_MAX]
+        view2(tab, fpar, B_DP, b)[0, DP_DQREF] = applied[b, 0] * envf[EF_DQ_MAX]
         if n_act == 2:
-            sp[b, 0, SP_DVREF] = applied[b, 1] * envf[EF_DV_MAX]
+            view2(tab, fpar, B_SP, b)[0, SP_DVREF] = applied[b, 1] * envf[EF_DV_MAX]
         k[b] += 1
         t_end[b] = envf[EF_T_START] + k[b] * envf[EF_DT]
 
 
 @njit
-def begin_step(actions, clipped, queue, applied, envf, envi, k, t_end, dp, sp):
+def begin_step(actions, clipped, queue, applied, envf, envi, k, t_end, tab, fpar):
     """:func:`check_actions` (a non-finite element: nothing changes and its flat index is returned), then
     :func:`apply_actions`; -1."""
     bad = check_actions(actions, clipped)
     if bad >= 0:
         return bad
-    apply_actions(actions, queue, applied, envf, envi, k, t_end, dp, sp)
+    apply_actions(actions, queue, applied, envf, envi, k, t_end, tab, fpar)
     return -1
 
 
@@ -101,7 +102,7 @@ def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_ob
     when it is loaded from the on-disk cache (measured with numba 0.68; tests/test_compiled_step.py loads it in
     fresh processes), so a threaded batch takes :func:`begin_step`, the threaded kernels and :func:`end_step`
     as three calls (``EnvCore.step``)."""
-    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[ADV_T_END], adv[ADV_DP], adv[ADV_SP])
+    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[ADV_T_END], adv[ADV_TAB], adv[ADV_FPAR])
     if bad >= 0:
         return bad
     kernel.advance_serial(*adv)

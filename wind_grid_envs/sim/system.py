@@ -15,6 +15,7 @@ import numpy as np
 
 from .case import Case, CaseError, load_case
 from .engine import kernel
+from .engine.arena import pack_system
 from .models import machines
 from .models import pod as pod_model
 from .models.devices import cp_optimum, device_tables, dfig_steady_state, statcom_steady_state
@@ -233,28 +234,8 @@ class System:
             zaa = self._zaa0
         if podp is None:
             podp = self.podp
-        dx, ok = kernel.eval_derivs(
-            x,
-            self.mtype,
-            self.etype,
-            self.ptype,
-            self.gtype,
-            self.mp,
-            self.ep,
-            self.pp,
-            self.gp,
-            self.gen_a,
-            zaa,
-            self.nl_a,
-            self.nlp,
-            self.va0.copy() if va is None else va,
-            self.dp,
-            self.sp,
-            self.dfig_a,
-            self.stat_a,
-            self.pod_a,
-            np.ascontiguousarray(podp),
-        )
+        a = pack_system(self, zaa, podp)
+        dx, ok = kernel.eval_derivs(x, a.tab, a.fpar, a.cpar, a.ipar, self.va0.copy() if va is None else va)
         if not ok:
             raise InitError("network solution failed")
         return dx

@@ -67,6 +67,30 @@ from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
 from ..models.statcom import statcom_eval
 from ..network.netsolve import solve_network
+from .arena import (
+    B_DFIG_A,
+    B_DP,
+    B_EP,
+    B_ETYPE,
+    B_GEN_A,
+    B_GP,
+    B_GTYPE,
+    B_MP,
+    B_MTYPE,
+    B_NL_A,
+    B_NLP,
+    B_POD_A,
+    B_PODP,
+    B_PP,
+    B_PTYPE,
+    B_SP,
+    B_STAT_A,
+    B_ZAA,
+    B_ZBA,
+    view1,
+    view2,
+    view3,
+)
 from .exponential import (
     ETD_A,
     ETD_E,
@@ -313,24 +337,10 @@ def _advance_one(
     n_coarse,
     window,
     stiff,
-    mtype,
-    etype,
-    ptype,
-    gtype,
-    mp,
-    ep,
-    pp,
-    gp,
-    gen_a,
-    zaa,
-    nl_a,
-    nlp,
-    dp,
-    sp,
-    dfig_a,
-    stat_a,
-    pod_a,
-    podp,
+    tab,
+    fpar,
+    cpar,
+    ipar,
     ev_t,
     ev_topo,
     ev_n,
@@ -342,6 +352,14 @@ def _advance_one(
     rec_p,
     ang_limit,
 ):
+    mtype, etype, ptype, gtype = (view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_ETYPE, 0),
+                                  view1(tab, ipar, B_PTYPE, 0), view1(tab, ipar, B_GTYPE, 0))  # fmt: skip
+    gen_a, nl_a = view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
+    dfig_a, stat_a, pod_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_POD_A, 0)
+    mpb, epb, ppb, gpb = (view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b), view2(tab, fpar, B_PP, b),
+                          view2(tab, fpar, B_GP, b))  # fmt: skip
+    nlpb, dpb, spb = view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b)
+    podpb, zaab = view3(tab, fpar, B_PODP, b), view3(tab, cpar, B_ZAA, b)  # per network
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -357,21 +375,16 @@ def _advance_one(
     xt = np.empty(n)
     xn = np.empty(n)
     nrec = rec_t.shape[0]
-    mpb = mp[b]
-    epb = ep[b]
-    ppb = pp[b]
-    gpb = gp[b]
-    nlpb = nlp[b]
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
-    conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)
+    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, pod_a, podpb[topo[b]], y_pod)
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
     if stiff == 1:
-        lag_rates(ng, etype, ep[b], dp[b], sp[b], lam)
+        lag_rates(ng, etype, epb, dpb, spb, lam)
     cf = np.zeros((ETD_ROWS, n))
     cf_dt = np.full(1, np.nan)
     sysv = (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb)
@@ -381,7 +394,7 @@ def _advance_one(
         # records at the current time see the state before any event at that time (ANDES convention)
         if rec_p[b] < nrec and rec_t[rec_p[b]] <= tc + eps:
             fill_trig(xb, ng, trig)
-            if not solve_network(xb, mtype, mpb, gen_a, zaa[b, topo[b]], nl_a, nlpb, vab, ia, trig, conv):
+            if not solve_network(xb, mtype, mpb, gen_a, zaab[topo[b]], nl_a, nlpb, vab, ia, trig, conv):
                 status[b] = ST_NETWORK
                 t_fail[b] = tc
                 break
@@ -390,8 +403,8 @@ def _advance_one(
         if tc >= t_end[b] - eps:
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
-        z = zaa[b, topo[b]]
-        conv = (dp[b], sp[b], dfig_a, stat_a, ws, wsc, pod_a, podp[b, topo[b]], y_pod)  # the network in force
+        z = zaab[topo[b]]
+        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, pod_a, podpb[topo[b]], y_pod)  # the network in force
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -428,24 +441,10 @@ def advance_serial(
     n_coarse,
     window,
     stiff,
-    mtype,
-    etype,
-    ptype,
-    gtype,
-    mp,
-    ep,
-    pp,
-    gp,
-    gen_a,
-    zaa,
-    nl_a,
-    nlp,
-    dp,
-    sp,
-    dfig_a,
-    stat_a,
-    pod_a,
-    podp,
+    tab,
+    fpar,
+    cpar,
+    ipar,
     ev_t,
     ev_topo,
     ev_n,
@@ -475,24 +474,10 @@ def advance_serial(
             n_coarse,
             window,
             stiff,
-            mtype,
-            etype,
-            ptype,
-            gtype,
-            mp,
-            ep,
-            pp,
-            gp,
-            gen_a,
-            zaa,
-            nl_a,
-            nlp,
-            dp,
-            sp,
-            dfig_a,
-            stat_a,
-            pod_a,
-            podp,
+            tab,
+            fpar,
+            cpar,
+            ipar,
             ev_t,
             ev_topo,
             ev_n,
@@ -522,24 +507,10 @@ def advance_parallel(
     n_coarse,
     window,
     stiff,
-    mtype,
-    etype,
-    ptype,
-    gtype,
-    mp,
-    ep,
-    pp,
-    gp,
-    gen_a,
-    zaa,
-    nl_a,
-    nlp,
-    dp,
-    sp,
-    dfig_a,
-    stat_a,
-    pod_a,
-    podp,
+    tab,
+    fpar,
+    cpar,
+    ipar,
     ev_t,
     ev_topo,
     ev_n,
@@ -572,24 +543,10 @@ def advance_parallel(
             n_coarse,
             window,
             stiff,
-            mtype,
-            etype,
-            ptype,
-            gtype,
-            mp,
-            ep,
-            pp,
-            gp,
-            gen_a,
-            zaa,
-            nl_a,
-            nlp,
-            dp,
-            sp,
-            dfig_a,
-            stat_a,
-            pod_a,
-            podp,
+            tab,
+            fpar,
+            cpar,
+            ipar,
             ev_t,
             ev_topo,
             ev_n,
@@ -604,11 +561,17 @@ def advance_parallel(
 
 
 @njit
-def eval_derivs(
-    x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, dp, sp, dfig_a, stat_a, pod_a, podp
-):
-    """dx/dt of one system at state ``x`` (for initial-condition checks and linearisation); ``zaa`` and ``podp``
-    (n_pod, NPODP) of one network."""
+def eval_derivs(x, tab, fpar, cpar, ipar, va):
+    """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
+    checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
+    mtype, etype, ptype, gtype = (view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_ETYPE, 0),
+                                  view1(tab, ipar, B_PTYPE, 0), view1(tab, ipar, B_GTYPE, 0))  # fmt: skip
+    gen_a, nl_a = view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
+    dfig_a, stat_a, pod_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_POD_A, 0)
+    mp, ep, pp, gp = (view2(tab, fpar, B_MP, 0), view2(tab, fpar, B_EP, 0), view2(tab, fpar, B_PP, 0),
+                      view2(tab, fpar, B_GP, 0))  # fmt: skip
+    nlp, dp, sp = view2(tab, fpar, B_NLP, 0), view2(tab, fpar, B_DP, 0), view2(tab, fpar, B_SP, 0)
+    podp, zaa = view3(tab, fpar, B_PODP, 0)[0], view3(tab, cpar, B_ZAA, 0)[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(16)
@@ -672,9 +635,14 @@ M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO =
 
 
 @njit
-def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
-                 zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
+                 br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
     """The measurements of system ``bb`` (see :func:`measure`)."""
+    mtype, gen_a, nl_a = view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
+    dfig_a, stat_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0)
+    mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
+                           view2(tab, fpar, B_SP, bb))  # fmt: skip
+    zaab, zbab = view3(tab, cpar, B_ZAA, bb), view3(tab, cpar, B_ZBA, bb)
     ng = gen_a.shape[0]
     nd = dfig_a.shape[0]
     nnl = nl_a.shape[0]
@@ -682,13 +650,13 @@ def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig
     buf = np.empty(16)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
-    conv = (dp[bb], sp[bb], dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
+    conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
             np.empty(3 * nnl + 1, dtype=np.complex128))  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     tp = topo[bb]
     fill_trig(x[bb], ng, trig)
-    solve_network(x[bb], mtype, mp[bb], gen_a, zaa[bb, tp], nl_a, nlp[bb], va[bb], ia, trig, conv)
+    solve_network(x[bb], mtype, mpb, gen_a, zaab[tp], nl_a, nlpb, va[bb], ia, trig, conv)
     for r in range(spec.shape[0]):
         kind = spec[r, 0]
         a = spec[r, 1]
@@ -696,15 +664,15 @@ def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig
         if kind == M_VBUS:
             v = 0j
             for j in range(ia.shape[0]):
-                v += zba[bb, tp, a, j] * ia[j]
+                v += zbab[tp, a, j] * ia[j]
             out[bb, col] += abs(v)
         elif kind == M_PBRANCH_FROM or kind == M_PBRANCH_TO:
             if br_on[bb, tp, a]:
                 vf = 0j
                 vt = 0j
                 for j in range(ia.shape[0]):
-                    vf += zba[bb, tp, br_f[a], j] * ia[j]
-                    vt += zba[bb, tp, br_t[a], j] * ia[j]
+                    vf += zbab[tp, br_f[a], j] * ia[j]
+                    vt += zbab[tp, br_t[a], j] * ia[j]
                 if kind == M_PBRANCH_FROM:
                     i_f = br_yff[a] * vf + br_yft[a] * vt
                     out[bb, col] += (vf * i_f.conjugate()).real
@@ -716,17 +684,17 @@ def _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig
         elif kind == M_SPEED:
             out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
         elif kind == M_FARM:
-            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dp[bb], va[bb, dfig_a[a]], nodx, buf, 0.0)
+            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dpb, va[bb, dfig_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
         elif kind == M_STATCOM:
-            statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, sp[bb], va[bb, stat_a[a]], nodx,
+            statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, spb, va[bb, stat_a[a]], nodx,
                          buf, 0.0)  # fmt: skip
             out[bb, col] += buf[spec[r, 2]]
 
 
 @njit_parallel
-def measure(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
-            zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+def measure(x, va, topo, tab, fpar, cpar, ipar,
+            br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
     """Measurements of every system of the batch at its current state, accumulated into ``out`` (B, n_out).
 
     ``spec`` rows (kind, a, b, column): bus-voltage magnitude at bus position a (M_VBUS); active power entering
@@ -736,14 +704,14 @@ def measure(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_
     The network is solved at each system's current state first (``va`` is the warm start and is updated).
     """
     for bb in prange(x.shape[0]):
-        _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
-                     zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip
+        _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
+                     br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip
 
 
 @njit
-def measure_serial(x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
-                   zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+def measure_serial(x, va, topo, tab, fpar, cpar, ipar,
+                   br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
     """:func:`measure` without threads (the same arithmetic per system)."""
     for bb in range(x.shape[0]):
-        _measure_one(bb, x, va, topo, mtype, mp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a, stat_a,
-                     zba, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip
+        _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
+                     br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip

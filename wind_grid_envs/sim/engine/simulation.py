@@ -26,10 +26,8 @@ from ..models.layout import (
     DS_V,
     DS_VDC,
     DS_WR,
-    NDP,
     NDS,
     NS_MACH,
-    NSP,
     NSS,
     S_DELTA,
     S_OMEGA,
@@ -44,7 +42,7 @@ from ..models.layout import (
 )  # fmt: skip
 from ..network.network import branch_flows
 from ..system import System
-from . import kernel
+from . import arena, kernel
 
 #: Default integration step, s. RK4 at 5 ms matches ANDES's 2 ms trapezoid on kundur_andes (tests/).
 DEFAULT_STEP_S = 0.005
@@ -327,19 +325,12 @@ class Simulation:
         self.stiff_step = stiff
         self.angle_limit = float(angle_limit_rad)
         self.parallel = self.B >= PARALLEL_MIN_BATCH if parallel is None else bool(parallel)
-        self.mtype, self.etype, self.ptype, self.gtype = s0.mtype, s0.etype, s0.ptype, s0.gtype
-        self.gen_a, self.nl_a = s0.gen_a, s0.nl_a
         self.ng = len(s0.machine_ids)
-        self.mp = np.ascontiguousarray(np.stack([s.mp for s in systems]))
-        self.ep = np.ascontiguousarray(np.stack([s.ep for s in systems]))
-        self.pp = np.ascontiguousarray(np.stack([s.pp for s in systems]))
-        self.gp = np.ascontiguousarray(np.stack([s.gp for s in systems]))
-        self.nlp = np.ascontiguousarray(np.stack([s.nlp for s in systems]))
-        nd, ns = len(s0.dfig_ids), len(s0.statcom_ids)
-        self.dp = np.ascontiguousarray(np.stack([s.dp.reshape(nd, NDP) for s in systems]))
-        self.sp = np.ascontiguousarray(np.stack([s.sp.reshape(ns, NSP) for s in systems]))
-        self.dfig_a, self.stat_a = s0.dfig_a, s0.stat_a
-        self.pod_a = np.ascontiguousarray(s0.pod_a)
+        # every model family's arrays (arena.BLOCKS); the per-network ones come from set_events, which packs all
+        for name in arena.SHARED_BLOCKS:
+            setattr(self, name, np.ascontiguousarray(getattr(s0, name)))
+        for name in arena.SYSTEM_BLOCKS:
+            setattr(self, name, np.ascontiguousarray(np.stack([getattr(s, name) for s in systems])))
         self._kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
         self._measure = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
@@ -384,6 +375,14 @@ class Simulation:
             for i in range(nt):
                 self.podp[b, i] = self.systems[b].pod_params(self.branch_on[b][i])
         self.events = per
+        self._pack()
+
+    def _pack(self) -> None:
+        """Pack every model family's arrays into the arena the kernels take (:mod:`.arena`) and rebind them as
+        its views, so a write through ``self.dp`` (or any other block) reaches the kernels."""
+        self.arena, views = arena.pack({name: getattr(self, name) for name in arena.BLOCK_NAMES}, self.B)
+        for name, v in views.items():
+            setattr(self, name, v)
 
     def set_inputs(self, dq_ref: ArrayLike | None = None, dv_ref: ArrayLike | None = None) -> None:
         """Supplementary control inputs, held until changed (paper Fig. 6).
@@ -446,10 +445,8 @@ class Simulation:
                 f"{self.zaa.shape[1]} / {self.ev_t.shape[1]} (set max_topologies)"
             )
         self.systems[b] = system
-        self.mp[b], self.ep[b], self.pp[b], self.gp[b] = system.mp, system.ep, system.pp, system.gp
-        self.nlp[b] = system.nlp
-        self.dp[b] = system.dp.reshape(self.dp.shape[1:])
-        self.sp[b] = system.sp.reshape(self.sp.shape[1:])
+        for name in arena.SYSTEM_BLOCKS:
+            getattr(self, name)[b] = getattr(system, name)
         for i in range(len(zaa)):
             self.zaa[b, i] = zaa[i]
             self.zba[b, i] = zba[i]
@@ -513,21 +510,20 @@ class Simulation:
         (B,), recording into ``bufs`` (:meth:`_record_buffers`; default: no records), for a compiled caller such
         as the env step. Arrays are the batch's own (the kernel updates them in place)."""
         rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p = self._no_records() if bufs is None else bufs
+        a = self.arena
         return (
             self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_end, self.h,
-            self.t0, self.coarse_step_multiple, self.event_window_s, STIFF_STEPS[self.stiff_step], self.mtype,
-            self.etype, self.ptype, self.gtype, self.mp, self.ep, self.pp, self.gp, self.gen_a,
-            self.zaa, self.nl_a, self.nlp, self.dp, self.sp, self.dfig_a, self.stat_a, self.pod_a, self.podp,
-            self.ev_t, self.ev_topo,
-            self.ev_n, rec_t_arr, rec_x, rec_v, rec_i,
-            rec_topo, rec_p, self.angle_limit,
+            self.t0, self.coarse_step_multiple, self.event_window_s, STIFF_STEPS[self.stiff_step], a.tab, a.fpar,
+            a.cpar, a.ipar, self.ev_t, self.ev_topo, self.ev_n, rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p,
+            self.angle_limit,
         )  # fmt: skip
 
     def measure_args(self) -> tuple:
         """The arguments of the measurement kernel (:func:`.kernel.measure_serial`) for the plan in force."""
+        a = self.arena
         return (
-            self.x, self.va, self.topo, self.mtype, self.mp, self.gen_a, self.zaa, self.nl_a, self.nlp, self.dp,
-            self.sp, self.dfig_a, self.stat_a, self.zba, *self._br, self._br_on, self._mspec, self._mout,
+            self.x, self.va, self.topo, a.tab, a.fpar, a.cpar, a.ipar, *self._br, self._br_on, self._mspec,
+            self._mout,
         )  # fmt: skip
 
     def _no_records(self) -> tuple:

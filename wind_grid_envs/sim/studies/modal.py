@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..engine import kernel
+from ..engine.arena import pack_system
 from ..models.layout import DP_DQREF, NS_MACH, S_OMEGA, SP_DVREF
 from ..system import InitError, System
 
@@ -200,10 +201,8 @@ def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.nd
                         podp=None) -> np.ndarray:  # fmt: skip
     zaa = system._zaa0 if zaa is None else zaa
     podp = system.podp if podp is None else podp
-    dx, ok = kernel.eval_derivs(x, system.mtype, system.etype, system.ptype, system.gtype, system.mp, system.ep,
-                                system.pp, system.gp, system.gen_a, zaa, system.nl_a, system.nlp,
-                                system.va0.copy(), dp, sp, system.dfig_a, system.stat_a, system.pod_a,
-                                np.ascontiguousarray(podp))  # fmt: skip
+    a = pack_system(system, zaa, podp, dp, sp)
+    dx, ok = kernel.eval_derivs(x, a.tab, a.fpar, a.cpar, a.ipar, system.va0.copy())
     if not ok:
         raise InitError("network solution failed")
     return dx

@@ -1,0 +1,98 @@
+"""The packed system arena (sim/engine/arena.py): the kernels take every model family's arrays as three packed
+arrays and one table, so their signatures name no family (issue 14 item 3)."""
+
+import inspect
+
+import numpy as np
+import pytest
+from numba import njit
+
+from wind_grid_envs.sim import BusFault, Simulation, build_system
+from wind_grid_envs.sim.engine import arena, kernel
+from wind_grid_envs.sim.models.layout import DP_DQREF, SP_DVREF
+
+
+@pytest.fixture(scope="module")
+def wind_sim():
+    system = build_system("two_area_wind_s1")
+    return Simulation(system, events=[BusFault(int(system.bus_ids[-1]), 1.0, 1.1)], batch=3)
+
+
+def test_no_kernel_signature_names_a_model_family():
+    entry_points = (kernel.advance_serial, kernel.advance_parallel, kernel.measure, kernel.measure_serial,
+                    kernel.eval_derivs)  # fmt: skip
+    for fn in entry_points:
+        params = set(inspect.signature(fn.py_func).parameters)
+        assert {"tab", "fpar", "cpar", "ipar"} <= params, fn.__name__
+        assert not params & set(arena.BLOCK_NAMES), (fn.__name__, params & set(arena.BLOCK_NAMES))
+
+
+def test_the_simulation_arrays_are_views_of_the_arena(wind_sim):
+    a = wind_sim.arena
+    for name, kind, source, _ in arena.BLOCKS:
+        view = getattr(wind_sim, name)
+        store = {"i": a.ipar, "f": a.fpar, "c": a.cpar}[kind]
+        assert view.size == 0 or np.shares_memory(view, store), name
+        assert view.flags.c_contiguous, name
+        if source != "shared":
+            assert view.shape[0] == wind_sim.B, name
+        np.testing.assert_array_equal(view, a.view(name))
+
+
+def test_an_input_set_on_the_simulation_reaches_the_packed_array_the_kernel_reads(wind_sim):
+    wind_sim.set_inputs(dq_ref=[0.1, 0.2, 0.3], dv_ref=-0.05)
+    tab, fpar = wind_sim.arena.tab, wind_sim.arena.fpar
+    for b in range(wind_sim.B):
+        dp = _block2(tab, fpar, arena.B_DP, b)
+        sp = _block2(tab, fpar, arena.B_SP, b)
+        assert dp[0, DP_DQREF] == pytest.approx(0.1 * (b + 1)) and sp[0, SP_DVREF] == -0.05
+    wind_sim.reset()
+    assert _block2(tab, fpar, arena.B_DP, 1)[0, DP_DQREF] == 0.0
+
+
+def test_compiled_views_read_every_block_of_every_system(wind_sim):
+    a = wind_sim.arena
+    for k, (name, kind, source, ndim) in enumerate(arena.BLOCKS):
+        per_system = source != "shared"
+        store = {"i": a.ipar, "f": a.fpar, "c": a.cpar}[kind]
+        view = getattr(wind_sim, name)
+        for b in range(wind_sim.B if per_system else 1):
+            got = (_block1, _block2, _block3)[ndim - 1](a.tab, store, k, b)
+            np.testing.assert_array_equal(got, view[b] if per_system else view, err_msg=f"{name}, system {b}")
+
+
+def test_repacking_after_new_events_keeps_the_parameters_and_inputs():
+    system = build_system("two_area_wind_s1")
+    sim = Simulation(system, events=[], batch=2)
+    sim.set_inputs(dq_ref=0.25)
+    mp = sim.mp.copy()
+    sim.set_events([BusFault(int(system.bus_ids[-1]), 1.0, 1.1)])  # more networks: the arena is rebuilt
+    assert sim.zaa.shape[1] > 1
+    np.testing.assert_array_equal(sim.mp, mp)
+    assert np.all(sim.dp[:, :, DP_DQREF] == 0.25)
+    assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.zaa, sim.arena.cpar)
+
+
+def test_pack_names_a_block_of_the_wrong_shape_or_a_missing_one(wind_sim):
+    arrays = {name: getattr(wind_sim, name) for name in arena.BLOCK_NAMES}
+    with pytest.raises(ValueError, match="'mp'"):
+        arena.pack({**arrays, "mp": arrays["mp"][0]}, wind_sim.B)
+    with pytest.raises(ValueError, match="'dp'.*B = 3"):
+        arena.pack(arrays | {"dp": arrays["dp"][:2]}, wind_sim.B)
+    with pytest.raises(ValueError, match="'zba' is missing"):
+        arena.pack({k: v for k, v in arrays.items() if k != "zba"}, wind_sim.B)
+
+
+@njit
+def _block1(tab, arr, k, b):
+    return arena.view1(tab, arr, k, b).copy()
+
+
+@njit
+def _block2(tab, arr, k, b):
+    return arena.view2(tab, arr, k, b)
+
+
+@njit
+def _block3(tab, arr, k, b):
+    return arena.view3(tab, arr, k, b).copy()

@@ -1,0 +1,161 @@
+"""The packed system arena: every model family's parameters, codes and index maps in three flat arrays and one
+table of blocks, so the kernels' signatures do not depend on which families a system has (issue 14 item 3).
+
+A block is one family's array, as the models use it: e.g. the machines' parameters ``mp`` (n_machine, NMP), the
+farms' ``dp`` (n_dfig, NDP), the impedance matrices ``zaa`` (n_topology, n_active, n_active). Per-system blocks
+hold one copy per batch member, one after another (block-major, the batch inside the block), so the numpy view
+``Simulation.mp`` of a block is the C-contiguous (B, ...) array it always was; shared blocks (model codes, bus
+positions) hold one copy. The three arrays are ``fpar`` (float64), ``cpar`` (complex128) and ``ipar`` (int64).
+
+``tab`` (N_BLOCKS, 5) int64, one row per block: offset into its array, stride between batch members (0 for a
+shared block), then the block's shape per system (up to three dimensions, unused ones 1). A compiled caller takes
+a block's view with :func:`view1`, :func:`view2` or :func:`view3` (the dimension is the block's, fixed by its
+role); the views share memory with the arena, so a write through one is seen by every later view.
+
+Adding a family: its block ids here and in :data:`BLOCKS`, its arrays in ``Simulation`` (packed by :func:`pack`)
+and its branch in the kernel's passes; no kernel signature and no env code changes.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..jit import njit
+
+#: block ids (rows of ``tab``), in :data:`BLOCKS` order
+(B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
+ B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA) = range(19)  # fmt: skip
+
+#: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
+#: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
+#: copy, from the batch's first system), "system" (one per batch member, from each system), "network" (one per
+#: batch member and network, built by ``Simulation.set_events``)
+BLOCKS = (
+    ("mtype", "i", "shared", 1),  # machine model codes (models/layout.py MT_*)
+    ("etype", "i", "shared", 1),  # exciter codes
+    ("ptype", "i", "shared", 1),  # PSS codes
+    ("gtype", "i", "shared", 1),  # governor codes
+    ("gen_a", "i", "shared", 1),  # each machine's active-bus position
+    ("nl_a", "i", "shared", 1),  # each voltage-dependent load's active-bus position
+    ("dfig_a", "i", "shared", 1),  # each wind farm's active-bus position
+    ("stat_a", "i", "shared", 1),  # each STATCOM's active-bus position
+    ("pod_a", "i", "shared", 2),  # each POD's input and output map (models/pod.py PA_*)
+    ("mp", "f", "system", 2),  # machine parameters (n_machine, NMP), system base
+    ("ep", "f", "system", 2),  # exciter parameters
+    ("pp", "f", "system", 2),  # PSS parameters
+    ("gp", "f", "system", 2),  # governor parameters
+    ("nlp", "f", "system", 2),  # voltage-dependent load parameters
+    ("dp", "f", "system", 2),  # wind farm (DFIG) parameters and set points (n_dfig, NDP)
+    ("sp", "f", "system", 2),  # STATCOM parameters and set points (n_statcom, NSP)
+    ("podp", "f", "network", 3),  # POD parameters per network (n_topology, n_pod, NPODP)
+    ("zaa", "c", "network", 3),  # active-bus impedance matrix per network (n_topology, n_active, n_active)
+    ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
+)
+BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
+#: the blocks each system of a batch has its own copy of, taken from its ``System``
+SYSTEM_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "system")
+#: the blocks one copy serves the whole batch
+SHARED_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "shared")
+_DTYPES = {"i": np.int64, "f": np.float64, "c": np.complex128}
+T_OFFSET, T_STRIDE, T_D0, T_D1, T_D2 = range(5)
+
+
+class Arena(NamedTuple):
+    """The packed arrays and their table (module docstring)."""
+
+    tab: np.ndarray
+    fpar: np.ndarray
+    cpar: np.ndarray
+    ipar: np.ndarray
+    batch: int
+
+    def view(self, name: str) -> np.ndarray:
+        """The numpy view of block ``name``: (B, ...) for a per-system block, the shared array otherwise."""
+        k = BLOCK_NAMES.index(name)
+        _, kind, source, ndim = BLOCKS[k]
+        per_system = source != "shared"
+        arr = {"i": self.ipar, "f": self.fpar, "c": self.cpar}[kind]
+        o, stride = int(self.tab[k, T_OFFSET]), int(self.tab[k, T_STRIDE])
+        shape = tuple(int(d) for d in self.tab[k, T_D0 : T_D0 + ndim])
+        if not per_system:
+            return arr[o : o + int(np.prod(shape))].reshape(shape)
+        return arr[o : o + self.batch * stride].reshape((self.batch, *shape))
+
+
+def pack(arrays: dict[str, np.ndarray], batch: int) -> tuple[Arena, dict[str, np.ndarray]]:
+    """Pack ``arrays`` (one per :data:`BLOCK_NAMES`; per-system ones with the batch as first dimension) into an
+    :class:`Arena`; returns it and the blocks' numpy views (to replace the arrays, so writes reach the arena).
+
+    :raises ValueError: for a missing block, a wrong dimension or a batch that differs from ``batch``.
+    """
+    sizes = {"i": 0, "f": 0, "c": 0}
+    tab = np.ones((len(BLOCKS), 5), np.int64)
+    src = []
+    for k, (name, kind, source, ndim) in enumerate(BLOCKS):
+        per_system = source != "shared"
+        if name not in arrays:
+            raise ValueError(f"arena: block {name!r} is missing")
+        a = np.asarray(arrays[name])
+        lead = 1 if per_system else 0
+        if a.ndim != ndim + lead or (per_system and a.shape[0] != batch):
+            want = ("(B, " if per_system else "(") + ", ".join(["n"] * ndim) + f"), B = {batch}"
+            raise ValueError(f"arena: block {name!r} has shape {a.shape}, expected {want}")
+        shape = a.shape[lead:]
+        n = int(np.prod(shape))
+        tab[k, T_OFFSET] = sizes[kind]
+        tab[k, T_STRIDE] = n if per_system else 0
+        tab[k, T_D0 : T_D0 + ndim] = shape
+        sizes[kind] += n * (batch if per_system else 1)
+        src.append(a)
+    store = {kind: np.zeros(max(n, 1), _DTYPES[kind]) for kind, n in sizes.items()}
+    views = {}
+    for k, (name, kind, source, _) in enumerate(BLOCKS):
+        per_system = source != "shared"
+        a = src[k]
+        o = int(tab[k, T_OFFSET])
+        full = (batch, *a.shape[1:]) if per_system else a.shape
+        v = store[kind][o : o + a.size].reshape(full)
+        v[...] = a
+        views[name] = v
+    return Arena(tab, store["f"], store["c"], store["i"], int(batch)), views
+
+
+@njit
+def view1(tab, arr, k, b):
+    """Block ``k`` of system ``b`` (any b for a shared block) as a 1-D view of ``arr``."""
+    o = tab[k, T_OFFSET] + b * tab[k, T_STRIDE]
+    return arr[o : o + tab[k, T_D0]]
+
+
+@njit
+def view2(tab, arr, k, b):
+    """Block ``k`` of system ``b`` as a 2-D view of ``arr``."""
+    o = tab[k, T_OFFSET] + b * tab[k, T_STRIDE]
+    n0, n1 = tab[k, T_D0], tab[k, T_D1]
+    return arr[o : o + n0 * n1].reshape((n0, n1))
+
+
+@njit
+def view3(tab, arr, k, b):
+    """Block ``k`` of system ``b`` as a 3-D view of ``arr``."""
+    o = tab[k, T_OFFSET] + b * tab[k, T_STRIDE]
+    n0, n1, n2 = tab[k, T_D0], tab[k, T_D1], tab[k, T_D2]
+    return arr[o : o + n0 * n1 * n2].reshape((n0, n1, n2))
+
+
+def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None = None,
+                sp: np.ndarray | None = None) -> Arena:  # fmt: skip
+    """A one-system arena of ``system`` (a :class:`..system.System`) in one network: its impedance matrix
+    ``zaa`` (n_active, n_active) and POD parameters ``podp`` (n_pod, NPODP); ``dp``/``sp`` replace the farms'
+    and STATCOMs' rows (for perturbed inputs). For the study-time kernels (:func:`.kernel.eval_derivs`)."""
+    one = {name: getattr(system, name) for name in SHARED_BLOCKS}
+    for name in SYSTEM_BLOCKS:
+        one[name] = getattr(system, name)[None]
+    one["dp"] = (system.dp if dp is None else dp)[None]
+    one["sp"] = (system.sp if sp is None else sp)[None]
+    one["podp"] = np.asarray(podp)[None, None]
+    one["zaa"] = np.asarray(zaa)[None, None]
+    one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels
+    return pack(one, 1)[0]
