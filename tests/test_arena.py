@@ -9,7 +9,20 @@ from numba import njit
 
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 from wind_grid_envs.sim.engine import arena, kernel
-from wind_grid_envs.sim.models.layout import DP_DQREF, SP_DVREF
+from wind_grid_envs.sim.models.layout import (
+    DFIG_STATE_NAMES,
+    DP_DQREF,
+    F_DFIG,
+    F_MACHINE,
+    F_POD,
+    F_STATCOM,
+    FT_COUNT,
+    FT_STATE0,
+    FT_WIDTH,
+    POD_STATE_NAMES,
+    SP_DVREF,
+    STAT_STATE_NAMES,
+)
 
 
 @pytest.fixture(scope="module")
@@ -71,6 +84,25 @@ def test_repacking_after_new_events_keeps_the_parameters_and_inputs():
     np.testing.assert_array_equal(sim.mp, mp)
     assert np.all(sim.dp[:, :, DP_DQREF] == 0.25)
     assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.zaa, sim.arena.cpar)
+
+
+@pytest.mark.parametrize("case", ["kundur_andes", "two_area_wind_s1", "two_area_wind_s2", "zhangdong"])
+def test_the_family_table_places_every_device_state_where_its_name_says(case):
+    system = build_system(case, variant=None if case == "kundur_andes" else "pod")
+    fam, names = system.fam, system.state_names
+    ids = {F_MACHINE: system.machine_ids, F_DFIG: system.dfig_ids, F_STATCOM: system.statcom_ids,
+           F_POD: system.pod_ids}  # fmt: skip
+    first = {F_MACHINE: ("delta", "G"), F_DFIG: (DFIG_STATE_NAMES[0], "W"), F_STATCOM: (STAT_STATE_NAMES[0], "S"),
+             F_POD: (POD_STATE_NAMES[0], "P")}  # fmt: skip
+    covered = 0
+    for f, dev_ids in ids.items():
+        assert fam[f, FT_COUNT] == len(dev_ids)
+        for j, dev in enumerate(dev_ids):
+            o = fam[f, FT_STATE0] + j * fam[f, FT_WIDTH]
+            assert names[o] == f"{first[f][0]}_{first[f][1]}{dev}", (f, j, names[o])
+            assert all(n.endswith(f"_{first[f][1]}{dev}") for n in names[o : o + fam[f, FT_WIDTH]])
+            covered += fam[f, FT_WIDTH]
+    assert covered == system.n_states  # the families' states tile the state vector
 
 
 def test_pack_names_a_block_of_the_wrong_shape_or_a_missing_one(wind_sim):

@@ -76,9 +76,9 @@ def _farm_signals(system, x):
     ia = np.empty_like(va)
     from wind_grid_envs.sim.network.netsolve import work_arrays
 
-    conv = (system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)))
+    conv = (system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)), system.fam)
     assert solve_network(x, system.mtype, system.mp, system.gen_a, zaa, system.nl_a, system.nlp, va, ia, trig, conv)
-    return kernel.device_signals(x, len(system.machine_ids), va, system.dp, system.sp, system.dfig_a, system.stat_a)
+    return kernel.device_signals(x, system.fam, va, system.dp, system.sp, system.dfig_a, system.stat_a)
 
 
 def test_each_wind_system_holds_10_s_at_its_setpoints(wind_system):

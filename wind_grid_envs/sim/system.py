@@ -33,6 +33,11 @@ from .models.layout import (
     DP_YRE,
     DS_PE,
     DS_QE,
+    F_DFIG,
+    F_POD,
+    F_STATCOM,
+    FT_STATE0,
+    FT_WIDTH,
     LP_PI,
     LP_PP,
     LP_QI,
@@ -43,10 +48,7 @@ from .models.layout import (
     NLP,
     NPODA,
     NPODP,
-    NS_DFIG,
-    NS_MACH,
     NS_POD,
-    NS_STAT,
     PD_U0,
     POD_MAX_TIE,
     POD_STATE_NAMES,
@@ -54,6 +56,7 @@ from .models.layout import (
     SP_SRATIO,
     SP_VREF0,
     STAT_STATE_NAMES,
+    family_table,
 )
 from .models.synchronous import (
     InitError,
@@ -128,17 +131,24 @@ class System:
         return events_from_case(self.case)
 
     @property
+    def fam(self) -> np.ndarray:
+        """The family table (:func:`.models.layout.family_table`): each device family's count, first state and
+        states per device."""
+        return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids))
+
+    @property
     def machine_offset(self) -> int:
-        return len(self.machine_ids) * NS_MACH
+        """The first state after the machines' (the farms' first)."""
+        return int(self.fam[F_DFIG, FT_STATE0])
 
     def dfig_offset(self, j: int) -> int:
-        return self.machine_offset + j * NS_DFIG
+        return int(self.fam[F_DFIG, FT_STATE0] + j * self.fam[F_DFIG, FT_WIDTH])
 
     def statcom_offset(self, j: int) -> int:
-        return self.machine_offset + len(self.dfig_ids) * NS_DFIG + j * NS_STAT
+        return int(self.fam[F_STATCOM, FT_STATE0] + j * self.fam[F_STATCOM, FT_WIDTH])
 
     def pod_offset(self, i: int) -> int:
-        return self.statcom_offset(len(self.statcom_ids)) + i * NS_POD
+        return int(self.fam[F_POD, FT_STATE0] + i * self.fam[F_POD, FT_WIDTH])
 
     @property
     def n_states(self) -> int:
@@ -320,7 +330,7 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         va = system.network_solution(x0)
         nd = len(dfig_ids)
         podp[:, PD_U0] = pod_model.pod_inputs(x0, va, pod_a, podp, np.ascontiguousarray(dp.reshape(nd, NDP)),
-                                              dfig_a, len(ms.ids))  # fmt: skip
+                                              dfig_a, system.dfig_offset(0))  # fmt: skip
     _check_equilibrium(case, system)
     return system
 

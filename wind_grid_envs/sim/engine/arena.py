@@ -25,14 +25,15 @@ import numpy as np
 from ..jit import njit
 
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
-(B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
- B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA) = range(19)  # fmt: skip
+(B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
+ B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA) = range(20)  # fmt: skip
 
 #: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
 #: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
 #: copy, from the batch's first system), "system" (one per batch member, from each system), "network" (one per
 #: batch member and network, built by ``Simulation.set_events``)
 BLOCKS = (
+    ("fam", "i", "shared", 2),  # the family table: each family's device count, first state, width (layout.py)
     ("mtype", "i", "shared", 1),  # machine model codes (models/layout.py MT_*)
     ("etype", "i", "shared", 1),  # exciter codes
     ("ptype", "i", "shared", 1),  # PSS codes

@@ -42,9 +42,12 @@ from ..models.layout import (
     DP_WB,
     EP_ITR,
     ET_ST_TGR,
-    NS_DFIG,
-    NS_MACH,
-    NS_STAT,
+    F_DFIG,
+    F_MACHINE,
+    F_STATCOM,
+    FT_COUNT,
+    FT_STATE0,
+    FT_WIDTH,
     S_ST_VM,
     SC_ID,
     SC_IQ,
@@ -100,25 +103,24 @@ def etd_coefficients(lam, dt, cf):
 
 
 @njit
-def lag_rates(ng, etype, ep, dp, sp, lam):
-    """The rates of the first-order linear lags, 1/s, into ``lam`` (zero elsewhere).
+def lag_rates(fam, etype, ep, dp, sp, lam):
+    """The rates of the first-order linear lags, 1/s, into ``lam`` (zero elsewhere); ``fam``: the family table.
 
     Thyristor exciter (ST_TGR): the voltage transducer, -1 / T_R. DFIG farm: the GSC choke current under its PI
     loop, (L_g / w_b) dI/dt = k_p (I_ref - I) + x_i - R_g I + ..., so lambda = -(k_p + R_g) w_b / L_g on both
     axes. STATCOM: the voltage measurement, -1 / T_m, and the current regulator's lags, -1 / T_i (:mod:`.statcom`)."""
     for i in range(lam.shape[0]):
         lam[i] = 0.0
-    for k in range(ng):
+    for k in range(fam[F_MACHINE, FT_COUNT]):
         if etype[k] == ET_ST_TGR:
-            lam[k * NS_MACH + S_ST_VM] = -ep[k, EP_ITR]
-    off = ng * NS_MACH
-    for j in range(dp.shape[0]):
+            lam[fam[F_MACHINE, FT_STATE0] + k * fam[F_MACHINE, FT_WIDTH] + S_ST_VM] = -ep[k, EP_ITR]
+    for j in range(fam[F_DFIG, FT_COUNT]):
+        o = fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH]
         rate = -(dp[j, DP_KP_IG] + dp[j, DP_RG]) * dp[j, DP_WB] / dp[j, DP_LG]
-        lam[off + j * NS_DFIG + D_IGD] = rate
-        lam[off + j * NS_DFIG + D_IGQ] = rate
-    off += dp.shape[0] * NS_DFIG
-    for j in range(sp.shape[0]):
-        o = off + j * NS_STAT
+        lam[o + D_IGD] = rate
+        lam[o + D_IGQ] = rate
+    for j in range(fam[F_STATCOM, FT_COUNT]):
+        o = fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH]
         lam[o + SC_VM] = -1.0 / sp[j, SP_TM]
         lam[o + SC_ID] = -1.0 / sp[j, SP_TI]
         lam[o + SC_IQ] = -1.0 / sp[j, SP_TI]

@@ -35,16 +35,20 @@ from ..models.controls import clamp_limited_states, control_derivs, field_voltag
 from ..models.dfig import dfig_clamp, dfig_eval
 from ..models.layout import (
     D_WG,
+    F_DFIG,
+    F_MACHINE,
+    F_POD,
+    F_STATCOM,
+    FT_COUNT,
+    FT_STATE0,
+    FT_WIDTH,
     MP_D,
     MP_IM,
     MP_WB,
     MT_GENCLS,
     MT_GENROU,
     NDS,
-    NS_DFIG,
     NS_MACH,
-    NS_POD,
-    NS_STAT,
     NSS,
     PA_OUT,
     PA_OUT_IDX,
@@ -72,6 +76,7 @@ from .arena import (
     B_DP,
     B_EP,
     B_ETYPE,
+    B_FAM,
     B_GEN_A,
     B_GP,
     B_GTYPE,
@@ -107,12 +112,22 @@ from .exponential import (
 
 @njit
 def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv):
-    """dx/dt of one system; solves the network first (``va`` is warm start and result). Returns success."""
+    """dx/dt of one system; solves the network first (``va`` is warm start and result). Returns success.
+
+    Then every device, one pass per family in the families' numbered order (:data:`..models.layout.F_MACHINE`,
+    ...: a controller before the devices it feeds); a device's states start at its family's first state plus its
+    index times the family's width, from the family table ``conv[6]`` (:func:`..models.layout.family_table`). A
+    new family is one row of that table and one pass here. (A single loop over the table with a branch per family
+    measured 15 % slower per evaluation on Scenario I, so the passes are written out.)"""
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
     ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv)
-    for k in range(ng):
-        o = k * NS_MACH
+    dp, sp, dfig_a, stat_a, fam = conv[0], conv[1], conv[2], conv[3], conv[6]
+    pod_a, podp, y_pod = conv[7], conv[8], conv[9]
+    o_dfig = fam[F_DFIG, FT_STATE0]
+    o0, width = fam[F_MACHINE, FT_STATE0], fam[F_MACHINE, FT_WIDTH]
+    for k in range(fam[F_MACHINE, FT_COUNT]):
+        o = o0 + k * width
         vt = va[gen_a[k]]
         vs = pss_output(x, o, k, ptype[k], pp)
         vf = field_voltage(x, o, k, mp, etype[k], ep, vs)
@@ -129,19 +144,16 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
         for s in range(S_E1Q if mtype[k] == MT_GENCLS else S_E2Q + 1, NS_MACH):
             dx[o + s] = 0.0
         control_derivs(x, o, k, dx, abs(vt), etype[k], ep, ptype[k], pp, gtype[k], gp, vs)
-    dp, sp, dfig_a, stat_a = conv[0], conv[1], conv[2], conv[3]
-    pod_a, podp, y_pod = conv[6], conv[7], conv[8]
-    nd, ns, npod = dfig_a.shape[0], stat_a.shape[0], pod_a.shape[0]
-    off = ng * NS_MACH
-    o_pod = off + nd * NS_DFIG + ns * NS_STAT
-    for i in range(npod):  # the PODs first: their outputs feed the converters' references
-        u = pod_input(x, va, i, pod_a, podp, dp, dfig_a, ng, buf, conv[4][:0]) - podp[i, PD_U0]
-        y_pod[i] = pod_eval(x, o_pod + i * NS_POD, i, podp, u, dx)
-    for j in range(nd):
-        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_FARM_DQ, j))
-    off += nd * NS_DFIG
-    for j in range(ns):
-        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
+    o0, width = fam[F_POD, FT_STATE0], fam[F_POD, FT_WIDTH]
+    for j in range(fam[F_POD, FT_COUNT]):  # before the converters: its output feeds their references
+        u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv[4][:0]) - podp[j, PD_U0]
+        y_pod[j] = pod_eval(x, o0 + j * width, j, podp, u, dx)
+    o0, width = fam[F_DFIG, FT_STATE0], fam[F_DFIG, FT_WIDTH]
+    for j in range(fam[F_DFIG, FT_COUNT]):
+        dfig_eval(x, o0 + j * width, j, dp, va[dfig_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_FARM_DQ, j))
+    o0, width = fam[F_STATCOM, FT_STATE0], fam[F_STATCOM, FT_WIDTH]
+    for j in range(fam[F_STATCOM, FT_COUNT]):
+        statcom_eval(x, o0 + j * width, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
     return ok
 
 
@@ -232,29 +244,30 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
         for i in range(n):
             xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
     clamp_limited_states(xout, gen_a.shape[0], etype, ep, gtype, gp)
-    dp = conv[0]
-    off = gen_a.shape[0] * NS_MACH
-    for j in range(conv[2].shape[0]):
-        dfig_clamp(xout, off + j * NS_DFIG, j, dp)
+    dp, fam = conv[0], conv[6]
+    for j in range(fam[F_DFIG, FT_COUNT]):
+        dfig_clamp(xout, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp)
     return ok
 
 
 @njit
-def _health(x, ng, ang_limit, nd):
+def _health(x, fam, ang_limit):
+    """ST_OK, or why the system must stop: a non-finite state, the machines' angle spread beyond ``ang_limit``
+    (rad), a farm's generator speed out of [0.3, 2] pu."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return ST_NONFINITE
     lo = 1e300
     hi = -1e300
+    ng = fam[F_MACHINE, FT_COUNT]
     for k in range(ng):
-        d = x[k * NS_MACH + S_DELTA]
+        d = x[fam[F_MACHINE, FT_STATE0] + k * fam[F_MACHINE, FT_WIDTH] + S_DELTA]
         lo = min(lo, d)
         hi = max(hi, d)
     if ng > 1 and hi - lo > ang_limit:
         return ST_LOST_SYNC
-    off = ng * NS_MACH
-    for j in range(nd):
-        w = x[off + j * NS_DFIG + D_WG]
+    for j in range(fam[F_DFIG, FT_COUNT]):
+        w = x[fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH] + D_WG]
         if w < 0.3 or w > 2.0:
             return ST_WIND
     return ST_OK
@@ -360,6 +373,7 @@ def _advance_one(
                           view2(tab, fpar, B_GP, b))  # fmt: skip
     nlpb, dpb, spb = view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b)
     podpb, zaab = view3(tab, fpar, B_PODP, b), view3(tab, cpar, B_ZAA, b)  # per network
+    fam = view2(tab, ipar, B_FAM, 0)
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -379,12 +393,12 @@ def _advance_one(
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
-    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, pod_a, podpb[topo[b]], y_pod)
+    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod)
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
     if stiff == 1:
-        lag_rates(ng, etype, epb, dpb, spb, lam)
+        lag_rates(fam, etype, epb, dpb, spb, lam)
     cf = np.zeros((ETD_ROWS, n))
     cf_dt = np.full(1, np.nan)
     sysv = (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb)
@@ -404,7 +418,7 @@ def _advance_one(
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
-        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, pod_a, podpb[topo[b]], y_pod)  # the network in force
+        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod)  # the network in force
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -418,7 +432,7 @@ def _advance_one(
             status[b] = ST_NETWORK
             t_fail[b] = tn
             break
-        st = _health(xb, ng, ang_limit, dfig_a.shape[0])
+        st = _health(xb, fam, ang_limit)
         if st != ST_OK:
             status[b] = st
             t_fail[b] = tn
@@ -571,7 +585,7 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     mp, ep, pp, gp = (view2(tab, fpar, B_MP, 0), view2(tab, fpar, B_EP, 0), view2(tab, fpar, B_PP, 0),
                       view2(tab, fpar, B_GP, 0))  # fmt: skip
     nlp, dp, sp = view2(tab, fpar, B_NLP, 0), view2(tab, fpar, B_DP, 0), view2(tab, fpar, B_SP, 0)
-    podp, zaa = view3(tab, fpar, B_PODP, 0)[0], view3(tab, cpar, B_ZAA, 0)[0]
+    podp, zaa, fam = view3(tab, fpar, B_PODP, 0)[0], view3(tab, cpar, B_ZAA, 0)[0], view2(tab, ipar, B_FAM, 0)
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(16)
@@ -579,7 +593,7 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, pod_a, podp, np.empty(pod_a.shape[0]))
+    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]))
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
@@ -607,24 +621,24 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va):
 
 
 @njit
-def device_signals(x, ng, va, dp, sp, dfig_a, stat_a):
-    """Signals of every wind farm (n_dfig, NDS) and STATCOM (n_statcom, NSS) at state ``x`` (farm/device base).
+def device_signals(x, fam, va, dp, sp, dfig_a, stat_a):
+    """Signals of every wind farm (n_dfig, NDS) and STATCOM (n_statcom, NSS) at state ``x`` (farm/device base);
+    ``fam``: the family table.
 
     The STATCOM's V error (SS_VERR) leaves out a POD's output onto its V_ref (no other signal depends on it)."""
-    nd = dfig_a.shape[0]
-    ns = stat_a.shape[0]
+    nd = fam[F_DFIG, FT_COUNT]
+    ns = fam[F_STATCOM, FT_COUNT]
     out_d = np.empty((nd, NDS))
     out_s = np.empty((ns, NSS))
     nodx = np.empty(0)
     buf = np.empty(16)
-    off = ng * NS_MACH
     for j in range(nd):
-        dfig_eval(x, off + j * NS_DFIG, j, dp, va[dfig_a[j]], nodx, buf, 0.0)
+        dfig_eval(x, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp, va[dfig_a[j]], nodx, buf, 0.0)
         for i in range(NDS):
             out_d[j, i] = buf[i]
-    off += nd * NS_DFIG
     for j in range(ns):
-        statcom_eval(x, off + j * NS_STAT, j, sp, va[stat_a[j]], nodx, buf, 0.0)
+        o = fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH]
+        statcom_eval(x, o, j, sp, va[stat_a[j]], nodx, buf, 0.0)
         for i in range(NSS):
             out_s[j, i] = buf[i]
     return out_d, out_s
@@ -643,15 +657,15 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
                            view2(tab, fpar, B_SP, bb))  # fmt: skip
     zaab, zbab = view3(tab, cpar, B_ZAA, bb), view3(tab, cpar, B_ZBA, bb)
+    fam = view2(tab, ipar, B_FAM, 0)
     ng = gen_a.shape[0]
-    nd = dfig_a.shape[0]
     nnl = nl_a.shape[0]
     nodx = np.empty(0)
     buf = np.empty(16)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
     conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
-            np.empty(3 * nnl + 1, dtype=np.complex128))  # fmt: skip
+            np.empty(3 * nnl + 1, dtype=np.complex128), fam)  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     tp = topo[bb]
@@ -684,11 +698,12 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
         elif kind == M_SPEED:
             out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
         elif kind == M_FARM:
-            dfig_eval(x[bb], ng * NS_MACH + a * NS_DFIG, a, dpb, va[bb, dfig_a[a]], nodx, buf, 0.0)
+            o = fam[F_DFIG, FT_STATE0] + a * fam[F_DFIG, FT_WIDTH]
+            dfig_eval(x[bb], o, a, dpb, va[bb, dfig_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
         elif kind == M_STATCOM:
-            statcom_eval(x[bb], ng * NS_MACH + nd * NS_DFIG + a * NS_STAT, a, spb, va[bb, stat_a[a]], nodx,
-                         buf, 0.0)  # fmt: skip
+            o = fam[F_STATCOM, FT_STATE0] + a * fam[F_STATCOM, FT_WIDTH]
+            statcom_eval(x[bb], o, a, spb, va[bb, stat_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
 
 

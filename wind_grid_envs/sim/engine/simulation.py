@@ -196,7 +196,7 @@ class Trajectory:
         out_s = np.empty((n, ns, NSS))
         for i in range(n):
             out_d[i], out_s[i] = kernel.device_signals(
-                self.x[b, i], s.ng, self.va[b, i], s.dp[b], s.sp[b], s.dfig_a, s.stat_a
+                self.x[b, i], s.fam, self.va[b, i], s.dp[b], s.sp[b], s.dfig_a, s.stat_a
             )
         return out_d, out_s
 

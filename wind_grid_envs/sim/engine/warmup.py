@@ -55,8 +55,8 @@ def warmup(case: str = "two_area_wind_s1", report: Callable[[str, float], None] 
     part("threaded stepping and measurements", lambda: stepping(True))
     part("linearisation", lambda: modal_analysis(system))
     dp = np.ascontiguousarray(system.dp.reshape(len(system.dfig_ids), NDP))
-    ng = len(system.machine_ids)
-    part("POD inputs", lambda: pod_inputs(system.x0, system.va0, system.pod_a, system.podp, dp, system.dfig_a, ng))
+    o_dfig = system.dfig_offset(0)
+    part("POD inputs", lambda: pod_inputs(system.x0, system.va0, system.pod_a, system.podp, dp, system.dfig_a, o_dfig))
     return times
 
 

@@ -2,8 +2,11 @@
 
 Every machine owns ``NS_MACH`` consecutive state slots; a slot that its models do not use stays at zero with zero
 derivative and is masked out of the linearisation. Model type codes are shared by every system of a batch (the
-batch varies parameters and events, not structure).
+batch varies parameters and events, not structure). The family table (end of the module) places every device
+family's states.
 """
+
+import numpy as np
 
 # --- model type codes -------------------------------------------------------------------------------------------
 MT_GENROU, MT_GENCLS = 0, 1
@@ -156,3 +159,26 @@ NPODA = PA_TIE0 + 2 * POD_MAX_TIE
  PD_R34) = range(14)  # fmt: skip
 PD_TIE0 = 14
 NPODP = PD_TIE0 + 4 * POD_MAX_TIE
+
+# -- the family table -------------------------------------------------------------------------------------------
+#: model families, numbered in the order the kernel evaluates them (a controller before the devices it feeds: the
+#: PODs' outputs enter the farms' and STATCOMs' references); a new family takes the next number
+F_MACHINE, F_POD, F_DFIG, F_STATCOM = range(4)
+N_FAMILIES = 4
+#: columns of the family table (one row per family, by number): devices, the first device's first state, states
+#: per device
+FT_COUNT, FT_STATE0, FT_WIDTH = range(3)
+
+
+def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int) -> np.ndarray:
+    """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
+
+    Each family's states are contiguous, in the state vector's order machines, farms, STATCOMs, PODs; every
+    compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of its family's row."""
+    tab = np.zeros((N_FAMILIES, 3), np.int64)
+    o = 0
+    for f, n, width in ((F_MACHINE, n_machine, NS_MACH), (F_DFIG, n_dfig, NS_DFIG), (F_STATCOM, n_statcom, NS_STAT),
+                        (F_POD, n_pod, NS_POD)):  # fmt: skip
+        tab[f] = (n, o, width)
+        o += n * width
+    return tab

@@ -39,7 +39,6 @@ from .layout import (
     NPODA,
     NPODP,
     NS_DFIG,
-    NS_MACH,
     PA_IN,
     PA_IN_IDX,
     PA_NTIE,
@@ -81,11 +80,12 @@ OUTPUTS = {"dq_ref": PO_FARM_DQ, "dv_ref": PO_STATCOM_DV}
 
 # -- compiled ---------------------------------------------------------------------------------------------------
 @njit
-def pod_input(x, va, i, pod_a, podp, dp, dfig_a, ng, buf, nodx):
+def pod_input(x, va, i, pod_a, podp, dp, dfig_a, o_dfig, buf, nodx):
     """Input signal of POD ``i`` in its units (see the module table), before subtracting u0.
 
     ``va``: active-bus voltages of the network solution at ``x``; ``podp``: the POD parameters of the network
-    in force (n_pod, NPODP); ``buf``/``nodx``: a signal buffer and an empty derivative array for the farm."""
+    in force (n_pod, NPODP); ``o_dfig``: the farms' first state (the family table's); ``buf``/``nodx``: a signal
+    buffer and an empty derivative array for the farm."""
     kind = pod_a[i, PA_IN]
     if kind == PI_TIE_P:
         p = 0.0
@@ -99,7 +99,7 @@ def pod_input(x, va, i, pod_a, podp, dp, dfig_a, ng, buf, nodx):
     if kind == PI_VBUS:
         return abs(va[pod_a[i, PA_IN_IDX]])
     j = pod_a[i, PA_IN_IDX]
-    dfig_eval(x, ng * NS_MACH + j * NS_DFIG, j, dp, va[dfig_a[j]], nodx, buf, 0.0)
+    dfig_eval(x, o_dfig + j * NS_DFIG, j, dp, va[dfig_a[j]], nodx, buf, 0.0)
     return buf[DS_PE]
 
 
@@ -119,13 +119,14 @@ def pod_eval(x, o, i, podp, u, dx):
 
 
 @njit
-def pod_inputs(x, va, pod_a, podp, dp, dfig_a, ng):
-    """Every POD's input (before subtracting u0) at state ``x`` with active-bus voltages ``va``."""
+def pod_inputs(x, va, pod_a, podp, dp, dfig_a, o_dfig):
+    """Every POD's input (before subtracting u0) at state ``x`` with active-bus voltages ``va`` (``o_dfig``: the
+    farms' first state)."""
     out = np.empty(pod_a.shape[0])
     buf = np.empty(16)
     nodx = np.empty(0)
     for i in range(pod_a.shape[0]):
-        out[i] = pod_input(x, va, i, pod_a, podp, dp, dfig_a, ng, buf, nodx)
+        out[i] = pod_input(x, va, i, pod_a, podp, dp, dfig_a, o_dfig, buf, nodx)
     return out
 
 

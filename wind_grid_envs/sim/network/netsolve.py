@@ -8,15 +8,18 @@ import numpy as np
 from ..jit import njit
 from ..models.dfig import dfig_injection
 from ..models.layout import (
+    F_DFIG,
+    F_STATCOM,
+    FT_COUNT,
+    FT_STATE0,
+    FT_WIDTH,
     LP_PI,
     LP_PP,
     LP_QI,
     LP_QP,
     LP_V0,
     LP_VBRK,
-    NS_DFIG,
     NS_MACH,
-    NS_STAT,
 )
 from ..models.machines import machine_norton
 from ..models.statcom import statcom_injection
@@ -152,7 +155,7 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     voltage-dependent loads, their bus voltages V_l solve V_l = Z_la I_dev + Z_ll I_load(V_l) by damped Newton
     (:func:`solve_loads`). Returns False if that does not converge. ``trig`` holds sin/cos of the rotor angles
     (:func:`fill_trig`); ``conv`` = (dfig params, STATCOM params, their active-bus indices, float and complex
-    work arrays): converters are current sources given their states (PLL-oriented).
+    work arrays, the family table): converters are current sources given their states (PLL-oriented).
     """
     na = zaa.shape[0]
     ng = gen_a.shape[0]
@@ -161,13 +164,11 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     for k in range(ng):
         o = k * NS_MACH
         ia[gen_a[k]] += machine_norton(x, o, k, mtype[k], mp, trig[k], trig[ng + k])
-    dp, sp, dfig_a, stat_a, ws, wsc = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5]
-    off = ng * NS_MACH
-    for j in range(dfig_a.shape[0]):
-        ia[dfig_a[j]] += dfig_injection(x, off + j * NS_DFIG, j, dp)
-    off += dfig_a.shape[0] * NS_DFIG
-    for j in range(stat_a.shape[0]):
-        ia[stat_a[j]] += statcom_injection(x, off + j * NS_STAT, j, sp)
+    dp, sp, dfig_a, stat_a, ws, wsc, fam = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5], conv[6]
+    for j in range(fam[F_DFIG, FT_COUNT]):
+        ia[dfig_a[j]] += dfig_injection(x, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp)
+    for j in range(fam[F_STATCOM, FT_COUNT]):
+        ia[stat_a[j]] += statcom_injection(x, fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH], j, sp)
     if nl_a.shape[0] > 0:
         if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
             return False
