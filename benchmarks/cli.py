@@ -270,7 +270,7 @@ def perf(argv: list[str] | None = None) -> int:
     ap.add_argument("--num-envs", type=int, default=256, help="sub-envs of the vector-env benchmark (default 256)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from . import perf_agents, perf_envs, perf_floor, perf_sim
+    from . import lane_major_probe, perf_agents, perf_envs, perf_floor, perf_sim
 
     num_envs = min(args.num_envs, 16) if args.quick else args.num_envs
     rows = []
@@ -282,6 +282,8 @@ def perf(argv: list[str] | None = None) -> int:
     rows += perf_agents.main(["--steps", "20" if args.quick else "200"])
     print("\n== the floors behind the targets (benchmarks/perf_floor.py) ==")
     rows += perf_floor.main([])
+    print("\n== a lane-major batch layout, probed (benchmarks/lane_major_probe.py) ==")
+    rows += lane_major_probe.main(["--batch", "256"])
     print("\n== summary ==")
     print(f"{'measure':58s} {'value':>14s} {'ratio':>10s}  target")
     for name, value, ratio, target in rows:

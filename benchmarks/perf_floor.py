@@ -7,7 +7,7 @@ interval needs, what a compiled call costs to enter, and the ceilings those impl
   5 ms (the step schedule ``benchmarks.step_schedule.CHOSEN``);
 * the ceiling on real-time factor at B = 1 that the two imply (20 ms / (evaluations x cost)), against 1,000x;
 * numba's dispatch cost per array argument (a compiled no-op with 1 and 44 arguments) and the env step's
-  compiled call (``envs/update.py: env_step``, about 85 arrays), against the 50 us per step of 20,000 steps/s.
+  compiled call (``envs/update.py: env_step``, about 56 arrays), against the 50 us per step of 20,000 steps/s.
 
 Usage: ``python benchmarks/perf_floor.py``
 """
@@ -113,9 +113,9 @@ def main(argv=None) -> list[tuple]:
     per_arg = (d44 - d1) / 43
     print(
         f"numba dispatch: {d1:.2f} us with 1 array argument, {d44:.2f} us with 44 ({per_arg * 1e3:.0f} ns per "
-        f"array); the env step's compiled call takes about 85 arrays: ~{d1 + 84 * per_arg:.0f} us to enter"
+        f"array); the env step's compiled call takes about 56 arrays: ~{d1 + 55 * per_arg:.0f} us to enter"
     )
-    rows.append(("numba dispatch per array argument (ns)", f"{per_arg * 1e3:.0f}", "", "(env step: ~85 arrays)"))
+    rows.append(("numba dispatch per array argument (ns)", f"{per_arg * 1e3:.0f}", "", "(env step: ~56 arrays)"))
     return rows
 
 
