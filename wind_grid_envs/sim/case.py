@@ -17,6 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .models import dfig as dfig_family
+from .models import statcom as statcom_family
+from .models.schema import FLOAT, INT, REQUIRED, STR
+
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 
 
@@ -24,9 +28,8 @@ class CaseError(ValueError):
     """A case file is malformed or physically inconsistent; the message names the offending item."""
 
 
-# column spec: (type, default or REQUIRED, check)  check in {"any", "pos", "nonneg", "nonzero", "frac", "bool"}
-REQUIRED = object()
-_F, _I, _S = "float", "int", "str"
+# column spec: (type, default or REQUIRED, check) (models/schema.py); a device family declares its own tables
+_F, _I, _S = FLOAT, INT, STR
 
 SCHEMA: dict[str, dict[str, tuple]] = {
     "bus": {
@@ -170,23 +173,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     },
 }
 
-SCHEMA["dfig"] = {
-    "id": (_I, REQUIRED, "any"),
-    "bus": (_I, REQUIRED, "any"),
-    "type": (_S, REQUIRED, "any"),
-    "n_turbines": (_I, REQUIRED, "pos"),
-    "wind_ms": (_F, REQUIRED, "pos"),
-    "qs0_pu": (_F, 0.0, "any"),
-}
-SCHEMA["statcom"] = {
-    "id": (_I, REQUIRED, "any"),
-    "bus": (_I, REQUIRED, "any"),
-    "type": (_S, REQUIRED, "any"),
-    "s_mva": (_F, REQUIRED, "pos"),
-    "vdc_kv": (_F, REQUIRED, "pos"),
-    "c_uf": (_F, REQUIRED, "pos"),
-    "vs0_pu": (_F, 1.0, "pos"),
-}
+SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA
+SCHEMA["statcom"] = statcom_family.TABLE_SCHEMA
 
 # POD on a converter's supplementary input (sim/models/pod.py): the PSS structure of Kundur (1994) Example 12.6 on a
 # measured deviation; K in pu of the output per pu of the input, limit in pu of the output
@@ -220,23 +208,8 @@ SCHEMA["event"] = {
 
 # named parameter sets: [dfig_types.NAME] / [statcom_types.NAME] with ``values``, ``units`` and ``source``
 PARAM_SETS: dict[str, dict[str, str]] = {
-    "dfig_types": {
-        "unit_mva": "pos", "unit_mw": "pos", "vn_kv": "pos", "rs": "nonneg", "lls": "pos", "rr": "pos",
-        "llr": "pos", "lm": "pos", "ht_s": "pos", "hg_s": "pos", "ksh": "pos", "dsh": "nonneg",
-        "shaft_pole_pairs": "pos", "rho_kg_m3": "pos", "p_at_base_wind_pu": "pos", "rated_wind_ms": "pos",
-        "w_rated_pu": "pos",
-        "cp_c1": "any", "cp_c2": "any", "cp_c3": "any", "cp_c4": "any", "cp_c5": "any", "cp_c6": "any",
-        "p_max_pu": "pos", "w_max_pu": "pos",
-        "pll_kp": "pos", "pll_ki": "pos", "p_kp": "nonneg", "p_ki": "pos", "q_kp": "nonneg", "q_ki": "pos",
-        "ir_kp": "pos", "ir_ki": "nonneg", "ir_max_pu": "pos", "vr_max_pu": "pos", "vdc_kv": "pos",
-        "c_dc_uf": "pos", "vdc_kp": "nonneg", "vdc_ki": "pos", "lg_pu": "pos", "rg_pu": "nonneg",
-        "ig_kp": "pos", "ig_ki": "nonneg", "ig_max_pu": "pos", "pitch_kp": "nonneg", "pitch_ki": "nonneg",
-        "pitch_t_s": "pos", "pitch_rate_deg_s": "pos", "pitch_max_deg": "pos",
-    },
-    "statcom_types": {
-        "pll_kp": "pos", "pll_ki": "pos", "tm_s": "pos", "vac_kp": "nonneg", "vac_ki": "pos", "droop_pu": "nonneg",
-        "vdc_kp": "nonneg", "vdc_ki": "pos", "ti_s": "pos", "imax_pu": "pos", "gloss_pu": "nonneg",
-    },
+    "dfig_types": dfig_family.TYPES_SCHEMA,
+    "statcom_types": statcom_family.TYPES_SCHEMA,
 }  # fmt: skip
 
 

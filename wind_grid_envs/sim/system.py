@@ -18,7 +18,8 @@ from .engine import kernel
 from .engine.arena import pack_system
 from .models import machines
 from .models import pod as pod_model
-from .models.devices import cp_optimum, device_tables, dfig_steady_state, statcom_steady_state
+from .models.devices import device_tables
+from .models.dfig import cp_optimum, dfig_steady_state
 from .models.layout import (
     DFIG_STATE_NAMES,
     DP_C1,
@@ -58,6 +59,7 @@ from .models.layout import (
     STAT_STATE_NAMES,
     family_table,
 )
+from .models.statcom import statcom_steady_state
 from .models.synchronous import (
     InitError,
     MachineSet,

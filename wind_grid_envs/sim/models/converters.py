@@ -4,6 +4,11 @@ from __future__ import annotations
 
 from ..jit import njit
 
+
+class DeviceInitError(RuntimeError):
+    """A wind farm or STATCOM has no steady state at the requested operating point; the message names it."""
+
+
 #: tracking time constant of the back-calculation anti-windup of every converter PI, s
 T_AW = 0.02
 #: PLL frequency-deviation limit, pu

@@ -1,4 +1,5 @@
-"""Aggregated DFIG wind farm (compiled): N identical 1.5 MW doubly-fed induction generator turbines.
+"""Aggregated DFIG wind farm: N identical 1.5 MW doubly-fed induction generator turbines. The family's module: its
+compiled equations, its case table ([dfig], [dfig_types]), its parameter assembly and its steady state.
 
 Per unit on the farm's own base (S = N x rating, rated stator voltage), time in s, angles in rad, pitch in deg.
 Currents follow the generator convention at the stator and the GSC (out of the machine into the grid) and the
@@ -31,14 +32,22 @@ Wind Energy Conversion Systems, 1998; the MATLAB/Simulink wind-turbine block):
 1/lambda_i = 1/(lambda + 0.08 beta) - 0.035/(beta^3 + 1),
 C_p = c1 (c2/lambda_i - c3 beta - c4) exp(-c5/lambda_i) + c6 lambda.
 MPPT: P_ref = min(k_opt w_r^3, P_max); pitch: PI on (w_r - w_max) through a servo lag with a rate limit.
+
+Wind-turbine normalisation (MATLAB/Simulink wind-turbine block, see the case files): the power at the base wind
+speed v_base with the rotor at w_rated is k_p of the nominal mechanical power, at lambda_nom = lambda_opt of the
+Heier curve. Written out physically, 1/2 rho A = k_p P_mech / (C_p,max v_base^3) and the tip-speed ratio is
+lambda = (w_t / w_rated) lambda_opt v_base / v.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from ..jit import njit
-from .converters import T_AW, srf_pll
+from .converters import T_AW, DeviceInitError, srf_pll
 from .layout import (
     D_BETA,
     D_EIM,
@@ -100,6 +109,7 @@ from .layout import (
     DP_QREF,
     DP_RG,
     DP_RR,
+    DP_RS,
     DP_SRATIO,
     DP_TB,
     DP_VDCREF,
@@ -111,7 +121,16 @@ from .layout import (
     DP_XP,
     DP_YIM,
     DP_YRE,
+    DS_IRD,
+    DS_IRQ,
+    NDP,
+    NDS,
+    NS_DFIG,
 )
+from .schema import FLOAT, INT, REQUIRED, STR
+
+if TYPE_CHECKING:
+    from ..case import ParamSet
 
 #: i_dr limit as a fraction of the rotor-current limit, sqrt(1 - 0.1^2): 10 % stays for i_qr (reactive priority)
 D_PRIORITY = 0.99498743710662
@@ -298,3 +317,170 @@ def dfig_clamp(x, o, j, dp):
     """Keep the pitch angle and its integrator inside [0, beta_max] after an update."""
     x[o + D_BETA] = _clip(x[o + D_BETA], 0.0, dp[j, DP_BMAX])
     x[o + D_XBETA] = _clip(x[o + D_XBETA], -dp[j, DP_BMAX], dp[j, DP_BMAX])
+
+
+# -- the Python side: case table, parameters, initialisation --------------------------------------------------
+#: the case file's [dfig] table: one row per farm
+TABLE_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "bus": (INT, REQUIRED, "any"),
+    "type": (STR, REQUIRED, "any"),
+    "n_turbines": (INT, REQUIRED, "pos"),
+    "wind_ms": (FLOAT, REQUIRED, "pos"),
+    "qs0_pu": (FLOAT, 0.0, "any"),
+}
+#: the case file's [dfig_types.NAME] parameter sets (values with units and a source)
+TYPES_SCHEMA: dict[str, str] = {
+    "unit_mva": "pos", "unit_mw": "pos", "vn_kv": "pos", "rs": "nonneg", "lls": "pos", "rr": "pos",
+    "llr": "pos", "lm": "pos", "ht_s": "pos", "hg_s": "pos", "ksh": "pos", "dsh": "nonneg",
+    "shaft_pole_pairs": "pos", "rho_kg_m3": "pos", "p_at_base_wind_pu": "pos", "rated_wind_ms": "pos",
+    "w_rated_pu": "pos",
+    "cp_c1": "any", "cp_c2": "any", "cp_c3": "any", "cp_c4": "any", "cp_c5": "any", "cp_c6": "any",
+    "p_max_pu": "pos", "w_max_pu": "pos",
+    "pll_kp": "pos", "pll_ki": "pos", "p_kp": "nonneg", "p_ki": "pos", "q_kp": "nonneg", "q_ki": "pos",
+    "ir_kp": "pos", "ir_ki": "nonneg", "ir_max_pu": "pos", "vr_max_pu": "pos", "vdc_kv": "pos",
+    "c_dc_uf": "pos", "vdc_kp": "nonneg", "vdc_ki": "pos", "lg_pu": "pos", "rg_pu": "nonneg",
+    "ig_kp": "pos", "ig_ki": "nonneg", "ig_max_pu": "pos", "pitch_kp": "nonneg", "pitch_ki": "nonneg",
+    "pitch_t_s": "pos", "pitch_rate_deg_s": "pos", "pitch_max_deg": "pos",
+}  # fmt: skip
+
+
+def cp_optimum(c: tuple[float, ...]) -> tuple[float, float]:
+    """(lambda_opt, C_p,max) of the Heier curve at zero pitch (golden-section search on lambda in [2, 16])."""
+    f = lambda lam: -cp_heier(lam, 0.0, *c)  # noqa: E731
+    a, b = 2.0, 16.0
+    g = (math.sqrt(5) - 1) / 2
+    x1, x2 = b - g * (b - a), a + g * (b - a)
+    for _ in range(200):
+        if f(x1) < f(x2):
+            b, x2 = x2, x1
+            x1 = b - g * (b - a)
+        else:
+            a, x1 = x1, x2
+            x2 = a + g * (b - a)
+    lam = 0.5 * (a + b)
+    return lam, -f(lam)
+
+
+def dfig_parameters(row: dict, t: ParamSet, base_mva: float, freq_hz: float) -> np.ndarray:
+    """Engine parameter vector of one farm from its [dfig] row and its [dfig_types] set."""
+    dp = np.zeros(NDP)
+    n = int(row["n_turbines"])
+    s_farm = n * t["unit_mva"]
+    dp[DP_SRATIO] = s_farm / base_mva
+    lm, ls, lr = t["lm"], t["lls"] + t["lm"], t["llr"] + t["lm"]
+    xp = ls - lm * lm / lr
+    dp[DP_RS], dp[DP_XP], dp[DP_LS], dp[DP_LM], dp[DP_LR], dp[DP_RR] = t["rs"], xp, ls, lm, lr, t["rr"]
+    dp[DP_WB] = 2 * math.pi * freq_hz
+    dp[DP_WBSH] = dp[DP_WB] / t["shaft_pole_pairs"]
+    y = 1.0 / complex(t["rs"], xp)
+    dp[DP_YRE], dp[DP_YIM] = y.real, y.imag
+    dp[DP_HT], dp[DP_HG], dp[DP_KSH], dp[DP_DSH] = t["ht_s"], t["hg_s"], t["ksh"], t["dsh"]
+    c = tuple(t[f"cp_c{i}"] for i in range(1, 7))
+    dp[DP_C1 : DP_C6 + 1] = c
+    lam_opt, cp_max = cp_optimum(c)
+    p_mech = t["unit_mw"] / t["unit_mva"]  # nominal mechanical power, pu of the unit rating
+    vb = t["rated_wind_ms"]
+    dp[DP_PAERO_K] = t["p_at_base_wind_pu"] * p_mech / (cp_max * vb**3)  # 1/2 rho A / S_unit, pu per (m/s)^3
+    dp[DP_OMB_R] = lam_opt * vb / t["w_rated_pu"]  # Omega_base * R, m/s per pu speed
+    dp[DP_VW] = float(row["wind_ms"])
+    dp[DP_KOPT] = t["p_at_base_wind_pu"] * p_mech / t["w_rated_pu"] ** 3
+    dp[DP_PMAX] = t["p_max_pu"]
+    dp[DP_KP_PLL], dp[DP_KI_PLL] = t["pll_kp"], t["pll_ki"]
+    dp[DP_KP_P], dp[DP_KI_P], dp[DP_KP_Q], dp[DP_KI_Q] = t["p_kp"], t["p_ki"], t["q_kp"], t["q_ki"]
+    dp[DP_QREF] = float(row["qs0_pu"])
+    dp[DP_DQREF] = 0.0
+    dp[DP_KP_IR], dp[DP_KI_IR], dp[DP_IRMAX], dp[DP_VRMAX] = t["ir_kp"], t["ir_ki"], t["ir_max_pu"], t["vr_max_pu"]
+    c_farm = n * t["c_dc_uf"] * 1e-6
+    dp[DP_HDC] = 0.5 * c_farm * (t["vdc_kv"] * 1e3) ** 2 / (s_farm * 1e6)
+    dp[DP_VDCREF] = 1.0
+    dp[DP_KP_DC], dp[DP_KI_DC] = t["vdc_kp"], t["vdc_ki"]
+    dp[DP_LG], dp[DP_RG], dp[DP_KP_IG], dp[DP_KI_IG] = t["lg_pu"], t["rg_pu"], t["ig_kp"], t["ig_ki"]
+    dp[DP_IGMAX] = t["ig_max_pu"]
+    dp[DP_WMAX] = t["w_max_pu"]
+    dp[DP_KP_B], dp[DP_KI_B], dp[DP_TB] = t["pitch_kp"], t["pitch_ki"], t["pitch_t_s"]
+    dp[DP_BRATE], dp[DP_BMAX] = t["pitch_rate_deg_s"], t["pitch_max_deg"]
+    return dp
+
+
+def mppt_speed_range(t: ParamSet) -> tuple[float, float]:
+    """Wind speeds (m/s) whose MPPT steady state lies in the supported speed range [0.7, w_rated] pu."""
+    vb, wr = t["rated_wind_ms"], t["w_rated_pu"]
+    return 0.7 / wr * vb, vb
+
+
+def _dfig_resid(z, idx, x, dp2, v):
+    x[idx] = z
+    dx = np.zeros(NS_DFIG)
+    sig = np.empty(NDS)
+    dfig_eval(x, 0, 0, dp2, v, dx, sig, 0.0)
+    return dx[idx], sig
+
+
+def dfig_steady_state(dp: np.ndarray, v: complex, where: str) -> tuple[np.ndarray, np.ndarray]:
+    """Steady state (states, signals) of one farm at terminal voltage ``v`` (farm base), below rated wind.
+
+    Analytic first guess (MPPT speed, stator current for P_e and Q_s0, rotor quantities from the flux equations),
+    then Newton on every derivative with the terminal voltage held.
+    """
+    dp2 = dp.reshape(1, -1)
+    c = tuple(dp[DP_C1 : DP_C6 + 1])
+    lam_opt, _ = cp_optimum(c)
+    wr = lam_opt * dp[DP_VW] / dp[DP_OMB_R]
+    lm, ls, lr, rr = dp[DP_LM], dp[DP_LS], dp[DP_LR], dp[DP_RR]
+    s = 1.0 - wr
+    p_e = min(dp[DP_KOPT] * wr**3, dp[DP_PMAX])
+    ps = p_e / (1.0 - s)
+    i_s = np.conj(complex(ps, dp[DP_QREF]) / v)
+    e = v + complex(dp[DP_RS], dp[DP_XP]) * i_s
+    i_r = -1j * e / lm + lm / lr * i_s
+    v_r = ((rr / lr) * (e + 1j * (ls - dp[DP_XP]) * i_s) + 1j * s * e) * lr / (1j * lm)
+    th = np.angle(v)
+    ejf = np.exp(1j * th) * -1j
+    irf, vrf = i_r * np.conj(ejf), v_r * np.conj(ejf)
+    sig_lr = lr - lm * lm / ls
+    p_rot = (v_r * np.conj(i_r)).real
+    igd = -p_rot / abs(v)
+    t_em = (e * np.conj(i_s)).real
+    x = np.zeros(NS_DFIG)
+    x[D_ERE], x[D_EIM], x[D_WT], x[D_WG] = e.real, e.imag, wr, wr
+    x[D_TW] = t_em / dp[DP_KSH]
+    x[D_PLL], x[D_PLLI] = th, 0.0
+    x[D_XP], x[D_XQ] = irf.imag, irf.real
+    x[D_XIRD] = vrf.real + s * sig_lr * irf.imag
+    x[D_XIRQ] = vrf.imag - s * (sig_lr * irf.real + lm / ls * abs(v))
+    x[D_VDC], x[D_XVDC], x[D_IGD], x[D_IGQ] = 1.0, igd, igd, 0.0
+    x[D_XIGD], x[D_XIGQ] = dp[DP_RG] * igd, 0.0
+    x[D_BETA], x[D_XBETA] = 0.0, 0.0
+    if abs(i_r) > dp[DP_IRMAX]:
+        raise DeviceInitError(
+            f"{where}: the operating point needs a rotor current of {abs(i_r):.3f} pu, above ir_max_pu = "
+            f"{dp[DP_IRMAX]}: no steady state"
+        )
+    idx = np.array([i for i in range(NS_DFIG) if i not in (D_PLL, D_PLLI, D_BETA, D_XBETA)])
+    z = x[idx].copy()
+    for _ in range(40):
+        r, sig = _dfig_resid(z, idx, x, dp2, v)
+        if np.max(np.abs(r)) < 1e-11:
+            break
+        jac = np.empty((len(idx), len(idx)))
+        for k in range(len(idx)):
+            dz = np.zeros(len(idx))
+            dz[k] = 1e-7 * max(1.0, abs(z[k]))
+            jac[:, k] = (_dfig_resid(z + dz, idx, x, dp2, v)[0] - _dfig_resid(z - dz, idx, x, dp2, v)[0]) / (2 * dz[k])
+        try:
+            z = z - np.linalg.solve(jac, r)
+        except np.linalg.LinAlgError:
+            break
+    r, sig = _dfig_resid(z, idx, x, dp2, v)
+    if not np.all(np.isfinite(r)) or np.max(np.abs(r)) > 1e-9:
+        raise DeviceInitError(f"{where}: no steady state found (residual {np.max(np.abs(r)):.3g})")
+    x[idx] = z
+    if x[D_WG] < 0.7 or x[D_WG] > dp[DP_WMAX]:
+        raise DeviceInitError(f"{where}: steady rotor speed {x[D_WG]:.3f} pu is outside [0.7, {dp[DP_WMAX]}] pu")
+    irmag = math.hypot(sig[DS_IRD], sig[DS_IRQ])
+    if irmag > dp[DP_IRMAX]:
+        raise DeviceInitError(f"{where}: steady rotor current {irmag:.3f} pu exceeds ir_max_pu {dp[DP_IRMAX]}")
+    if abs(x[D_IGD]) > dp[DP_IGMAX]:
+        raise DeviceInitError(f"{where}: steady GSC current {abs(x[D_IGD]):.3f} pu exceeds ig_max_pu")
+    return x, sig

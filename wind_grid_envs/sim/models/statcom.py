@@ -1,4 +1,5 @@
-"""STATCOM (compiled), paper Sec. II-C and Fig. 5, as an RMS current-injection model.
+"""STATCOM, paper Sec. II-C and Fig. 5, as an RMS current-injection model. The family's module: its compiled
+equations, its case table ([statcom], [statcom_types]), its parameter assembly and its steady state.
 
 Per unit on the STATCOM rating (S_n, rated ac voltage), time in s. A PLL gives the terminal-voltage angle; in that
 frame the converter injects I = (i_d - j i_q) e^{j theta}, so P = V i_d and Q = V i_q (i_q > 0: capacitive).
@@ -21,10 +22,16 @@ This follows the structure of the MATLAB/Simulink "Static Synchronous Compensato
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from ..jit import njit
-from .converters import T_AW, srf_pll
+from .converters import T_AW, DeviceInitError, srf_pll
 from .layout import (
+    NS_STAT,
+    NSP,
+    NSS,
     SC_ID,
     SC_IQ,
     SC_PLL,
@@ -51,6 +58,10 @@ from .layout import (
     SP_VREF0,
     SP_WB,
 )
+from .schema import FLOAT, INT, REQUIRED, STR
+
+if TYPE_CHECKING:
+    from ..case import ParamSet
 
 #: i_q limit as a fraction of the rating: sqrt(1 - 0.1^2), leaving 10 % of the rating for i_d
 ID_RESERVE_Q = 0.99498743710662
@@ -106,3 +117,57 @@ def statcom_eval(x, o, j, sp, v, dx, sig, dv_pod):
     sig[4] = vm
     sig[5] = vdc
     sig[6] = err_v
+
+
+# -- the Python side: case table, parameters, initialisation --------------------------------------------------
+#: the case file's [statcom] table: one row per STATCOM
+TABLE_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "bus": (INT, REQUIRED, "any"),
+    "type": (STR, REQUIRED, "any"),
+    "s_mva": (FLOAT, REQUIRED, "pos"),
+    "vdc_kv": (FLOAT, REQUIRED, "pos"),
+    "c_uf": (FLOAT, REQUIRED, "pos"),
+    "vs0_pu": (FLOAT, 1.0, "pos"),
+}
+#: the case file's [statcom_types.NAME] parameter sets
+TYPES_SCHEMA: dict[str, str] = {
+    "pll_kp": "pos", "pll_ki": "pos", "tm_s": "pos", "vac_kp": "nonneg", "vac_ki": "pos", "droop_pu": "nonneg",
+    "vdc_kp": "nonneg", "vdc_ki": "pos", "ti_s": "pos", "imax_pu": "pos", "gloss_pu": "nonneg",
+}  # fmt: skip
+
+
+def statcom_parameters(row: dict, t: ParamSet, base_mva: float, freq_hz: float) -> np.ndarray:
+    """Engine parameter vector of one STATCOM from its [statcom] row (Table III data) and its type."""
+    sp = np.zeros(NSP)
+    s = float(row["s_mva"])
+    sp[SP_SRATIO] = s / base_mva
+    sp[SP_WB] = 2 * math.pi * freq_hz
+    sp[SP_KP_PLL], sp[SP_KI_PLL], sp[SP_TM] = t["pll_kp"], t["pll_ki"], t["tm_s"]
+    sp[SP_KP_AC], sp[SP_KI_AC], sp[SP_DROOP] = t["vac_kp"], t["vac_ki"], t["droop_pu"]
+    sp[SP_VREF0], sp[SP_DVREF] = float(row["vs0_pu"]), 0.0
+    sp[SP_KP_DC], sp[SP_KI_DC], sp[SP_TI], sp[SP_IMAX] = t["vdc_kp"], t["vdc_ki"], t["ti_s"], t["imax_pu"]
+    sp[SP_HDC] = 0.5 * float(row["c_uf"]) * 1e-6 * (float(row["vdc_kv"]) * 1e3) ** 2 / (s * 1e6)
+    sp[SP_VDCREF], sp[SP_GLOSS] = 1.0, t["gloss_pu"]
+    return sp
+
+
+def statcom_steady_state(sp: np.ndarray, v: complex, q_pu: float, where: str, check: bool = True) -> np.ndarray:
+    """Steady state of one STATCOM injecting reactive power ``q_pu`` (own base) at terminal voltage ``v``."""
+    vm = abs(v)
+    iq = q_pu / vm
+    if abs(iq) > sp[SP_IMAX] * ID_RESERVE_Q:
+        raise DeviceInitError(
+            f"{where}: steady reactive current {iq:.3f} pu exceeds the regulator's limit "
+            f"{sp[SP_IMAX] * ID_RESERVE_Q:.3f} pu (imax_pu with the 10 % active reserve)"
+        )
+    i_d = -sp[SP_GLOSS] / vm  # dc losses drawn from the grid
+    x = np.zeros(NS_STAT)
+    x[SC_PLL], x[SC_PLLI], x[SC_VM] = np.angle(v), 0.0, vm
+    x[SC_XAC], x[SC_XDC], x[SC_ID], x[SC_IQ], x[SC_VDC] = iq, i_d, i_d, iq, 1.0
+    dx = np.zeros(NS_STAT)
+    sig = np.empty(NSS)
+    statcom_eval(x, 0, 0, sp.reshape(1, -1), v, dx, sig, 0.0)
+    if check and np.max(np.abs(dx)) > 1e-9:
+        raise DeviceInitError(f"{where}: inconsistent steady state (max derivative {np.max(np.abs(dx)):.3g})")
+    return x
