@@ -18,14 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from .models import dfig as dfig_family
+from .models import pod as pod_family
 from .models import statcom as statcom_family
-from .models.schema import FLOAT, INT, REQUIRED, STR
+from .models.schema import FLOAT, INT, REQUIRED, STR, CaseError
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
-
-
-class CaseError(ValueError):
-    """A case file is malformed or physically inconsistent; the message names the offending item."""
 
 
 # column spec: (type, default or REQUIRED, check) (models/schema.py); a device family declares its own tables
@@ -176,23 +173,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
 SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA
 SCHEMA["statcom"] = statcom_family.TABLE_SCHEMA
 
-# POD on a converter's supplementary input (sim/models/pod.py): the PSS structure of Kundur (1994) Example 12.6 on a
-# measured deviation; K in pu of the output per pu of the input, limit in pu of the output
-SCHEMA["pod_leadlag"] = {
-    "id": (_I, REQUIRED, "any"),
-    "input": (_S, REQUIRED, "any"),  # p_tie, v_bus, p_farm
-    "input_id": (_I, 0, "any"),  # bus id (v_bus), farm id (p_farm), 0 (p_tie)
-    "input_base_mva": (_F, 0.0, "nonneg"),  # power base of a p_tie input; 0 for the others
-    "output": (_S, REQUIRED, "any"),  # dq_ref (a farm's), dv_ref (a STATCOM's)
-    "output_id": (_I, REQUIRED, "any"),
-    "K": (_F, REQUIRED, "any"),
-    "TW": (_F, REQUIRED, "pos"),
-    "T1": (_F, REQUIRED, "nonneg"),
-    "T2": (_F, REQUIRED, "nonneg"),
-    "T3": (_F, REQUIRED, "nonneg"),
-    "T4": (_F, REQUIRED, "nonneg"),
-    "limit_pu": (_F, REQUIRED, "pos"),
-}
+SCHEMA["pod_leadlag"] = pod_family.TABLE_SCHEMA
 
 SCHEMA["event"] = {
     "id": (_S, REQUIRED, "any"),

@@ -29,9 +29,10 @@ P = Re(V_m conj(y_mm V_m + y_mo V_o)); a circuit out of service in a topology (a
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from ..case import Case, CaseError
 from ..jit import njit
 from .dfig import dfig_eval
 from .layout import (
@@ -70,6 +71,10 @@ from .layout import (
     S_POD_L2,
     S_POD_W,
 )
+from .schema import FLOAT, INT, REQUIRED, STR, CaseError
+
+if TYPE_CHECKING:
+    from ..case import Case
 
 TABLE = "pod_leadlag"
 #: input names of the case table -> kind
@@ -131,6 +136,25 @@ def pod_inputs(x, va, pod_a, podp, dp, dfig_a, o_dfig):
 
 
 # -- case table and assembly ---------------------------------------------------------------------------------------
+#: the case file's [pod_leadlag] table: the PSS structure of Kundur (1994) Example 12.6 on a
+#: measured deviation; K in pu of the output per pu of the input, limit in pu of the output
+TABLE_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "input": (STR, REQUIRED, "any"),  # p_tie, v_bus, p_farm
+    "input_id": (INT, 0, "any"),  # bus id (v_bus), farm id (p_farm), 0 (p_tie)
+    "input_base_mva": (FLOAT, 0.0, "nonneg"),  # power base of a p_tie input; 0 for the others
+    "output": (STR, REQUIRED, "any"),  # dq_ref (a farm's), dv_ref (a STATCOM's)
+    "output_id": (INT, REQUIRED, "any"),
+    "K": (FLOAT, REQUIRED, "any"),
+    "TW": (FLOAT, REQUIRED, "pos"),
+    "T1": (FLOAT, REQUIRED, "nonneg"),
+    "T2": (FLOAT, REQUIRED, "nonneg"),
+    "T3": (FLOAT, REQUIRED, "nonneg"),
+    "T4": (FLOAT, REQUIRED, "nonneg"),
+    "limit_pu": (FLOAT, REQUIRED, "pos"),
+}
+
+
 def check_table(case: Case) -> None:
     """Reference and consistency checks of ``[pod_leadlag]`` (types and signs are the schema's); every error
     names the row and the column."""
