@@ -1,7 +1,9 @@
 """The packed system arena (sim/engine/arena.py): the kernels take every model family's arrays as three packed
 arrays and one table, so their signatures name no family (issue 14 item 3)."""
 
+import copy
 import inspect
+import pickle
 
 import numpy as np
 import pytest
@@ -103,6 +105,23 @@ def test_the_family_table_places_every_device_state_where_its_name_says(case):
             assert all(n.endswith(f"_{first[f][1]}{dev}") for n in names[o : o + fam[f, FT_WIDTH]])
             covered += fam[f, FT_WIDTH]
     assert covered == system.n_states  # the families' states tile the state vector
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_a_copied_simulation_writes_its_inputs_into_its_own_arena(how):
+    system = build_system("two_area_wind_s1")
+    sim = Simulation(system, events=[BusFault(int(system.bus_ids[-1]), 0.1, 0.2)], batch=2)
+    twin = copy.deepcopy(sim) if how == "deepcopy" else pickle.loads(pickle.dumps(sim))
+    for s in (sim, twin):
+        assert np.shares_memory(s.dp, s.arena.fpar) and np.shares_memory(s.zaa, s.arena.cpar)
+    assert not np.shares_memory(twin.arena.fpar, sim.arena.fpar)
+    for s in (sim, twin):
+        s.reset()
+        s.set_inputs(dq_ref=0.3)
+        s.advance(0.4)
+    np.testing.assert_array_equal(twin.x, sim.x)  # the copy steps as the original, its input applied
+    sim.set_inputs(dq_ref=-0.3)  # the original's input does not reach the copy
+    assert np.all(twin.dp[:, 0, DP_DQREF] == 0.3)
 
 
 def test_pack_names_a_block_of_the_wrong_shape_or_a_missing_one(wind_sim):

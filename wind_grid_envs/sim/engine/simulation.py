@@ -377,6 +377,13 @@ class Simulation:
         self.events = per
         self._pack()
 
+    def __setstate__(self, state: dict) -> None:
+        """After a copy or an unpickling: numpy does not keep views across either, so the family arrays are
+        packed again into an arena of their own (as :meth:`_pack` does)."""
+        self.__dict__.update(state)
+        if "arena" in state:
+            self._pack()
+
     def _pack(self) -> None:
         """Pack every model family's arrays into the arena the kernels take (:mod:`.arena`) and rebind them as
         its views, so a write through ``self.dp`` (or any other block) reaches the kernels."""
