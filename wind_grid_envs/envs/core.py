@@ -24,7 +24,7 @@ from ..sim import Simulation
 from ..sim.models.layout import DP_DQREF, SP_DVREF
 from ..sim.studies.modal import LinearModel, linearise
 from .tasks import task_named
-from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
+from .update import EI_ANGLE_COL, EI_N_STEPS, begin_step, end_step, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
@@ -78,9 +78,10 @@ class EnvCore:
         self._zero_noise = np.zeros((self.B, self.n_sig))
         self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
         # the compiled step's constants (envs/update.py: EF_*, EI_*)
-        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, self.p12_to_unit, ANGLE_WEIGHT,
-                               OBS_LIMIT])  # fmt: skip
-        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.has_angle_term], np.int64)
+        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT])
+        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column], np.int64)
+        # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in the task's linear outputs' order)
+        self._sig_unit = np.asarray(self.task.linear_outputs(self.p12_to_unit)[2][: self.n_sig], dtype=np.float64)
         self.sim.reset(self.t_start)
 
     @property
@@ -178,8 +179,8 @@ class EnvCore:
         adv, meas_args = sim.kernel_args(sim._t_end_buf), sim.measure_args()
         if not sim.parallel:
             bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
-                           self.hist_obs, noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated,
-                           truncated, adv, meas_args)  # fmt: skip
+                           self.hist_obs, noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward,
+                           terminated, truncated, adv, meas_args)  # fmt: skip
         else:  # the threaded kernels, called from Python (see env_step)
             bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim._t_end_buf,
                              sim.arena.tab, sim.arena.fpar)  # fmt: skip
@@ -187,7 +188,8 @@ class EnvCore:
                 sim._kernel(*adv)
                 sim._measure(*meas_args)
                 end_step(sim._mout, sim.status, self._envf, self._envi, self.k, self.ref, self.hist, self.hist_obs,
-                         noise, self.scale, self._lag_w, self.last_obs, obs, reward, terminated, truncated)  # fmt: skip
+                         noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward, terminated,
+                         truncated)  # fmt: skip
         if bad >= 0:
             b, i = divmod(int(bad), self.n_act)
             raise NonFiniteActionError(b, i, float(a[b, i]))
@@ -232,8 +234,8 @@ class EnvCore:
         obs = np.empty((self.B, self.obs_dim), np.float32)
         reward = np.empty(self.B)
         finite = np.empty(self.B, np.bool_)
-        post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self.p12_to_unit,
-                  self.task.has_angle_term, self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
+        post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self._sig_unit,
+                  int(self._envi[EI_ANGLE_COL]), self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
                   finite)  # fmt: skip
         terminated = (self.sim.status != 0) | ~finite
         truncated = (self.k >= self.n_steps) & ~terminated
@@ -262,7 +264,7 @@ def reward_from_info(kind: str, history: list[dict]) -> float:
         for i, info in enumerate(lags):
             if info is not None:
                 total -= w[i] * (info[n] - ref[n]) ** 2
-    if task.has_angle_term:
+    if task.angle_column >= 0:
         total -= ANGLE_WEIGHT * (cur[task.angle_key] - ref[task.angle_key]) ** 2
     return total
 

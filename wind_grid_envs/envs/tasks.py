@@ -23,8 +23,8 @@ class TwoAreaTask:
     name = "two_area"
     #: the observed and rewarded signals, in the observation's order
     sig_names = ("v_wind", "p_wind", "p12")
-    #: eq. (9)'s angle-difference term (measurement column 3)
-    has_angle_term = True
+    #: the measurement column of eq. (9)'s angle-difference term (the rotor-angle difference)
+    angle_column = 3
     #: info keys of the signals the reward is made of (eq. (9)), and of the angle difference
     reward_keys = ("v_wind_pu", "p_wind_pu", "p12_pu")
     angle_key = "delta12_rad"
@@ -114,7 +114,8 @@ class ZhangdongTask:
 
     name = "zhangdong"
     sig_names = ("v_b15", "p_b15")
-    has_angle_term = False
+    #: eq. (11) has no angle term
+    angle_column = -1
     reward_keys = ("v_b15_pu", "p_b15_pu")
     angle_key = None
     trace_keys = ("p_b15_mw", "v_b15_pu")

@@ -18,8 +18,9 @@ from ..sim.jit import njit
 from ..sim.models.layout import DP_DQREF, SP_DVREF
 
 #: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
-EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_P12_TO_UNIT, EF_ANGLE_W, EF_OBS_LIMIT = range(7)
-EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_TWO_AREA = range(4)
+EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT = range(6)
+#: ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has none)
+EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL = range(4)
 #: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
 _ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
 ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = _ADV["status"], _ADV["t_end"], _ADV["tab"], _ADV["fpar"]
@@ -76,13 +77,13 @@ def begin_step(actions, clipped, queue, applied, envf, envi, k, t_end, tab, fpar
 
 
 @njit
-def end_step(meas, status, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs, reward,
+def end_step(meas, status, envf, envi, k, ref, hist, hist_obs, noise, scale, sig_unit, lag_w, last_obs, obs, reward,
              terminated, truncated):  # fmt: skip
     """After the engine and the measurements: :func:`post_step` and the episode flags, terminated when the engine
     stopped or a measurement is not finite, truncated at the last step otherwise."""
     finite = np.empty(obs.shape[0], np.bool_)
-    post_step(meas, ref, hist, hist_obs, noise, scale, envf[EF_P12_TO_UNIT], envi[EI_TWO_AREA] != 0, lag_w,
-              envf[EF_ANGLE_W], envf[EF_OBS_LIMIT], last_obs, obs, reward, finite)  # fmt: skip
+    post_step(meas, ref, hist, hist_obs, noise, scale, sig_unit, envi[EI_ANGLE_COL], lag_w, envf[EF_ANGLE_W],
+              envf[EF_OBS_LIMIT], last_obs, obs, reward, finite)  # fmt: skip
     for b in range(obs.shape[0]):
         terminated[b] = status[b] != 0 or not finite[b]
         truncated[b] = k[b] >= envi[EI_N_STEPS] and not terminated[b]
@@ -91,8 +92,8 @@ def end_step(meas, status, envf, envi, k, ref, hist, hist_obs, noise, scale, lag
 
 
 @njit
-def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs,
-             obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
+def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, sig_unit, lag_w,
+             last_obs, obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
     """One control interval of every slot in one call: :func:`begin_step` (returns the flat index of a
     non-finite action element, nothing changed), the engine to each slot's ``t_end`` (``adv``: the arguments of
     :func:`..sim.engine.kernel.advance_serial`, ``Simulation.kernel_args``), the planned measurements
@@ -107,17 +108,18 @@ def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_ob
         return bad
     kernel.advance_serial(*adv)
     kernel.measure_serial(*meas_args)
-    end_step(meas_args[-1], adv[ADV_STATUS], envf, envi, k, ref, hist, hist_obs, noise, scale, lag_w, last_obs, obs,
-             reward, terminated, truncated)  # fmt: skip
+    end_step(meas_args[-1], adv[ADV_STATUS], envf, envi, k, ref, hist, hist_obs, noise, scale, sig_unit, lag_w,
+             last_obs, obs, reward, terminated, truncated)  # fmt: skip
     return -1
 
 
 @njit
-def post_step(meas, ref, hist, hist_obs, noise, scale, p12_to_unit, two_area, lag_w, angle_w, obs_limit,
+def post_step(meas, ref, hist, hist_obs, noise, scale, sig_unit, angle_col, lag_w, angle_w, obs_limit,
               last_obs, obs_out, rew_out, finite_out):  # fmt: skip
     """Update ``hist``/``hist_obs`` (B, 3, n_sig) with this step's deviations and fill ``obs_out`` (B, 3 n_sig),
-    ``rew_out`` (B,) and ``finite_out`` (B,). Signals: two-area [V_wind, P_wind, P12 * p12_to_unit] from
-    measurement columns 0, 1, 2 and the angle difference from column 3; Zhangdong [V_B15, P_B15] from 0, 1."""
+    ``rew_out`` (B,) and ``finite_out`` (B,). Signal s is (meas[:, s] - ref[:, s]) * sig_unit[s], the task's
+    (two-area [V_wind, P_wind, P12 in pu of a unit's rating], Zhangdong [V_B15, P_B15]); the reward's angle term,
+    if ``angle_col`` >= 0, is the deviation of that measurement column (the two-area rotor-angle difference)."""
     nb, _, ns = hist.shape
     sig = [0.0, 0.0, 0.0]
     for b in range(nb):
@@ -126,11 +128,9 @@ def post_step(meas, ref, hist, hist_obs, noise, scale, p12_to_unit, two_area, la
             if not math.isfinite(meas[b, c]):
                 ok = False
         for s in range(ns):
-            d = meas[b, s] - ref[b, s]
-            if two_area and s == 2:
-                d = d * p12_to_unit
+            d = (meas[b, s] - ref[b, s]) * sig_unit[s]
             sig[s] = d if ok else 0.0
-        d12 = (meas[b, 3] - ref[b, 3]) if (two_area and ok) else 0.0
+        d12 = (meas[b, angle_col] - ref[b, angle_col]) if (angle_col >= 0 and ok) else 0.0
         finite_out[b] = ok
         for s in range(ns):
             hist[b, 2, s] = hist[b, 1, s]
@@ -143,7 +143,7 @@ def post_step(meas, ref, hist, hist_obs, noise, scale, p12_to_unit, two_area, la
         for s in range(ns):
             for lag in range(3):
                 r -= lag_w[lag] * hist[b, lag, s] ** 2
-        if two_area:
+        if angle_col >= 0:
             r -= angle_w * d12 * d12
         rew_out[b] = r
         for s in range(ns):
