@@ -48,7 +48,10 @@ from ..models.layout import (
     MT_GENCLS,
     MT_GENROU,
     NDS,
+    NS_DFIG,
     NS_MACH,
+    NS_POD,
+    NS_STAT,
     NSS,
     PA_OUT,
     PA_OUT_IDX,
@@ -116,18 +119,19 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
 
     Then every device, one pass per family in the families' numbered order (:data:`..models.layout.F_MACHINE`,
     ...: a controller before the devices it feeds); a device's states start at its family's first state plus its
-    index times the family's width, from the family table ``conv[6]`` (:func:`..models.layout.family_table`). A
-    new family is one row of that table and one pass here. (A single loop over the table with a branch per family
-    measured 15 % slower per evaluation on Scenario I, so the passes are written out.)"""
+    index times the family's width, the first state from the family table ``conv[6]``
+    (:func:`..models.layout.family_table`), the width the family's constant (the table's width column equals it;
+    read from the table it cost 4.5 % per evaluation on Kundur). A new family is one row of that table and one
+    pass here. (A single loop over the table with a branch per family measured 15 % slower per evaluation on
+    Scenario I, so the passes are written out.)"""
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
     ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv)
     dp, sp, dfig_a, stat_a, fam = conv[0], conv[1], conv[2], conv[3], conv[6]
     pod_a, podp, y_pod = conv[7], conv[8], conv[9]
     o_dfig = fam[F_DFIG, FT_STATE0]
-    o0, width = fam[F_MACHINE, FT_STATE0], fam[F_MACHINE, FT_WIDTH]
-    for k in range(fam[F_MACHINE, FT_COUNT]):
-        o = o0 + k * width
+    for k in range(ng):  # the machines: the table's first family, its first state 0 (layout.family_table)
+        o = k * NS_MACH
         vt = va[gen_a[k]]
         vs = pss_output(x, o, k, ptype[k], pp)
         vf = field_voltage(x, o, k, mp, etype[k], ep, vs)
@@ -144,16 +148,16 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
         for s in range(S_E1Q if mtype[k] == MT_GENCLS else S_E2Q + 1, NS_MACH):
             dx[o + s] = 0.0
         control_derivs(x, o, k, dx, abs(vt), etype[k], ep, ptype[k], pp, gtype[k], gp, vs)
-    o0, width = fam[F_POD, FT_STATE0], fam[F_POD, FT_WIDTH]
-    for j in range(fam[F_POD, FT_COUNT]):  # before the converters: its output feeds their references
+    o0 = fam[F_POD, FT_STATE0]
+    for j in range(pod_a.shape[0]):  # before the converters: its output feeds their references
         u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv[4][:0]) - podp[j, PD_U0]
-        y_pod[j] = pod_eval(x, o0 + j * width, j, podp, u, dx)
-    o0, width = fam[F_DFIG, FT_STATE0], fam[F_DFIG, FT_WIDTH]
-    for j in range(fam[F_DFIG, FT_COUNT]):
-        dfig_eval(x, o0 + j * width, j, dp, va[dfig_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_FARM_DQ, j))
-    o0, width = fam[F_STATCOM, FT_STATE0], fam[F_STATCOM, FT_WIDTH]
-    for j in range(fam[F_STATCOM, FT_COUNT]):
-        statcom_eval(x, o0 + j * width, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
+        y_pod[j] = pod_eval(x, o0 + j * NS_POD, j, podp, u, dx)
+    o0 = fam[F_DFIG, FT_STATE0]
+    for j in range(dfig_a.shape[0]):
+        dfig_eval(x, o0 + j * NS_DFIG, j, dp, va[dfig_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_FARM_DQ, j))
+    o0 = fam[F_STATCOM, FT_STATE0]
+    for j in range(stat_a.shape[0]):
+        statcom_eval(x, o0 + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
     return ok
 
 
