@@ -24,7 +24,7 @@ from ..sim import Simulation
 from ..sim.models.layout import DP_DQREF, SP_DVREF
 from ..sim.studies.modal import LinearModel, linearise
 from .tasks import task_named
-from .update import EI_ANGLE_COL, EI_N_STEPS, begin_step, end_step, env_step, post_step
+from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
@@ -235,7 +235,7 @@ class EnvCore:
         reward = np.empty(self.B)
         finite = np.empty(self.B, np.bool_)
         post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self._sig_unit,
-                  int(self._envi[EI_ANGLE_COL]), self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
+                  self.task.angle_column, self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
                   finite)  # fmt: skip
         terminated = (self.sim.status != 0) | ~finite
         truncated = (self.k >= self.n_steps) & ~terminated

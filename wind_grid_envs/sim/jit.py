@@ -47,6 +47,12 @@ def njit(fn):
     return _njit(cache=True, error_model="numpy")(fn)
 
 
+def njit_inline(fn):
+    """As :func:`njit`, inlined into its callers at numba's IR level (so views a caller does not use are not
+    made)."""
+    return _njit(cache=True, error_model="numpy", inline="always")(fn)
+
+
 def njit_parallel(fn):
     """As :func:`njit`, with numba threading for ``prange`` loops."""
     return _njit(cache=True, parallel=True, error_model="numpy")(fn)

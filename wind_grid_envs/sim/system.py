@@ -37,8 +37,6 @@ from .models.layout import (
     F_DFIG,
     F_POD,
     F_STATCOM,
-    FT_STATE0,
-    FT_WIDTH,
     LP_PI,
     LP_PP,
     LP_QI,
@@ -58,6 +56,7 @@ from .models.layout import (
     SP_VREF0,
     STAT_STATE_NAMES,
     family_table,
+    first_state,
 )
 from .models.statcom import statcom_steady_state
 from .models.synchronous import (
@@ -138,19 +137,14 @@ class System:
         states per device."""
         return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids))
 
-    @property
-    def machine_offset(self) -> int:
-        """The first state after the machines' (the farms' first)."""
-        return int(self.fam[F_DFIG, FT_STATE0])
-
     def dfig_offset(self, j: int) -> int:
-        return int(self.fam[F_DFIG, FT_STATE0] + j * self.fam[F_DFIG, FT_WIDTH])
+        return int(first_state(self.fam, F_DFIG, j))
 
     def statcom_offset(self, j: int) -> int:
-        return int(self.fam[F_STATCOM, FT_STATE0] + j * self.fam[F_STATCOM, FT_WIDTH])
+        return int(first_state(self.fam, F_STATCOM, j))
 
     def pod_offset(self, i: int) -> int:
-        return int(self.fam[F_POD, FT_STATE0] + i * self.fam[F_POD, FT_WIDTH])
+        return int(first_state(self.fam, F_POD, i))
 
     @property
     def n_states(self) -> int:

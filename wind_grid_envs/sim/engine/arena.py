@@ -22,7 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..jit import njit
+from ..jit import njit, njit_inline
 
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
 (B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
@@ -146,16 +146,33 @@ def view3(tab, arr, k, b):
     return arr[o : o + n0 * n1 * n2].reshape((n0, n1, n2))
 
 
+@njit_inline
+def system_views(tab, fpar, cpar, ipar, b):
+    """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
+    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba); the first eleven in the order ``kernel.rk4_step`` takes them,
+    the last three with the network as first index."""
+    return (
+        view1(tab, ipar, B_MTYPE, b), view1(tab, ipar, B_ETYPE, b), view1(tab, ipar, B_PTYPE, b),
+        view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b),
+        view2(tab, fpar, B_PP, b), view2(tab, fpar, B_GP, b), view1(tab, ipar, B_GEN_A, b),
+        view1(tab, ipar, B_NL_A, b), view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b),
+        view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b), view1(tab, ipar, B_STAT_A, b),
+        view2(tab, ipar, B_POD_A, b), view2(tab, ipar, B_FAM, b), view3(tab, fpar, B_PODP, b),
+        view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b),
+    )  # fmt: skip
+
+
 def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None = None,
                 sp: np.ndarray | None = None) -> Arena:  # fmt: skip
     """A one-system arena of ``system`` (a :class:`..system.System`) in one network: its impedance matrix
     ``zaa`` (n_active, n_active) and POD parameters ``podp`` (n_pod, NPODP); ``dp``/``sp`` replace the farms'
     and STATCOMs' rows (for perturbed inputs). For the study-time kernels (:func:`.kernel.eval_derivs`)."""
     one = {name: getattr(system, name) for name in SHARED_BLOCKS}
-    for name in SYSTEM_BLOCKS:
-        one[name] = getattr(system, name)[None]
-    one["dp"] = (system.dp if dp is None else dp)[None]
-    one["sp"] = (system.sp if sp is None else sp)[None]
+    one |= {name: getattr(system, name)[None] for name in SYSTEM_BLOCKS}
+    if dp is not None:
+        one["dp"] = dp[None]
+    if sp is not None:
+        one["sp"] = sp[None]
     one["podp"] = np.asarray(podp)[None, None]
     one["zaa"] = np.asarray(zaa)[None, None]
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels

@@ -46,14 +46,13 @@ from ..models.layout import (
     F_MACHINE,
     F_STATCOM,
     FT_COUNT,
-    FT_STATE0,
-    FT_WIDTH,
     S_ST_VM,
     SC_ID,
     SC_IQ,
     SC_VM,
     SP_TI,
     SP_TM,
+    first_state,
 )
 
 #: rows of the coefficient table: e^{z/2}, Q, e^{z}, h f1, h f2, h f3 (then the first stage's state, a)
@@ -113,14 +112,14 @@ def lag_rates(fam, etype, ep, dp, sp, lam):
         lam[i] = 0.0
     for k in range(fam[F_MACHINE, FT_COUNT]):
         if etype[k] == ET_ST_TGR:
-            lam[fam[F_MACHINE, FT_STATE0] + k * fam[F_MACHINE, FT_WIDTH] + S_ST_VM] = -ep[k, EP_ITR]
+            lam[first_state(fam, F_MACHINE, k) + S_ST_VM] = -ep[k, EP_ITR]
     for j in range(fam[F_DFIG, FT_COUNT]):
-        o = fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH]
+        o = first_state(fam, F_DFIG, j)
         rate = -(dp[j, DP_KP_IG] + dp[j, DP_RG]) * dp[j, DP_WB] / dp[j, DP_LG]
         lam[o + D_IGD] = rate
         lam[o + D_IGQ] = rate
     for j in range(fam[F_STATCOM, FT_COUNT]):
-        o = fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH]
+        o = first_state(fam, F_STATCOM, j)
         lam[o + SC_VM] = -1.0 / sp[j, SP_TM]
         lam[o + SC_ID] = -1.0 / sp[j, SP_TI]
         lam[o + SC_IQ] = -1.0 / sp[j, SP_TI]

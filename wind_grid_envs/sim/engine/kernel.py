@@ -41,7 +41,6 @@ from ..models.layout import (
     F_STATCOM,
     FT_COUNT,
     FT_STATE0,
-    FT_WIDTH,
     MP_D,
     MP_IM,
     MP_WB,
@@ -69,6 +68,7 @@ from ..models.layout import (
     ST_NONFINITE,
     ST_OK,
     ST_WIND,
+    first_state,
 )
 from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
@@ -77,24 +77,17 @@ from ..network.netsolve import solve_network
 from .arena import (
     B_DFIG_A,
     B_DP,
-    B_EP,
-    B_ETYPE,
     B_FAM,
     B_GEN_A,
-    B_GP,
-    B_GTYPE,
     B_MP,
     B_MTYPE,
     B_NL_A,
     B_NLP,
-    B_POD_A,
-    B_PODP,
-    B_PP,
-    B_PTYPE,
     B_SP,
     B_STAT_A,
     B_ZAA,
     B_ZBA,
+    system_views,
     view1,
     view2,
     view3,
@@ -250,7 +243,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     clamp_limited_states(xout, gen_a.shape[0], etype, ep, gtype, gp)
     dp, fam = conv[0], conv[6]
     for j in range(fam[F_DFIG, FT_COUNT]):
-        dfig_clamp(xout, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp)
+        dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
     return ok
 
 
@@ -265,13 +258,13 @@ def _health(x, fam, ang_limit):
     hi = -1e300
     ng = fam[F_MACHINE, FT_COUNT]
     for k in range(ng):
-        d = x[fam[F_MACHINE, FT_STATE0] + k * fam[F_MACHINE, FT_WIDTH] + S_DELTA]
+        d = x[first_state(fam, F_MACHINE, k) + S_DELTA]
         lo = min(lo, d)
         hi = max(hi, d)
     if ng > 1 and hi - lo > ang_limit:
         return ST_LOST_SYNC
     for j in range(fam[F_DFIG, FT_COUNT]):
-        w = x[fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH] + D_WG]
+        w = x[first_state(fam, F_DFIG, j) + D_WG]
         if w < 0.3 or w > 2.0:
             return ST_WIND
     return ST_OK
@@ -369,15 +362,8 @@ def _advance_one(
     rec_p,
     ang_limit,
 ):
-    mtype, etype, ptype, gtype = (view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_ETYPE, 0),
-                                  view1(tab, ipar, B_PTYPE, 0), view1(tab, ipar, B_GTYPE, 0))  # fmt: skip
-    gen_a, nl_a = view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
-    dfig_a, stat_a, pod_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_POD_A, 0)
-    mpb, epb, ppb, gpb = (view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b), view2(tab, fpar, B_PP, b),
-                          view2(tab, fpar, B_GP, b))  # fmt: skip
-    nlpb, dpb, spb = view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b)
-    podpb, zaab = view3(tab, fpar, B_PODP, b), view3(tab, cpar, B_ZAA, b)  # per network
-    fam = view2(tab, ipar, B_FAM, 0)
+    (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb, dpb, spb, dfig_a, stat_a, pod_a, fam, podpb,
+     zaab, _) = system_views(tab, fpar, cpar, ipar, b)  # fmt: skip
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -582,14 +568,9 @@ def advance_parallel(
 def eval_derivs(x, tab, fpar, cpar, ipar, va):
     """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
     checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
-    mtype, etype, ptype, gtype = (view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_ETYPE, 0),
-                                  view1(tab, ipar, B_PTYPE, 0), view1(tab, ipar, B_GTYPE, 0))  # fmt: skip
-    gen_a, nl_a = view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
-    dfig_a, stat_a, pod_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_POD_A, 0)
-    mp, ep, pp, gp = (view2(tab, fpar, B_MP, 0), view2(tab, fpar, B_EP, 0), view2(tab, fpar, B_PP, 0),
-                      view2(tab, fpar, B_GP, 0))  # fmt: skip
-    nlp, dp, sp = view2(tab, fpar, B_NLP, 0), view2(tab, fpar, B_DP, 0), view2(tab, fpar, B_SP, 0)
-    podp, zaa, fam = view3(tab, fpar, B_PODP, 0)[0], view3(tab, cpar, B_ZAA, 0)[0], view2(tab, ipar, B_FAM, 0)
+    (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp, sp, dfig_a, stat_a, pod_a, fam, podps, zaas,
+     _) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
+    podp, zaa = podps[0], zaas[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(16)
@@ -637,11 +618,11 @@ def device_signals(x, fam, va, dp, sp, dfig_a, stat_a):
     nodx = np.empty(0)
     buf = np.empty(16)
     for j in range(nd):
-        dfig_eval(x, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp, va[dfig_a[j]], nodx, buf, 0.0)
+        dfig_eval(x, first_state(fam, F_DFIG, j), j, dp, va[dfig_a[j]], nodx, buf, 0.0)
         for i in range(NDS):
             out_d[j, i] = buf[i]
     for j in range(ns):
-        o = fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH]
+        o = first_state(fam, F_STATCOM, j)
         statcom_eval(x, o, j, sp, va[stat_a[j]], nodx, buf, 0.0)
         for i in range(NSS):
             out_s[j, i] = buf[i]
@@ -656,12 +637,12 @@ M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO =
 def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
                  br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
     """The measurements of system ``bb`` (see :func:`measure`)."""
+    # the blocks it needs, not system_views: the others' views cost 0.5 us per call here (measured)
     mtype, gen_a, nl_a = view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
-    dfig_a, stat_a = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0)
+    dfig_a, stat_a, fam = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_FAM, 0)
     mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
                            view2(tab, fpar, B_SP, bb))  # fmt: skip
     zaab, zbab = view3(tab, cpar, B_ZAA, bb), view3(tab, cpar, B_ZBA, bb)
-    fam = view2(tab, ipar, B_FAM, 0)
     ng = gen_a.shape[0]
     nnl = nl_a.shape[0]
     nodx = np.empty(0)
@@ -702,11 +683,11 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
         elif kind == M_SPEED:
             out[bb, col] += x[bb, a * NS_MACH + S_OMEGA]
         elif kind == M_FARM:
-            o = fam[F_DFIG, FT_STATE0] + a * fam[F_DFIG, FT_WIDTH]
+            o = first_state(fam, F_DFIG, a)
             dfig_eval(x[bb], o, a, dpb, va[bb, dfig_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
         elif kind == M_STATCOM:
-            o = fam[F_STATCOM, FT_STATE0] + a * fam[F_STATCOM, FT_WIDTH]
+            o = first_state(fam, F_STATCOM, a)
             statcom_eval(x[bb], o, a, spb, va[bb, stat_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
 

@@ -8,6 +8,8 @@ family's states.
 
 import numpy as np
 
+from ..jit import njit
+
 # --- model type codes -------------------------------------------------------------------------------------------
 MT_GENROU, MT_GENCLS = 0, 1
 ET_NONE, ET_EXDC2, ET_ST_TGR = 0, 1, 2
@@ -182,3 +184,9 @@ def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int) -> np.
         tab[f] = (n, o, width)
         o += n * width
     return tab
+
+
+@njit
+def first_state(fam, f, j):
+    """The first state of device ``j`` of family ``f`` in the family table ``fam`` (usable from Python too)."""
+    return fam[f, FT_STATE0] + j * fam[f, FT_WIDTH]

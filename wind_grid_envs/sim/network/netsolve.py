@@ -11,8 +11,6 @@ from ..models.layout import (
     F_DFIG,
     F_STATCOM,
     FT_COUNT,
-    FT_STATE0,
-    FT_WIDTH,
     LP_PI,
     LP_PP,
     LP_QI,
@@ -20,6 +18,7 @@ from ..models.layout import (
     LP_V0,
     LP_VBRK,
     NS_MACH,
+    first_state,
 )
 from ..models.machines import machine_norton
 from ..models.statcom import statcom_injection
@@ -166,9 +165,9 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
         ia[gen_a[k]] += machine_norton(x, o, k, mtype[k], mp, trig[k], trig[ng + k])
     dp, sp, dfig_a, stat_a, ws, wsc, fam = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5], conv[6]
     for j in range(fam[F_DFIG, FT_COUNT]):
-        ia[dfig_a[j]] += dfig_injection(x, fam[F_DFIG, FT_STATE0] + j * fam[F_DFIG, FT_WIDTH], j, dp)
+        ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)
     for j in range(fam[F_STATCOM, FT_COUNT]):
-        ia[stat_a[j]] += statcom_injection(x, fam[F_STATCOM, FT_STATE0] + j * fam[F_STATCOM, FT_WIDTH], j, sp)
+        ia[stat_a[j]] += statcom_injection(x, first_state(fam, F_STATCOM, j), j, sp)
     if nl_a.shape[0] > 0:
         if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
             return False
