@@ -20,6 +20,7 @@ import numpy as np
 from .models import dfig as dfig_family
 from .models import pod as pod_family
 from .models import statcom as statcom_family
+from .models import wecc as wecc_family
 from .models.schema import FLOAT, INT, REQUIRED, STR, CaseError
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
@@ -174,6 +175,7 @@ SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA
 SCHEMA["statcom"] = statcom_family.TABLE_SCHEMA
 
 SCHEMA["pod_leadlag"] = pod_family.TABLE_SCHEMA
+SCHEMA |= wecc_family.TABLE_SCHEMAS
 
 SCHEMA["event"] = {
     "id": (_S, REQUIRED, "any"),
@@ -393,7 +395,7 @@ def _check_refs(case: Case) -> None:
             for i in range(len(tb)):
                 if tb["from_bus"][i] == tb["to_bus"][i]:
                     raise _err(n, f"table [{t}] row {i} ({tb['id'][i]}): from_bus equals to_bus")
-    for t in ("shunt", "load", "generator", "dfig", "statcom"):
+    for t in ("shunt", "load", "generator", "dfig", "statcom", "regca1"):
         need_bus(t, "bus")
     for t, kind in (("dfig", "dfig_types"), ("statcom", "statcom_types")):
         if case.has(t):
@@ -451,6 +453,28 @@ def _check_refs(case: Case) -> None:
             m = case[t]["machine"].tolist()
             if len(set(m)) != len(m):
                 raise _err(n, f"table [{t}]: a machine appears twice")
+    if case.has("regca1"):
+        reg = case["regca1"]
+        gen_bus = {int(g): int(b) for g, b in zip(gen["id"], gen["bus"], strict=True)}
+        for i in range(len(reg)):
+            g, b = int(reg["gen"][i]), int(reg["bus"][i])
+            if gen_bus.get(g) != b:
+                raise _err(n, f"table [regca1] row {i}: gen {g} is not a [generator] on bus {b}")
+            if g in mach_gens:
+                raise _err(n, f"table [regca1] row {i}: generator {g} also has a synchronous machine")
+        for i in range(len(reg)):
+            for k in range(i):
+                if reg["bus"][i] == reg["bus"][k]:
+                    raise _err(n, f"table [regca1] rows {k} and {i}: two plants on bus {reg['bus'][i]}")
+    if case.has("repca1"):
+        branch_ids = set()
+        for t in ("line", "transformer"):
+            if case.has(t):
+                branch_ids |= {str(x) for x in case[t]["id"]}
+        for i, ln in enumerate(case["repca1"]["line"]):
+            if str(ln) not in branch_ids:
+                raise _err(n, f"table [repca1] row {i}: line {ln!r} is not a [line]/[transformer] id")
+    wecc_family.plant_tables(case)
     from .models.pod import check_table
 
     check_table(case)

@@ -18,6 +18,7 @@ from .engine import kernel
 from .engine.arena import pack_system
 from .models import machines
 from .models import pod as pod_model
+from .models import wecc as wecc_model
 from .models.devices import device_tables
 from .models.dfig import cp_optimum, dfig_steady_state
 from .models.layout import (
@@ -37,6 +38,7 @@ from .models.layout import (
     F_DFIG,
     F_POD,
     F_STATCOM,
+    F_WECC,
     LP_PI,
     LP_PP,
     LP_QI,
@@ -118,6 +120,12 @@ class System:
     pod_a: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODA), np.int64))
     podp: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODP)))
     pod_tie: np.ndarray = field(default_factory=lambda: np.zeros((0, POD_MAX_TIE), np.int64))
+    #: WECC type-3 plants (:mod:`.models.wecc`): REGCA1 ids, active buses (terminal, measured branch's from and
+    #: to ends) (n, 3), parameters and set points (n, NWP), terminal bus positions
+    wecc_ids: list[int] = field(default_factory=list)
+    wecc_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
+    wp: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
+    wecc_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
     def pod_params(self, branch_on: np.ndarray) -> np.ndarray:
         """The POD parameters (n_pod, NPODP) in a network with branch statuses ``branch_on`` (a circuit that is
@@ -135,7 +143,8 @@ class System:
     def fam(self) -> np.ndarray:
         """The family table (:func:`.models.layout.family_table`): each device family's count, first state and
         states per device."""
-        return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids))
+        return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids),
+                            len(self.wecc_ids))  # fmt: skip
 
     def dfig_offset(self, j: int) -> int:
         return int(first_state(self.fam, F_DFIG, j))
@@ -145,6 +154,9 @@ class System:
 
     def pod_offset(self, i: int) -> int:
         return int(first_state(self.fam, F_POD, i))
+
+    def wecc_offset(self, j: int) -> int:
+        return int(first_state(self.fam, F_WECC, j))
 
     @property
     def n_states(self) -> int:
@@ -268,7 +280,10 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     stat_bus = np.array([bus_pos[int(r["bus"])] for r, _ in stats], np.int64)
     tie = _tie_branches(case, pf)
     pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
-    active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses)
+    plants = wecc_model.plant_tables(case)
+    wecc_bus, wecc_line = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
+    active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
+                           [b for ends in wecc_line for b in ends])  # fmt: skip
     active_bus = np.array(active, np.int64)
     gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
                                    for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
@@ -281,6 +296,9 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
                                                          tie)  # fmt: skip
     x0, names, mask = _with_pod_states(x0, names, mask, pod_ids, podp)
+    wecc_ids, wp, x0, names, mask = _with_wecc_plants(case, plants, pf, wecc_bus, wecc_line, x0, names, mask)
+    wecc_a = np.array([[active.index(b), active.index(f), active.index(t)]
+                       for b, (f, t) in zip(wecc_bus, wecc_line, strict=True)], np.int64).reshape(-1, 3)  # fmt: skip
     system = System(
         case,
         pf,
@@ -319,6 +337,10 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         pod_a,
         podp,
         pod_tie,
+        wecc_ids,
+        wecc_a,
+        wp,
+        np.array(wecc_bus, np.int64),
     )
     _, _, zaa, _ = system.topology_matrices([])
     system._zaa0 = zaa[0]
@@ -420,6 +442,51 @@ def _with_pod_states(x0, names, mask, pod_ids, podp):
         ll1, ll2 = pod_model.uses_stage(podp[i])
         mask = np.concatenate([mask, [True, ll1, ll2]])
     return x0, names, mask
+
+
+def _wecc_buses(case: Case, plants, bus_pos, pf, nl_bus) -> tuple[list[int], list[tuple[int, int]]]:
+    """Bus positions of each WECC plant's terminal and of its REPCA1 branch's from and to ends."""
+    buses, line_ends = [], []
+    for chain in plants:
+        b = bus_pos[int(chain["regca1"]["bus"])]
+        if b in nl_bus:
+            raise CaseError(f"case {case.name!r}: REGCA1 {chain['regca1']['id']} shares bus "
+                            f"{chain['regca1']['bus']} with a voltage-dependent load (not supported)")  # fmt: skip
+        k = pf.branches.index(str(chain["repca1"]["line"]))
+        buses.append(b)
+        line_ends.append((int(pf.branches.f[k]), int(pf.branches.t[k])))
+    return buses, line_ends
+
+
+def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, x0, names, mask):
+    """The WECC plants' parameters and states (after the PODs'): each at its generator's power-flow injection,
+    the measured branch's current from its series impedance (as REPCA1 measures it)."""
+    wp = np.zeros((len(plants), wecc_model.NWP))
+    ids = []
+    for j, chain in enumerate(plants):
+        rid = int(chain["regca1"]["id"])
+        where = f"case {case.name!r}: WECC plant (REGCA1 {rid})"
+        k = pf.branches.index(str(chain["repca1"]["line"]))
+        tb = "line" if str(chain["repca1"]["line"]) in {str(x) for x in case["line"]["id"]} else "transformer"
+        row = case[tb].row(case[tb].index_of(chain["repca1"]["line"]))
+        z_line = complex(row["r_pu"], row["x_pu"])
+        try:
+            p = wecc_model.chain_parameters(chain, case.base_mva, z_line, where)
+            b = wecc_bus[j]
+            f, t = wecc_line[j]
+            v1 = pf.v[f]
+            i_line = (v1 - pf.v[t]) / z_line
+            x = wecc_model.wecc_steady_state(p, complex(pf.s_gen[b]) / p[wecc_model.WP_SRATIO], complex(pf.v[b]),
+                                             i_line, v1, where)  # fmt: skip
+        except ValueError as e:
+            raise InitError(str(e)) from None
+        del k
+        wp[j] = p
+        ids.append(rid)
+        x0 = np.concatenate([x0, x])
+        names += [f"{n}_R{rid}" for n in wecc_model.STATE_NAMES]
+        mask = np.concatenate([mask, wecc_model.STATE_MASK])
+    return ids, wp, x0, names, mask
 
 
 def _check_equilibrium(case: Case, system: System) -> None:

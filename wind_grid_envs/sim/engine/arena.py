@@ -26,7 +26,7 @@ from ..jit import njit, njit_inline
 
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
 (B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
- B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA) = range(20)  # fmt: skip
+ B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP) = range(22)  # fmt: skip
 
 #: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
 #: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
@@ -53,6 +53,8 @@ BLOCKS = (
     ("podp", "f", "network", 3),  # POD parameters per network (n_topology, n_pod, NPODP)
     ("zaa", "c", "network", 3),  # active-bus impedance matrix per network (n_topology, n_active, n_active)
     ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
+    ("wecc_a", "i", "shared", 2),  # each WECC plant's active buses: terminal, measured branch's two ends (n, 3)
+    ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc.py NWP), plant base
 )
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``
@@ -149,8 +151,8 @@ def view3(tab, arr, k, b):
 @njit_inline
 def system_views(tab, fpar, cpar, ipar, b):
     """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
-    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba); the first eleven in the order ``kernel.rk4_step`` takes them,
-    the last three with the network as first index."""
+    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp); the first eleven in the order ``kernel.rk4_step``
+    takes them, podp, zaa and zba with the network as first index."""
     return (
         view1(tab, ipar, B_MTYPE, b), view1(tab, ipar, B_ETYPE, b), view1(tab, ipar, B_PTYPE, b),
         view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b),
@@ -158,7 +160,8 @@ def system_views(tab, fpar, cpar, ipar, b):
         view1(tab, ipar, B_NL_A, b), view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b),
         view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b), view1(tab, ipar, B_STAT_A, b),
         view2(tab, ipar, B_POD_A, b), view2(tab, ipar, B_FAM, b), view3(tab, fpar, B_PODP, b),
-        view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b),
+        view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b), view2(tab, ipar, B_WECC_A, b),
+        view2(tab, fpar, B_WP, b),
     )  # fmt: skip
 
 

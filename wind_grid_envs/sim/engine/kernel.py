@@ -39,6 +39,7 @@ from ..models.layout import (
     F_MACHINE,
     F_POD,
     F_STATCOM,
+    F_WECC,
     FT_COUNT,
     FT_STATE0,
     MP_D,
@@ -51,6 +52,7 @@ from ..models.layout import (
     NS_MACH,
     NS_POD,
     NS_STAT,
+    NS_WECC,
     NSS,
     PA_OUT,
     PA_OUT_IDX,
@@ -73,7 +75,8 @@ from ..models.layout import (
 from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
 from ..models.statcom import statcom_eval
-from ..network.netsolve import solve_network
+from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_eval, wecc_update
+from ..network.netsolve import n_nonlinear, solve_network
 from .arena import (
     B_DFIG_A,
     B_DP,
@@ -85,6 +88,8 @@ from .arena import (
     B_NLP,
     B_SP,
     B_STAT_A,
+    B_WECC_A,
+    B_WP,
     B_ZAA,
     B_ZBA,
     system_views,
@@ -104,6 +109,9 @@ from .exponential import (
     etd_coefficients,
     lag_rates,
 )
+
+#: length of the per-evaluation scratch buffer: the largest of the families' (the WECC chain's algebra)
+BUF_LEN = max(16, N_ALG)
 
 
 @njit
@@ -151,7 +159,32 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     o0 = fam[F_STATCOM, FT_STATE0]
     for j in range(stat_a.shape[0]):
         statcom_eval(x, o0 + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
+    wp, wecc_a = conv[10], conv[11]
+    o0 = fam[F_WECC, FT_STATE0]
+    for j in range(wecc_a.shape[0]):
+        vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
+        wecc_eval(x, o0 + j * NS_WECC, wp[j], vm, vcomp, pline, qline, 1.0, dx, buf)
     return ok
+
+
+@njit
+def _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, conv):
+    """After an accepted step: the WECC plants' non-windup clamps and discrete memory (hold timers, held values,
+    :func:`..models.wecc.wecc_update`), from the network solved at the step's end. Returns success."""
+    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
+    wp, wecc_a, fam = conv[10], conv[11], conv[6]
+    o0 = fam[F_WECC, FT_STATE0]
+    for j in range(wecc_a.shape[0]):
+        wecc_clamp(xout, o0 + j * NS_WECC, wp[j])
+    fill_trig(xout, gen_a.shape[0], trig)
+    if not solve_network(xout, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
+        return False
+    for j in range(wecc_a.shape[0]):
+        o = o0 + j * NS_WECC
+        vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
+        wecc_algebra(xout, o, wp[j], vm, vcomp, pline, qline, 1.0, buf)
+        wecc_update(xout, o, wp[j], dt, buf)
+    return True
 
 
 @njit
@@ -244,6 +277,8 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     dp, fam = conv[0], conv[6]
     for j in range(fam[F_DFIG, FT_COUNT]):
         dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
+    if fam[F_WECC, FT_COUNT] > 0:
+        ok &= _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, conv)
     return ok
 
 
@@ -363,14 +398,14 @@ def _advance_one(
     ang_limit,
 ):
     (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb, dpb, spb, dfig_a, stat_a, pod_a, fam, podpb,
-     zaab, _) = system_views(tab, fpar, cpar, ipar, b)  # fmt: skip
+     zaab, _, wecc_a, wpb) = system_views(tab, fpar, cpar, ipar, b)  # fmt: skip
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
     vab = va[b]
     ia = np.empty(vab.shape[0], dtype=np.complex128)
     vtmp = np.empty(vab.shape[0], dtype=np.complex128)
-    buf = np.empty(16)
+    buf = np.empty(BUF_LEN)
     trig = np.empty(2 * gen_a.shape[0])
     k1 = np.empty(n)
     k2 = np.empty(n)
@@ -379,11 +414,11 @@ def _advance_one(
     xt = np.empty(n)
     xn = np.empty(n)
     nrec = rec_t.shape[0]
-    nnl = nl_a.shape[0]
+    nnl = n_nonlinear(nl_a, wecc_a)
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
-    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod)
+    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a)
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
@@ -408,7 +443,7 @@ def _advance_one(
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
-        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod)  # the network in force
+        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a)  # network in force
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -569,16 +604,16 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
     checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
     (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp, sp, dfig_a, stat_a, pod_a, fam, podps, zaas,
-     _) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
+     _, wecc_a, wp) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
     podp, zaa = podps[0], zaas[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
-    buf = np.empty(16)
+    buf = np.empty(BUF_LEN)
     trig = np.empty(2 * gen_a.shape[0])
-    nnl = nl_a.shape[0]
+    nnl = n_nonlinear(nl_a, wecc_a)
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]))
+    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a)
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
@@ -616,7 +651,7 @@ def device_signals(x, fam, va, dp, sp, dfig_a, stat_a):
     out_d = np.empty((nd, NDS))
     out_s = np.empty((ns, NSS))
     nodx = np.empty(0)
-    buf = np.empty(16)
+    buf = np.empty(BUF_LEN)
     for j in range(nd):
         dfig_eval(x, first_state(fam, F_DFIG, j), j, dp, va[dfig_a[j]], nodx, buf, 0.0)
         for i in range(NDS):
@@ -643,14 +678,15 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
                            view2(tab, fpar, B_SP, bb))  # fmt: skip
     zaab, zbab = view3(tab, cpar, B_ZAA, bb), view3(tab, cpar, B_ZBA, bb)
+    wecc_a, wpb = view2(tab, ipar, B_WECC_A, 0), view2(tab, fpar, B_WP, bb)
     ng = gen_a.shape[0]
-    nnl = nl_a.shape[0]
+    nnl = n_nonlinear(nl_a, wecc_a)
     nodx = np.empty(0)
-    buf = np.empty(16)
+    buf = np.empty(BUF_LEN)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
     conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
-            np.empty(3 * nnl + 1, dtype=np.complex128), fam)  # fmt: skip
+            np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a)  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     tp = topo[bb]

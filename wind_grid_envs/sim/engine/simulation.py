@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..models import wecc as wecc_model
 from ..models.layout import (
     DP_DQREF,
     DP_SRATIO,
@@ -184,6 +185,47 @@ class Trajectory:
             cols[f"delta_G{pair[0]}_G{pair[1]}_rad"] = x[:, k1 * NS_MACH + S_DELTA] - x[:, k2 * NS_MACH + S_DELTA]
         if sys0.dfig_ids or sys0.statcom_ids:
             cols.update(self.device_columns(b))
+        if sys0.wecc_ids:
+            cols.update(self.wecc_columns(b))
+        return cols
+
+    def wecc_columns(self, b: int = 0) -> dict[str, np.ndarray]:
+        """Signals of every WECC plant, named as the ANDES reference files name them with the plant's REGCA1 id
+        as suffix (``Pe_REGCA1_1``, ...): P, Q and currents on the system base; the drive train's speeds (pu),
+        shaft torque and twist (pu on the plant base, pu s), pitch (deg), speed reference. ``Iqcmd`` has the
+        PSS/E sign (+ = Q injection)."""
+        s = self.sim
+        sys0 = s.systems[b]
+        n = int(self.n_valid[b])
+        v = self.bus_voltages(b)[:n]
+        x = self.x[b, :n]
+        wa = sys0.active_bus[sys0.wecc_a]  # bus positions of each plant's terminal and branch ends
+        alg = np.empty(wecc_model.N_ALG)
+        cols: dict[str, np.ndarray] = {}
+        for j, rid in enumerate(sys0.wecc_ids):
+            p = s.wp[b, j]
+            o = sys0.wecc_offset(j)
+            out = np.empty((n, 5))
+            for i in range(n):
+                vm, vcomp, pline, qline = wecc_model.plant_inputs(v[i], wa, j, p)
+                wecc_model.wecc_algebra(x[i], o, p, vm, vcomp, pline, qline, 1.0, alg)
+                out[i] = alg[2], alg[3], alg[4], alg[5], alg[7]
+            r = p[wecc_model.WP_SRATIO]
+            wt = x[:, o + wecc_model.WS_WT]
+            cols[f"Pe_REGCA1_{rid}"] = out[:, 0] * r
+            cols[f"Qe_REGCA1_{rid}"] = out[:, 1] * r
+            cols[f"V_REGCA1_{rid}"] = np.abs(v[:, wa[j, 0]])
+            cols[f"Ipcmd_REECA1_{rid}"] = out[:, 2] * r
+            cols[f"Iqcmd_REECA1_{rid}"] = out[:, 3] * r
+            cols[f"Pord_REECA1_{rid}"] = x[:, o + wecc_model.WS_PORD] * r
+            cols[f"wt_WTDTA1_{rid}"] = wt
+            cols[f"wg_WTDTA1_{rid}"] = x[:, o + wecc_model.WS_WG]
+            cols[f"Tshaft_WTDTA1_{rid}"] = x[:, o + wecc_model.WS_TSH]
+            cols[f"twist_WTDTA1_{rid}"] = x[:, o + wecc_model.WS_TSH] / p[wecc_model.WP_KSHAFT]
+            cols[f"Pm_WTARA1_{rid}"] = out[:, 4]
+            cols[f"Tm_WTARA1_{rid}"] = out[:, 4] / wt
+            cols[f"theta_WTPTA1_{rid}"] = x[:, o + wecc_model.WS_THETA]
+            cols[f"wref_WTTQA1_{rid}"] = x[:, o + wecc_model.WS_WREF]
         return cols
 
     def device_signals(self, b: int = 0) -> tuple[np.ndarray, np.ndarray]:

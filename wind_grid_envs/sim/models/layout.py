@@ -165,22 +165,25 @@ NPODP = PD_TIE0 + 4 * POD_MAX_TIE
 # -- the family table -------------------------------------------------------------------------------------------
 #: model families, numbered in the order the kernel evaluates them (a controller before the devices it feeds: the
 #: PODs' outputs enter the farms' and STATCOMs' references); a new family takes the next number
-F_MACHINE, F_POD, F_DFIG, F_STATCOM = range(4)
-N_FAMILIES = 4
+F_MACHINE, F_POD, F_DFIG, F_STATCOM, F_WECC = range(5)
+N_FAMILIES = 5
+#: states per WECC type-3 plant (models/wecc.py NS_WECC: 26 continuous states and 6 discrete memory slots)
+NS_WECC = 32
 #: columns of the family table (one row per family, by number): devices, the first device's first state, states
 #: per device
 FT_COUNT, FT_STATE0, FT_WIDTH = range(3)
 
 
-def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int) -> np.ndarray:
+def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int, n_wecc: int = 0) -> np.ndarray:
     """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
 
-    Each family's states are contiguous, in the state vector's order machines, farms, STATCOMs, PODs; every
+    Each family's states are contiguous, in the state vector's order machines, farms, STATCOMs, PODs, WECC
+    plants; every
     compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of its family's row."""
     tab = np.zeros((N_FAMILIES, 3), np.int64)
     o = 0
     for f, n, width in ((F_MACHINE, n_machine, NS_MACH), (F_DFIG, n_dfig, NS_DFIG), (F_STATCOM, n_statcom, NS_STAT),
-                        (F_POD, n_pod, NS_POD)):  # fmt: skip
+                        (F_POD, n_pod, NS_POD), (F_WECC, n_wecc, NS_WECC)):  # fmt: skip
         tab[f] = (n, o, width)
         o += n * width
     return tab

@@ -320,10 +320,11 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
 
     derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
 
-    # machines take the whole generation at their bus
+    # machines take the whole generation at their bus (a WECC plant's generator has its converter instead)
     mbus_set = set(machine_bus.tolist())
+    plant_gens = {int(g) for g in case["regca1"]["gen"]} if case.has("regca1") else set()
     for i in range(len(gen)):
-        if gen_bus[int(gen["id"][i])] not in mbus_set:
+        if gen_bus[int(gen["id"][i])] not in mbus_set and int(gen["id"][i]) not in plant_gens:
             raise CaseError(f"case {case.name!r}: generator {int(gen['id'][i])} has no dynamic machine")
     return MachineSet(rows, mtype, etype, ptype, gtype, mp, ep, pp, gp, machine_bus)
 

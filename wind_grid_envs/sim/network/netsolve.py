@@ -10,6 +10,7 @@ from ..models.dfig import dfig_injection
 from ..models.layout import (
     F_DFIG,
     F_STATCOM,
+    F_WECC,
     FT_COUNT,
     LP_PI,
     LP_PP,
@@ -22,6 +23,7 @@ from ..models.layout import (
 )
 from ..models.machines import machine_norton
 from ..models.statcom import statcom_injection
+from ..models.wecc import wecc_current_jac
 
 NET_TOL = 1e-11  # residual tolerance on voltage-dependent load buses, pu
 NET_MAXIT = 30
@@ -55,7 +57,8 @@ def _solve_small(a, r, n):
 
 
 def work_arrays(n_loads: int):
-    """Work arrays (float, complex) for :func:`solve_loads`."""
+    """Work arrays (float, complex) for :func:`solve_loads`; ``n_loads``: its voltage-dependent injections
+    (loads and WECC plants, :func:`n_nonlinear`)."""
 
     return np.empty(2 * n_loads + 4 * n_loads * n_loads + 1), np.empty(3 * n_loads + 1, dtype=np.complex128)
 
@@ -88,12 +91,36 @@ def load_current_jac(v, m, nlp):
 
 
 @njit
-def solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
-    """Voltages of the voltage-dependent load buses: V_l = c + Z_ll I(V_l), c = Z_la I_dev, by Newton with the
-    analytic Jacobian. ``ws`` (float, >= 2 n + 4 n^2 with n = n_loads) and ``wsc`` (complex, >= 3 n) are work
-    arrays. Adds the load currents to ``ia``. Returns False if it does not converge."""
-    na = zaa.shape[0]
+def n_nonlinear(nl_a, wecc_a):
+    """Voltage-dependent injections the network solution iterates on: the loads, then the WECC plants."""
+    return nl_a.shape[0] + wecc_a.shape[0]
+
+
+@njit
+def _nonlinear_current(m, v, nl_a, nlp, x, fam, wp, wecc_a):
+    """Injected current of voltage-dependent injection ``m`` (a load for m < n_loads, else a WECC plant) and its
+    derivatives dI/dRe(V), dI/dIm(V)."""
     nnl = nl_a.shape[0]
+    if m < nnl:
+        return load_current_jac(v, m, nlp)
+    j = m - nnl
+    return wecc_current_jac(v, x, first_state(fam, F_WECC, j), wp[j])
+
+
+@njit
+def _nonlinear_bus(m, nl_a, wecc_a):
+    nnl = nl_a.shape[0]
+    return nl_a[m] if m < nnl else wecc_a[m - nnl, 0]
+
+
+@njit
+def solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
+    """Voltages of the buses with a voltage-dependent injection (the loads' constant-current and -power parts,
+    the WECC plants' current sources): V_l = c + Z_ll I(V_l), c = Z_la I_dev, by Newton with the analytic
+    Jacobian. ``ws`` (float, >= 2 n + 4 n^2 with n = :func:`n_nonlinear`) and ``wsc`` (complex, >= 3 n) are work
+    arrays. Adds the injections' currents to ``ia``. Returns False if it does not converge."""
+    na = zaa.shape[0]
+    nnl = n_nonlinear(nl_a, wecc_a)
     n2 = 2 * nnl
     c = wsc[:nnl]
     vl = wsc[nnl : 2 * nnl]
@@ -101,18 +128,20 @@ def solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
     res = ws[:n2]
     jac = ws[n2 : n2 + n2 * n2].reshape((n2, n2))
     for m in range(nnl):
+        bm = _nonlinear_bus(m, nl_a, wecc_a)
         acc = 0j
         for j in range(na):
-            acc += zaa[nl_a[m], j] * ia[j]
+            acc += zaa[bm, j] * ia[j]
         c[m] = acc
-        vl[m] = va[nl_a[m]]
+        vl[m] = va[bm]
     for _it in range(NET_MAXIT):
         for m in range(nnl):
-            i_m, d_a, d_b = load_current_jac(vl[m], m, nlp)
+            i_m, d_a, d_b = _nonlinear_current(m, vl[m], nl_a, nlp, x, fam, wp, wecc_a)
             il[m] = i_m
+            bm = _nonlinear_bus(m, nl_a, wecc_a)
             # column blocks of the Jacobian for this bus: dr/dRe(V_m), dr/dIm(V_m)
             for q in range(nnl):
-                z = zaa[nl_a[q], nl_a[m]]
+                z = zaa[_nonlinear_bus(q, nl_a, wecc_a), bm]
                 ja = -z * d_a
                 jb = -z * d_b
                 if q == m:
@@ -124,16 +153,17 @@ def solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
                 jac[nnl + q, nnl + m] = jb.imag
         err = 0.0
         for q in range(nnl):
+            bq = _nonlinear_bus(q, nl_a, wecc_a)
             acc = c[q]
             for m in range(nnl):
-                acc += zaa[nl_a[q], nl_a[m]] * il[m]
+                acc += zaa[bq, _nonlinear_bus(m, nl_a, wecc_a)] * il[m]
             d = vl[q] - acc
             res[q] = d.real
             res[nnl + q] = d.imag
             err = max(err, abs(d))
         if err < NET_TOL:
             for m in range(nnl):
-                ia[nl_a[m]] += il[m]
+                ia[_nonlinear_bus(m, nl_a, wecc_a)] += il[m]
             return True
         if not _solve_small(jac, res, n2):
             return False
@@ -154,7 +184,9 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     voltage-dependent loads, their bus voltages V_l solve V_l = Z_la I_dev + Z_ll I_load(V_l) by damped Newton
     (:func:`solve_loads`). Returns False if that does not converge. ``trig`` holds sin/cos of the rotor angles
     (:func:`fill_trig`); ``conv`` = (dfig params, STATCOM params, their active-bus indices, float and complex
-    work arrays, the family table): converters are current sources given their states (PLL-oriented).
+    work arrays, the family table, POD arrays, then the WECC plants' parameters and active buses at conv[10],
+    conv[11]): converters are current sources given their states (PLL-oriented); a WECC plant's current source
+    is oriented on its terminal voltage and depends on its magnitude, so it joins the loads' Newton iteration.
     """
     na = zaa.shape[0]
     ng = gen_a.shape[0]
@@ -168,8 +200,9 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
         ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)
     for j in range(fam[F_STATCOM, FT_COUNT]):
         ia[stat_a[j]] += statcom_injection(x, first_state(fam, F_STATCOM, j), j, sp)
-    if nl_a.shape[0] > 0:
-        if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc):
+    wp, wecc_a = conv[10], conv[11]
+    if n_nonlinear(nl_a, wecc_a) > 0:
+        if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
             return False
     for i in range(na):
         acc = 0j

@@ -1,0 +1,120 @@
+"""The WECC generic type-3 wind chain (models/wecc.py, issue 15) against ANDES 2.0's kundur_wtdta1 (tests/data,
+copied from shared/reference/andes; summary.md section 8): the chain alone driven by ANDES's voltages, then the
+whole case closed loop, for the bus-8 fault and the shipped Line_8 toggle.
+
+ANDES artefacts the comparisons leave out (summary.md 8.5): in ANDES's 2 ms run a diverged Newton iterate at
+1.172 s restarted REECA1's Iqinj hold timer, so its hold ends at 3.1719 s instead of 3.1001 s; a model of the hold
+steps Iqcmd down by 0.22 pu 70 ms earlier, so the reactive signals are compared outside 3.09-3.19 s, and that step
+is checked on its own. ANDES's own step-size sensitivity (h = 2 ms against 1 ms) is 0.125 pu in the plant's P and
+Q and 0.004 pu in its generator speed.
+"""
+
+import numpy as np
+import pytest
+from conftest import read_csv
+
+from wind_grid_envs.sim import BusFault, LineClose, LineTrip, Simulation, build_system
+from wind_grid_envs.sim.models import wecc as W
+from wind_grid_envs.sim.studies.wecc_replay import replay
+
+SPEED_TOL_PU = 2e-4
+TIE_TOL_FRACTION_OF_RANGE = 0.02
+BUS_V_TOL_PU = 0.02
+ANDES_H_SENSITIVITY_PQ = 0.125  # pu, ANDES h = 2 ms vs 1 ms, Pe/Qe of REGCA1
+ANDES_H_SENSITIVITY_WG = 0.004  # pu, the same for the generator speed
+HOLD_ARTEFACT = (3.09, 3.19)  # s
+
+
+@pytest.fixture(scope="module")
+def wecc_system():
+    return build_system("kundur_wtdta1")
+
+
+@pytest.fixture(scope="module")
+def fault8_wecc_reference():
+    return read_csv("traj_kundur_wtdta1_fault8_h0.002.csv")
+
+
+def _outside_hold_artefact(t):
+    return (t < HOLD_ARTEFACT[0]) | (t > HOLD_ARTEFACT[1])
+
+
+def test_case_initialises_the_chain_at_andes_operating_point(wecc_system):
+    s = wecc_system
+    assert s.wecc_ids == [1] and len(s.machine_ids) == 3
+    o = s.wecc_offset(0)
+    x = s.x0[o : o + W.NS_WECC]
+    p = s.wp[0]
+    # ANDES: 7 + j1.0609 pu at 1.0 pu; Ipmax = sqrt(10^2 - 1.0609^2) = 9.9436; Temax raised to 7; Vref = |V_B10|
+    assert x[W.WS_IP] == pytest.approx(7.0, abs=1e-6) and x[W.WS_IQ] == pytest.approx(1.0609094, abs=1e-6)
+    assert x[W.WM_IPMAXH] == pytest.approx(9.94356431, abs=1e-6)
+    assert p[W.WP_TEMAX] == pytest.approx(7.0, abs=1e-6) and p[W.WP_KSHAFT] == pytest.approx(1.5)
+    assert p[W.WP_VREF_PC] == pytest.approx(0.98377143, abs=1e-6)
+    assert np.max(np.abs(s.derivs(s.x0))) < 1e-8
+
+
+def test_chain_driven_by_andes_voltages_reproduces_andes_plant_signals(wecc_system, fault8_wecc_reference):
+    """Open loop: the chain alone, its terminal (bus 4) and REPCA1 branch (Line_14, bus 4 to 10) voltages taken
+    from ANDES's bus-8 fault run."""
+    ref = fault8_wecc_reference
+    s = wecc_system
+    o = s.wecc_offset(0)
+    v = {b: ref[f"V_B{b}"] * np.exp(1j * ref[f"theta_B{b}_rad"]) for b in (4, 10)}
+    out = replay(s.wp[0], s.x0[o : o + W.NS_WECC], ref["t"], v[4], v[4], v[10])
+    keep = _outside_hold_artefact(ref["t"])
+    for name in ("Pe", "Qe", "Ipcmd", "Iqcmd", "Pord", "Pref"):
+        err = np.abs(out[name] - ref[f"{name}_{'REGCA1' if name in ('Pe', 'Qe') else 'REECA1'}"])[keep]
+        print(f"{name}: max |d| = {err.max():.4f} pu")
+        assert err.max() < ANDES_H_SENSITIVITY_PQ, name
+    for name, col in (("wg", "wg_WTDTA1"), ("wt", "wt_WTDTA1")):
+        err = np.abs(out[name] - ref[col])
+        print(f"{name}: max |d| = {err.max():.5f} pu")
+        assert err.max() < ANDES_H_SENSITIVITY_WG, name
+    assert np.max(np.abs(out["theta"] - ref["theta_WTPTA1"])) < 0.01 * np.ptp(ref["theta_WTPTA1"]) + 1e-3
+    # the Iqinj hold (Thld = -2 s after the dip ends at 1.1 s) ends at 3.1 s: Iqcmd steps down by about 0.22 pu
+    t = ref["t"]
+    before, after = np.searchsorted(t, 3.09), np.searchsorted(t, 3.11)
+    assert out["Iqcmd"][before] - out["Iqcmd"][after] == pytest.approx(0.218, abs=0.02)
+
+
+def test_bus8_fault_matches_andes_closed_loop(wecc_system, fault8_wecc_reference):
+    ref = fault8_wecc_reference
+    sim = Simulation(wecc_system, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002)
+    cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    assert sim.stable[0]
+    worst_speed = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in (1, 2, 3))
+    tie = ref["P_tie_area1to2_total"]
+    tie_err = np.max(np.abs(cols["P_tie_area1to2_total"] - tie)) / np.ptp(tie)
+    worst_v = max(np.max(np.abs(cols[f"V_B{b}"] - ref[f"V_B{b}"])) for b in range(1, 11))
+    print(f"max |d omega| = {worst_speed:.2e} pu, |d P_tie| = {tie_err:.3%} of range, |d V| = {worst_v:.4f} pu")
+    assert worst_speed < SPEED_TOL_PU
+    assert tie_err < TIE_TOL_FRACTION_OF_RANGE
+    assert worst_v < BUS_V_TOL_PU
+    keep = _outside_hold_artefact(ref["t"])
+    for name in ("Pe_REGCA1", "Qe_REGCA1"):
+        err = np.abs(cols[f"{name}_1"] - ref[name])[keep]
+        print(f"{name}: max |d| = {err.max():.4f} pu")
+        assert err.max() < 1.5 * ANDES_H_SENSITIVITY_PQ, name
+    wg_err = np.max(np.abs(cols["wg_WTDTA1_1"] - ref["wg_WTDTA1"]))
+    print(f"wg: max |d| = {wg_err:.5f} pu")
+    assert wg_err < 0.01 * np.ptp(ref["wg_WTDTA1"])
+
+
+def test_shipped_line8_toggle_matches_andes():
+    """The case's own disturbance as ANDES ships it: Line_8 out at 2.0 s, back at 2.1 s (reference at h = 1/30 s)."""
+    ref = read_csv("traj_kundur_wtdta1_builtin_line8toggle_h1of30.csv")
+    sim = Simulation(build_system("kundur_wtdta1"), events=[LineTrip("Line_8", 2.0), LineClose("Line_8", 2.1)],
+                     h=1.0 / 30.0)  # fmt: skip
+    cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    # ANDES saves the sample at a switching instant after the switching, this engine before it: skip those
+    keep = np.min(np.abs(ref["t"][:, None] - np.array([2.0, 2.1])[None, :]), axis=1) > 1e-6
+    worst_speed = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])[keep]) for i in (1, 2, 3))
+    tie = ref["P_tie_area1to2_total"]
+    tie_err = np.max(np.abs(cols["P_tie_area1to2_total"] - tie)[keep]) / np.ptp(tie)
+    worst_v = max(np.max(np.abs(cols[f"V_B{b}"] - ref[f"V_B{b}"])[keep]) for b in range(1, 11))
+    wg_err = np.max(np.abs(cols["wg_WTDTA1_1"] - ref["wg_WTDTA1"])[keep])
+    print(f"max |d omega| = {worst_speed:.2e}, |d P_tie| = {tie_err:.3%}, |d V| = {worst_v:.4f}, |d wg| = {wg_err:.5f}")
+    assert worst_speed < SPEED_TOL_PU
+    assert tie_err < TIE_TOL_FRACTION_OF_RANGE
+    assert worst_v < BUS_V_TOL_PU
+    assert wg_err < 0.01 * np.ptp(ref["wg_WTDTA1"])
