@@ -23,6 +23,7 @@ from benchmarks.step_schedule import CHOSEN
 from wind_grid_envs.sim import Simulation, build_system
 from wind_grid_envs.sim.engine import kernel
 from wind_grid_envs.sim.models.machines import fill_trig
+from wind_grid_envs.sim.models.wecc import NWP
 from wind_grid_envs.sim.network.netsolve import solve_network
 
 CASES = ("two_area_wind_s1", "two_area_wind_s2", "zhangdong")
@@ -39,7 +40,8 @@ def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a,
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]))
+    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), np.zeros((0, NWP)),
+            np.zeros((0, 3), np.int64))  # fmt: skip
     acc = 0.0
     for _ in range(n):
         if network_only:

@@ -128,6 +128,39 @@ def andes_wind_measure(repeat):
     return min(inc)
 
 
+WECC_REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_kundur_wtdta1_fault8_h0.002.csv"
+
+
+def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
+    """kundur_wtdta1 (the WECC chain replacing G4, issue 15) with the bus-8 fault at ANDES's h = 2 ms: its ANDES
+    agreement, and the wall time per 20 ms step (500 steps through the fault, B = 1) and of one 15 s call, next
+    to ANDES's ms per 20 ms step measured in the same run (``andes_ms``)."""
+    system = build_system("kundur_wtdta1")
+    ref = np.genfromtxt(WECC_REF, delimiter=",", names=True)
+    sim = Simulation(system, events=FAULT, h=0.002)
+    cols = sim.run(float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    dw = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in (1, 2, 3))
+    tie = ref["P_tie_area1to2_total"]
+    dp = np.max(np.abs(cols["P_tie_area1to2_total"] - tie)) / np.ptp(tie) * 100
+    t_inc, _ = time_increments(system, 0.002, 1, repeat)
+    sim = Simulation(system, events=FAULT, h=0.002)
+    sim.advance(0.05)
+    full = []
+    for _ in range(repeat):
+        sim.reset()
+        t = time.perf_counter()
+        sim.advance(15.0)
+        full.append(time.perf_counter() - t)
+    us_inc = t_inc * 1e6
+    print(
+        f"\nkundur_wtdta1 (3 GENROU + the WECC chain, {system.n_states} states), bus-8 fault, h = 2 ms: max |d omega| "
+        f"= {dw:.2e} pu, |d P_tie| = {dp:.3f} % of range vs ANDES; {us_inc:.1f} us per 20 ms step "
+        f"({andes_ms * 1e3 / us_inc:.0f}x ANDES's {andes_ms:.2f} ms), one 15 s call {min(full) * 1e3:.1f} ms "
+        f"({0.02 / t_inc:.0f}x real time)"
+    )
+    return {"us_per_20ms": us_inc, "x_andes": andes_ms * 1e3 / us_inc, "dw": dw, "dp_pct": dp}
+
+
 #: the step schedule measured by benchmarks/step_schedule.py (coarse multiple, window after each event in s)
 WIND_SCHEDULE = step_schedule.CHOSEN
 
@@ -220,6 +253,7 @@ def main(argv=None) -> list[tuple]:
     andes_w_label = "measured now" if andes_w is not None else "quoted (summary.md)"
     andes_w = andes_w if andes_w is not None else ANDES_WIND_QUOTED_MS_PER_20MS
     print(f"\nANDES 2.0 kundur_wtdta1 (WECC wind chain), h = 2 ms ({andes_w_label}): {andes_w:.2f} ms per 20 ms step")
+    wecc = wecc_case(args.repeat, andes_w)
     wind = wind_case(args.repeat, andes_w, big)
     u1, ub, s1, sb = wind[(1, "uniform")], wind[(big, "uniform")], wind[(1, "schedule")], wind[(big, "schedule")]
     print(
@@ -254,6 +288,12 @@ def main(argv=None) -> list[tuple]:
             f"{0.02 / s1:.0f}x",
             f"{u1 / s1:.2f}x uniform",
             ">= 1,000x real time",
+        ),
+        (
+            f"kundur_wtdta1 (WECC chain), h = 2 ms, B = 1: us per 20 ms step (ANDES {andes_w_label})",
+            f"{wecc['us_per_20ms']:.1f}",
+            f"{wecc['x_andes']:.0f}x ANDES",
+            ">= 100x",
         ),
         (
             f"wind case S1, B = {big}: aggregate real-time factor (uniform h)",

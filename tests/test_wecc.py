@@ -118,3 +118,40 @@ def test_shipped_line8_toggle_matches_andes():
     assert tie_err < TIE_TOL_FRACTION_OF_RANGE
     assert worst_v < BUS_V_TOL_PU
     assert wg_err < 0.01 * np.ptp(ref["wg_WTDTA1"])
+
+
+def test_kundur_wtdta1_modes_match_andes_eigenvalues(wecc_system):
+    """Inter-area 0.796 Hz at 1.25 %, local 1.110 Hz, drive-train torsional 0.130 Hz at 42.8 % (summary.md 8.8),
+    and every oscillatory ANDES eigenvalue above 0.05 Hz, within 2 % in frequency and 0.5 pp in damping. ANDES
+    has 67 eigenvalues: these 65 plus its BusFreq measurement's two states (a filter this engine does not need:
+    REPCA1's frequency path is off, Fflag = 0)."""
+    from wind_grid_envs.sim.studies.modal import modal_analysis
+
+    ref = read_csv("kundur_wtdta1_eigenvalues.csv")
+    ours = modal_analysis(wecc_system)
+    assert len(ours.eigenvalues) == len(ref) - 2
+    ref_osc = ref[(ref["imag"] > 0) & (ref["freq_hz"] > 0.05) & (ref["damping_ratio"] < 0.9)]
+    assert len(ref_osc) == 7
+    for r in ref_osc:
+        i = int(np.argmin(np.abs(ours.eigenvalues - (r["real"] + 1j * r["imag"]))))
+        print(f"ANDES {r['freq_hz']:.3f} Hz {r['damping_ratio']:.2%}, ours {ours.freq_hz[i]:.3f} Hz "
+              f"{ours.damping_ratio[i]:.2%}")  # fmt: skip
+        assert abs(ours.freq_hz[i] - r["freq_hz"]) / r["freq_hz"] < 0.02
+        assert abs(ours.damping_ratio[i] - r["damping_ratio"]) < 0.005
+    for f_hz, zeta in ((0.796, 0.0125), (1.110, 0.0875), (0.130, 0.428)):
+        i = int(np.argmin(np.abs(ours.freq_hz - f_hz) + 10 * (ours.eigenvalues.imag < 0)))
+        assert abs(ours.freq_hz[i] - f_hz) / f_hz < 0.02 and abs(ours.damping_ratio[i] - zeta) < 0.005
+
+
+def test_cli_runs_kundur_wtdta1_with_andes_line_names(tmp_path, capsys):
+    from wind_grid_envs.sim.cli import main
+
+    out = tmp_path / "traj.csv"
+    rc = main(["run", "kundur_wtdta1", "--tf", "3", "--fault", "8:1.0:1.1:0:0.0001", "--trip", "Line_9:1.2",
+               "--out", str(out)])  # fmt: skip
+    assert rc == 0 and "status: ok" in capsys.readouterr().out
+    data = np.genfromtxt(out, delimiter=",", names=True)
+    assert np.all(np.isfinite(data["wg_WTDTA1_1"])) and np.all(np.isfinite(data["Pe_REGCA1_1"]))
+    assert data["Pe_REGCA1_1"][0] == pytest.approx(7.0, abs=1e-6)
+    during = (data["t"] > 1.01) & (data["t"] < 1.09)
+    assert np.all(data["Pe_REGCA1_1"][during] < 1e-6)  # LVG: no active current below 0.4 pu

@@ -76,7 +76,8 @@ def _farm_signals(system, x):
     ia = np.empty_like(va)
     from wind_grid_envs.sim.network.netsolve import work_arrays
 
-    conv = (system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)), system.fam)
+    conv = (system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)), system.fam,
+            system.pod_a, system.podp, np.empty(len(system.pod_ids)), system.wp, system.wecc_a)  # fmt: skip
     assert solve_network(x, system.mtype, system.mp, system.gen_a, zaa, system.nl_a, system.nlp, va, ia, trig, conv)
     return kernel.device_signals(x, system.fam, va, system.dp, system.sp, system.dfig_a, system.stat_a)
 

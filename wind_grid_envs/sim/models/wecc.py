@@ -95,8 +95,10 @@ STATE_NAMES = (
     WP_PE0, WP_QREF0, WP_PREF0, WP_VREF_PC, WP_QLINE0, WP_PLINE0, WP_WREF0, WP_DQREF,
     # network interface: plant MVA / system MVA, the measured branch's series impedance (system pu)
     WP_SRATIO, WP_LINE_R, WP_LINE_X,
+    # linearisation only: a limit within this of the operating point counts as engaged (0 in simulation)
+    WP_KINK_TOL,
     NWP,
-) = range(141)  # fmt: skip
+) = range(142)  # fmt: skip
 
 KS_TRACK = 2.0  # ANDES's tracking gain of the PI back-calculation (REECA1 kqs/kvs, REPCA1 kqs/ksg)
 T_PFILT = 0.02  # REECA1 Pref filter time constant, s (ANDES config tpfilt)
@@ -105,6 +107,19 @@ T_PFILT = 0.02  # REECA1 Pref filter time constant, s (ANDES config tpfilt)
 @njit
 def _clip(v, lo, hi):
     return lo if v < lo else (hi if v > hi else v)
+
+
+@njit
+def _hl(v, lo, hi, tol):
+    """Hard limiter with ANDES's convention at a bound (``equal=True``): a value on a bound, or within ``tol`` of
+    it, is limited. ``tol`` is ``WP_KINK_TOL``: 0 in a simulation (the same values as a plain clip), positive
+    for a linearisation, so that a limit engaged at the operating point stays engaged under the small
+    perturbations (:func:`linearisation_parameters`)."""
+    if v <= lo + tol:
+        return lo
+    if v >= hi - tol:
+        return hi
+    return v
 
 
 @njit
@@ -146,7 +161,7 @@ def lvg_gain(v, p):
     """REGCA1 low-voltage active current management: 0 below Lvpnt0, linear to 1 at Lvpnt1."""
     if v <= p[WP_LVPNT0]:
         return 0.0
-    if v <= p[WP_LVPNT1]:
+    if v <= p[WP_LVPNT1] - p[WP_KINK_TOL]:  # linearised on the flat side at V = Lvpnt1, as ANDES's Jacobian is
         return (v - p[WP_LVPNT0]) / (p[WP_LVPNT1] - p[WP_LVPNT0])
     return 1.0
 
@@ -183,7 +198,7 @@ def wecc_current_jac(v, x, o, p):
     ip = x[o + WS_IP]
     if vm <= p[WP_LVPNT0]:
         lvg, dlvg = 0.0, 0.0
-    elif vm <= p[WP_LVPNT1]:
+    elif vm <= p[WP_LVPNT1] - p[WP_KINK_TOL]:
         dlvg = 1.0 / (p[WP_LVPNT1] - p[WP_LVPNT0])
         lvg = (vm - p[WP_LVPNT0]) * dlvg
     else:
@@ -240,6 +255,7 @@ def wecc_algebra(x, o, p, vm, vcomp, pline, qline, f_pu, out):
     """The chain's algebraic variables at one instant (terminal voltage magnitude ``vm``, REPCA1's inputs
     ``vcomp``, ``pline``, ``qline``, the frequency ``f_pu``); ``out`` receives (Ipout, Iqout, Pe, Qe, Ipcmd,
     Iqcmd, Pref, Pm, dip, Ipmax, enf, Qext, zf, then the PIs' inputs and back-calculation terms), plant base."""
+    tol = p[WP_KINK_TOL]
     # REGCA1 outputs
     ipout, iqout = regca1_currents(x, o, p, vm)
     pe = ipout * vm
@@ -249,11 +265,11 @@ def wecc_algebra(x, o, p, vm, vcomp, pline, qline, f_pu, out):
         refsel = p[WP_VREF_PC] - x[o + WS_PVF]
     else:
         refsel = p[WP_QLINE0] - x[o + WS_PQF]
-    enf = _clip(_deadband(refsel, p[WP_PDBD1], p[WP_PDBD2]), p[WP_EMIN], p[WP_EMAX])
+    enf = _hl(_deadband(refsel, p[WP_PDBD1], p[WP_PDBD2]), p[WP_EMIN], p[WP_EMAX], tol)
     zf = 1.0 if (vm < p[WP_VFRZ] and p[WP_FREEZE] > 0.0) else 0.0
     ehld = x[o + WM_EHLD] if zf > 0.0 else enf
     pq_ys = p[WP_KP] * ehld + x[o + WS_PQI]
-    pq_y = _clip(pq_ys, p[WP_QMIN_PC], p[WP_QMAX_PC])
+    pq_y = _hl(pq_ys, p[WP_QMIN_PC], p[WP_QMAX_PC], tol)
     if p[WP_TFV] > 0.0:
         qext = (p[WP_TFT] / p[WP_TFV]) * (pq_y - x[o + WS_PLL]) + x[o + WS_PLL]
     else:
@@ -278,7 +294,7 @@ def wecc_algebra(x, o, p, vm, vcomp, pline, qline, f_pu, out):
     # input is Vsel - V_filt with VFLAG = 0 and Vsel alone with VFLAG = 1
     piq_u = p[WP_VFLAG] * (_clip(pfsel, p[WP_QMIN], p[WP_QMAX]) - qe)
     piq_ys = p[WP_KQP] * piq_u + x[o + WS_EPIQ]
-    piq_y = _clip(piq_ys, p[WP_VMIN], p[WP_VMAX])
+    piq_y = _hl(piq_ys, p[WP_VMIN], p[WP_VMAX], tol)
     if p[WP_VFLAG] > 0.0:
         vsel = _clip(piq_y, p[WP_VMIN], p[WP_VMAX])
         piv_u = p[WP_QFLAG] * vsel
@@ -293,23 +309,23 @@ def wecc_algebra(x, o, p, vm, vcomp, pline, qline, f_pu, out):
     if p[WP_PQFLAG] == 0.0:  # Q priority
         iqmax = min(vdl1, imax)
         piv_ys = p[WP_KVP] * piv_u + x[o + WS_EPIV]
-        piv_y = _clip(piv_ys, -iqmax, iqmax)
+        piv_y = _hl(piv_ys, -iqmax, iqmax, tol)
         qsel = piv_y if p[WP_QFLAG] > 0.0 else x[o + WS_EQF]
-        iqcmd = _clip(qsel + iqinj, -iqmax, iqmax)
+        iqcmd = _hl(qsel + iqinj, -iqmax, iqmax, tol)
         ipmax_now = math.sqrt(max(imax * imax - iqcmd * iqcmd, 0.0))
         ipmax = (1.0 - f_hld2) * ipmax_now + f_hld2 * x[o + WM_IPMAXH]
-        ipcmd = _clip(pord / vp, 0.0, ipmax)
+        ipcmd = _hl(pord / vp, 0.0, ipmax, tol)
     else:  # P priority
         ipmax_now = min(vdl2, imax)
         ipmax = (1.0 - f_hld2) * ipmax_now + f_hld2 * x[o + WM_IPMAXH]
-        ipcmd = _clip(pord / vp, 0.0, ipmax)
+        ipcmd = _hl(pord / vp, 0.0, ipmax, tol)
         iqmax = math.sqrt(max(imax * imax - ipcmd * ipcmd, 0.0))
         piv_ys = p[WP_KVP] * piv_u + x[o + WS_EPIV]
-        piv_y = _clip(piv_ys, -iqmax, iqmax)
+        piv_y = _hl(piv_ys, -iqmax, iqmax, tol)
         qsel = piv_y if p[WP_QFLAG] > 0.0 else x[o + WS_EQF]
-        iqcmd = _clip(qsel + iqinj, -iqmax, iqmax)
+        iqcmd = _hl(qsel + iqinj, -iqmax, iqmax, tol)
     # WTTQA1 torque control -> Pref
-    trq = _clip(p[WP_KPP] * _tsel(x, o, p, pe) + x[o + WS_QPI], p[WP_TEMIN], p[WP_TEMAX])
+    trq = _hl(p[WP_KPP] * _tsel(x, o, p, pe) + x[o + WS_QPI], p[WP_TEMIN], p[WP_TEMAX], p[WP_KINK_TOL])
     pref = trq * x[o + WS_WG] + pext
     # WTARA1 aerodynamics
     th = x[o + WS_THETA]
@@ -360,6 +376,7 @@ def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     zf = alg[12]
     pq_track = alg[13]
     run = 1.0 - dip  # REECA1 blocks frozen during a dip
+    tol = p[WP_KINK_TOL]
     # REGCA1
     dip_ = (ipcmd - x[o + WS_IP]) / p[WP_TG]
     dip_ = min(dip_, p[WP_RRPWR])
@@ -390,7 +407,7 @@ def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     dx[o + WS_PQF] = (qline - x[o + WS_PQF]) / p[WP_TFLTR_PC]
     ehld = x[o + WM_EHLD] if zf > 0.0 else enf
     dx[o + WS_PQI] = p[WP_KI] * (ehld - KS_TRACK * pq_track)
-    pq_y = _clip(p[WP_KP] * ehld + x[o + WS_PQI], p[WP_QMIN_PC], p[WP_QMAX_PC])
+    pq_y = _hl(p[WP_KP] * ehld + x[o + WS_PQI], p[WP_QMIN_PC], p[WP_QMAX_PC], tol)
     dx[o + WS_PLL] = (pq_y - x[o + WS_PLL]) / p[WP_TFV] if p[WP_TFV] > 0.0 else 0.0
     dx[o + WS_PPF] = (pline - x[o + WS_PPF]) / p[WP_TP_PC]
     fdbd = _deadband(1.0 - f_pu, p[WP_FDBD1], p[WP_FDBD2])
@@ -398,7 +415,7 @@ def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     perr = fdbd * droop + p[WP_PLFLAG] * (p[WP_PLINE0] - x[o + WS_PPF])
     perr = _clip(perr, p[WP_FEMIN], p[WP_FEMAX])
     pp_ys = p[WP_KPG] * perr + x[o + WS_PPI]
-    pp_y = _clip(pp_ys, p[WP_PMIN_PC], p[WP_PMAX_PC])
+    pp_y = _hl(pp_ys, p[WP_PMIN_PC], p[WP_PMAX_PC], tol)
     dx[o + WS_PPI] = p[WP_KIG] * (perr - KS_TRACK * (pp_ys - pp_y))
     dx[o + WS_PPO] = (pp_y - x[o + WS_PPO]) / p[WP_TG_PC]
     # WTDTA1 two-mass drive train
@@ -413,8 +430,8 @@ def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     dx[o + WS_TPIC] = _aw(p[WP_KIC] * perr_p, x[o + WS_TPIC], p[WP_THMIN], p[WP_THMAX])
     uw = p[WP_KCC] * perr_p + wt - p[WP_WREF0]
     dx[o + WS_TPIW] = _aw(p[WP_KIW] * uw, x[o + WS_TPIW], p[WP_THMIN], p[WP_THMAX])
-    pic = _clip(p[WP_KPC] * perr_p + x[o + WS_TPIC], p[WP_THMIN], p[WP_THMAX])
-    piw = _clip(p[WP_KPW] * uw + x[o + WS_TPIW], p[WP_THMIN], p[WP_THMAX])
+    pic = _hl(p[WP_KPC] * perr_p + x[o + WS_TPIC], p[WP_THMIN], p[WP_THMAX], tol)
+    piw = _hl(p[WP_KPW] * uw + x[o + WS_TPIW], p[WP_THMIN], p[WP_THMAX], tol)
     dth = _clip((piw + pic - x[o + WS_THETA]) / p[WP_TP_PT], p[WP_DTHMIN], p[WP_DTHMAX])
     dx[o + WS_THETA] = _aw(dth, x[o + WS_THETA], p[WP_THMIN], p[WP_THMAX])
     # WTTQA1 torque
@@ -687,6 +704,25 @@ def chain_parameters(chain: dict[str, dict], base_mva: float, line_z: complex, w
     p[WP_SRATIO] = float(chain["regca1"]["sn_mva"]) / base_mva
     p[WP_LINE_R], p[WP_LINE_X] = line_z.real, line_z.imag
     return p
+
+
+#: WP_KINK_TOL of a linearisation: far above the perturbations' effect (relative 1e-6 steps), far below any
+#: signal's range (its effect on the linearisation is of this order)
+LINEARISATION_KINK_TOL = 1e-4
+
+
+def linearisation_parameters(wp: np.ndarray) -> np.ndarray:
+    """The plants' parameters for a linearisation at an operating point on a kink, with ANDES's choice of side:
+    a value on a hard limit is limited (its limiters' ``equal=True`` flags), and LVG at V = Lvpnt1 is on its flat
+    side. The finite differences' perturbations then stay on that side. The values at the operating point are
+    unchanged. kundur_wtdta1 starts on both kinks: the torque PI on Temax (raised to the initial command) and the
+    terminal voltage on Lvpnt1 = 1.0 pu. Measured (tests/test_wecc.py): this choice gives ANDES's modes to 3
+    digits; with the torque PI free the torsional mode is 0.126 Hz at 46.4 % instead of 0.130 Hz at 42.8 %, and
+    with LVG on its ramp the torsional mode is unstable (0.137 Hz at -8.9 %): the small-signal picture of this
+    case depends on which side of the LVG breakpoint it sits."""
+    out = np.array(wp, float)
+    out[..., WP_KINK_TOL] = LINEARISATION_KINK_TOL
+    return out
 
 
 #: which states are memory slots (not dynamics: left out of linearisation)

@@ -15,6 +15,7 @@ Verghese 1989; Rogers 2000, "Power System Oscillations", ch. 10; Kundur 1994, se
 
 from __future__ import annotations
 
+import copy
 import csv
 import os
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ import numpy as np
 
 from ..engine import kernel
 from ..engine.arena import pack_system
+from ..models import wecc as wecc_model
 from ..models.layout import DP_DQREF, NS_MACH, S_OMEGA, SP_DVREF
 from ..system import InitError, System
 
@@ -120,10 +122,22 @@ class Modes:
         os.replace(tmp, path)
 
 
+def _for_linearisation(system: System) -> System:
+    """``system`` with its WECC plants' limits engaged at the operating point kept engaged under the small
+    perturbations of the differences (:func:`..models.wecc.linearisation_parameters`); the same object if it has
+    none."""
+    if not system.wecc_ids:
+        return system
+    lin = copy.copy(system)
+    lin.wp = wecc_model.linearisation_parameters(system.wp)
+    return lin
+
+
 def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
                  podp: np.ndarray | None = None) -> tuple[np.ndarray, list[int]]:  # fmt: skip
     """A = df/dx at ``system.x0`` over the used states, by central differences, in the network ``zaa`` (default:
     the pre-disturbance one). Returns (A, used indices)."""
+    system = _for_linearisation(system)
     x0 = system.x0
     used = [int(i) for i in np.nonzero(system.state_mask)[0]]
     n = len(used)
@@ -226,6 +240,7 @@ def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = Non
     """B = df/du at the operating point over the used states (rows as :func:`state_matrix`), one column per
     supplementary input (:func:`input_names`), by central differences with step ``eps`` (pu); in the network
     ``zaa`` (default: the pre-disturbance one)."""
+    system = _for_linearisation(system)
     used = [int(i) for i in np.nonzero(system.state_mask)[0]]
     names = input_names(system)
     b = np.empty((len(used), len(names)))
@@ -244,6 +259,7 @@ def output_matrices(system: System, spec, eps: float = 1e-6, events=(),
     topology ``topology`` of ``events`` (0: the pre-disturbance network)."""
     from ..engine.simulation import Simulation
 
+    system = _for_linearisation(system)
     sim = Simulation(system, events=list(events))
     sim.measurement_plan(spec)
     sim.topo[0] = topology
