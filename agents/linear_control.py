@@ -226,6 +226,12 @@ class ResidueDesign:
     min_damping_closed: float  # the least-damped closed-loop oscillatory mode's damping ratio (sampled loop)
 
 
+#: a sampled closed loop counts as stable when no eigenvalue has a real part above this, 1/s: the decoupled
+#: integrators of a WECC plant whose limit is engaged at the operating point (a zero column of A) sit at
+#: +-2e-9 from round-off; a time constant of 1e6 s is no instability
+STABLE_TOL = 1e-6
+
+
 def residue_design(lm, mode: complex, j: int, i: int, zeta_target: float, dt: float, tw_s: float = 10.0,
                    limit: float = 1.0, other_channels=(), n_stages: int = 2, gain_max: float = 1e4,
                    best_effort: bool = False) -> ResidueDesign:  # fmt: skip
@@ -269,7 +275,7 @@ def residue_design(lm, mode: complex, j: int, i: int, zeta_target: float, dt: fl
 
     def mode_at(g, near):
         z = loop(g)
-        return None if z.real.max() > 1e-9 else track(z, near)
+        return None if z.real.max() > STABLE_TOL else track(z, near)
 
     zeta0 = float(damping(lam_ref))
     if zeta0 >= zeta_target:

@@ -27,6 +27,7 @@ SETTINGS_PATH = Path(__file__).with_name("pod_settings.toml")
 #: the observation layout (WindGridEnv docstring, Observation space): signal -> (index of its value at t, scale)
 OBS_LAYOUT = {
     "two_area": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},
+    "two_area_wecc": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},  # the same observations
     "zhangdong": {"v_b15": (0, 0.2), "p_b15": (3, 0.5)},
 }
 #: the supplementary inputs: name -> action index

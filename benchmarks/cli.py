@@ -24,7 +24,7 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import AGENTS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS, Job
+from .jobs import AGENTS, DEFAULT_SCENARIOS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS, Job
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
@@ -78,9 +78,11 @@ def compare_parser() -> argparse.ArgumentParser:
     ap.add_argument("--agents", type=lambda v: _csv(v, AGENTS, "agents"), default=default, metavar="LIST",
                     help=f"comma-separated agents, from {','.join(AGENTS)} (default: all but "
                     f"{','.join(RLLIB_AGENTS)}, which needs the rllib extra)")  # fmt: skip
-    ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"), default=list(SCENARIOS),
-                    metavar="LIST", help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: all; "
-                    "random-test = the held-out test split of WindGrid/TwoAreaRandom-v0)")  # fmt: skip
+    ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"),
+                    default=list(DEFAULT_SCENARIOS), metavar="LIST",
+                    help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: "
+                    f"{','.join(DEFAULT_SCENARIOS)}; random-test = the held-out test split of "
+                    "WindGrid/TwoAreaRandom-v0; two-area-wecc = Scenario I with the WECC type-3 plant)")  # fmt: skip
     ap.add_argument("--train-on", type=lambda v: _csv(v, TRAIN_MODES, "train-on"), default=["family"],
                     metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "

@@ -6,7 +6,10 @@ Scenarios (``wind-grid-bench compare --scenarios``):
 * ``two-area-2``: ``WindGrid/TwoAreaWeak-v0`` (Scenario II);
 * ``zhangdong``: ``WindGrid/Zhangdong-v0``;
 * ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v0`` (metrics are
-  averaged over them; ``stable`` means all of them stayed stable).
+  averaged over them; ``stable`` means all of them stayed stable);
+* ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant, issue 15), not in
+  the default set (``--scenarios two-area-wecc``): the family-trained SB3 agents meet it untrained (they train on
+  the DFIG family), a transfer test; the online learners, POD (its own tuning) and LQR work on it as on the others.
 
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
 trial 2 carries the weights on, trial 2 is reported), the engineer's baselines ``pod`` (a power-oscillation damper
@@ -50,7 +53,10 @@ SCENARIOS = {
     "two-area-2": ("WindGrid/TwoAreaWeak-v0", {}),
     "zhangdong": ("WindGrid/Zhangdong-v0", {}),
     "random-test": ("WindGrid/TwoAreaRandom-v0", {"split": "test"}),
+    "two-area-wecc": ("WindGrid/TwoAreaWECC-v0", {}),
 }
+#: the scenarios ``compare`` runs by default (the paper's and the test split)
+DEFAULT_SCENARIOS = ("two-area-1", "two-area-2", "zhangdong", "random-test")
 FAMILY_AGENTS = ("ppo", "sac", "td3")
 SCENARIO_AGENTS = ("ppo-scn", "sac-scn", "td3-scn")
 SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
@@ -267,6 +273,7 @@ __all__ = [
     "ORACLE_AGENTS",
     "RLLIB_AGENTS",
     "SCENARIOS",
+    "DEFAULT_SCENARIOS",
     "TRAINED_AGENTS",
     "average",
     "episodes",

@@ -49,9 +49,9 @@ from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
 SCENARIOS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
-             "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip
+             "zhangdong": "WindGrid/Zhangdong-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0"}  # fmt: skip
 TW_S = 10.0  # washout, s (Kundur 1994, Example 12.6: TW = 10 s)
-TARGET = {"two_area_wind_s1": 0.30, "two_area_wind_s2": 0.30, "zhangdong": 0.20}
+TARGET = {"two_area_wind_s1": 0.30, "two_area_wind_s2": 0.30, "zhangdong": 0.20, "two_area_wecc": 0.30}
 VOLTAGE_SUPPORT_K = 2.0  # pu Delta Q per pu Delta V (grid-code reactive-current gain k = 2)
 P15_LIMIT_PU = 0.01
 OTHER_MODES_FLOOR = 0.10
@@ -76,7 +76,7 @@ def tune(case: str) -> dict:
     limits = u.action_limits_pu
     out: dict = {"case": case, "env_id": SCENARIOS[case], "target_zeta": TARGET[case], "channels": []}
     chans = []  # (PODParams in action units per pu, j, i, 1.0)
-    if u.kind == "two_area":
+    if u.kind in ("two_area", "two_area_wecc"):
         modes = modal_analysis(u.scenario.system())
         mode = complex(modes.eigenvalues[modes.inter_area(1, 3)])
         out["mode_name"] = "inter-area mode G1-G3"
@@ -193,7 +193,7 @@ def settings_toml(results: list[dict]) -> str:
 
 
 def _kind(case: str) -> str:
-    return "zhangdong" if case == "zhangdong" else "two_area"
+    return {"zhangdong": "zhangdong", "two_area_wecc": "two_area_wecc"}.get(case, "two_area")
 
 
 def main(argv=None) -> None:

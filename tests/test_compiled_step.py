@@ -47,6 +47,8 @@ def _episode(env_id: str, reference: bool, n_envs: int = 0, steps: int = 60, **k
         ("WindGrid/TwoArea-v0", 0, dict(delay_steps=2, noise_std=0.01)),
         ("WindGrid/Zhangdong-v0", 0, dict(coarse_step_multiple=2, event_window_s=0.1)),
         ("WindGrid/TwoAreaRandom-v0", 3, dict(max_episode_steps=40)),
+        ("WindGrid/TwoAreaWECC-v0", 0, {}),  # the action on the WECC plant's block of the arena
+        ("WindGrid/TwoAreaWECC-v0", 3, dict(max_episode_steps=40)),
         ("WindGrid/TwoArea-v0", PARALLEL_MIN_BATCH, dict(max_episode_steps=30)),  # the threaded engine
     ],
 )

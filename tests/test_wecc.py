@@ -155,3 +155,42 @@ def test_cli_runs_kundur_wtdta1_with_andes_line_names(tmp_path, capsys):
     assert data["Pe_REGCA1_1"][0] == pytest.approx(7.0, abs=1e-6)
     during = (data["t"] > 1.01) & (data["t"] < 1.09)
     assert np.all(data["Pe_REGCA1_1"][during] < 1e-6)  # LVG: no active current below 0.4 pu
+
+
+def test_two_area_wecc_env_poses_the_two_area_task_on_the_wecc_plant():
+    """WindGrid/TwoAreaWECC-v0: Scenario I with the WECC plant instead of the DFIG farm; the same spaces, reward
+    signals and info keys (the converter's current instead of the rotor current), and the action reaches the
+    plant's Q reference."""
+    import gymnasium as gym
+
+    dfig, wecc = gym.make("WindGrid/TwoArea-v0"), gym.make("WindGrid/TwoAreaWECC-v0")
+    assert dfig.observation_space == wecc.observation_space and dfig.action_space == wecc.action_space
+    assert wecc.unwrapped.kind == "two_area_wecc" and wecc.unwrapped.core.farm_mva == pytest.approx(10.0)
+    _, i_d = dfig.reset(seed=0)
+    _, i_w = wecc.reset(seed=0)
+    # the same operating point: the plant takes the DFIG farm's power-flow injection (P = 4.95 MW, Q = 0)
+    assert i_w["p_wind_mw"] == pytest.approx(i_d["p_wind_mw"], abs=1e-6)
+    assert i_w["v_wind_pu"] == pytest.approx(i_d["v_wind_pu"], abs=1e-6)
+    assert set(i_w) - {"i_conv_pu"} == set(i_d) - {"i_rotor_pu"}
+    q = []
+    for a in (0.0, 1.0):
+        wecc.reset(seed=0)
+        for _ in range(10):
+            _, r, term, trunc, info = wecc.step(np.array([a, 0.0]))
+            assert np.isfinite(r) and not term
+        q.append(info["q_wind_mvar"])
+    # +1 is +dq_max_pu of the 10 MVA rating on REECA1's Q reference: Q rises (the plant's current lag, 0.1 s)
+    assert q[1] - q[0] > 0.5 * wecc.unwrapped.core.dq_max * 10.0
+
+
+def test_two_area_wecc_episode_survives_the_scenario_fault_without_control():
+    import gymnasium as gym
+
+    env = gym.make("WindGrid/TwoAreaWECC-v0")
+    env.reset(seed=0)
+    n, term, trunc = 0, False, False
+    while not (term or trunc):
+        _, _, term, trunc, info = env.step(np.zeros(2))
+        n += 1
+    assert trunc and not term and n == 525
+    assert abs(info["delta12_rad"] - info["ref"]["delta12_rad"]) < 0.05

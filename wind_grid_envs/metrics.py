@@ -311,10 +311,12 @@ def deviation_integral(t: ArrayLike, y: ArrayLike, y0: float, t_start: float) ->
 #: signals episode_metrics needs, per kind
 REQUIRED_SIGNALS = {
     "two_area": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_rotor_pu", "q_statcom_mvar"),
+    "two_area_wecc": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_conv_pu", "q_statcom_mvar"),
     "zhangdong": ("v_b15_pu", "i_b15_pu", "p_b15_pu", "i_rotor_pu"),
 }
 #: pre-fault references episode_metrics needs, per kind (i_b15_pu is optional: see episode_metrics)
-REQUIRED_REFS = {"two_area": ("p12_pu", "delta12_rad"), "zhangdong": ("v_b15_pu", "p_b15_pu")}
+REQUIRED_REFS = {"two_area": ("p12_pu", "delta12_rad"), "two_area_wecc": ("p12_pu", "delta12_rad"),
+                 "zhangdong": ("v_b15_pu", "p_b15_pu")}  # fmt: skip
 
 
 def _mode_keys(prefix: str, t, y, t_fit: float) -> dict:
@@ -344,7 +346,7 @@ def episode_metrics(
 ) -> dict[str, float | bool]:
     """The benchmark's metrics of one episode as a flat dict (floats and the bool ``stable``).
 
-    :param kind: ``"two_area"`` or ``"zhangdong"``.
+    :param kind: ``"two_area"``, ``"two_area_wecc"`` or ``"zhangdong"``.
     :param t: sample times, s (the env ``info["t"]`` of every step, optionally with the reset sample first).
     :param signals: the env ``info`` signals by key, one sample per ``t`` (see ``REQUIRED_SIGNALS``).
     :param rewards: the episode's rewards; ``cost`` is their whole sum (select a window before calling, or use
@@ -427,13 +429,16 @@ def episode_metrics(
         return out
 
     out: dict[str, float | bool] = {"cost": cumulative_cost(rewards)}
-    if kind == "two_area":
+    if kind in ("two_area", "two_area_wecc"):
         out["p12_peak_dev_pu"] = peak_from_fault("p12_pu", r0["p12_pu"])
         out.update(power_keys("p12", "p12_pu"))
         swing = max_angle_swing_rad(sig["delta12_rad"][faulted], r0["delta12_rad"]) if np.any(faulted) else nan
         out["delta12_max_swing_rad"] = swing
         out.update(voltage_keys("v_pcc", "v_pcc_pu"))
-        out["i_rotor_peak_pu"] = float(np.max(np.abs(sig["i_rotor_pu"])))
+        if kind == "two_area":
+            out["i_rotor_peak_pu"] = float(np.max(np.abs(sig["i_rotor_pu"])))
+        else:  # the WECC plant's converter current
+            out["i_conv_peak_pu"] = float(np.max(np.abs(sig["i_conv_pu"])))
         out["q_statcom_peak_mvar"] = float(np.max(np.abs(sig["q_statcom_mvar"])))
     else:
         if "i_b15_pu" in ref:

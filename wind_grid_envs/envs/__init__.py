@@ -6,6 +6,7 @@ from .vector import WindGridVectorEnv
 ENV_IDS = {
     "WindGrid/TwoArea-v0": {"scenario": "two_area_1"},
     "WindGrid/TwoAreaWeak-v0": {"scenario": "two_area_2"},
+    "WindGrid/TwoAreaWECC-v0": {"scenario": "two_area_wecc"},
     "WindGrid/Zhangdong-v0": {"scenario": "zhangdong"},
     "WindGrid/TwoAreaRandom-v0": {"scenario": "two_area_random"},
     "WindGrid/ZhangdongRandom-v0": {"scenario": "zhangdong_random"},

@@ -21,7 +21,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..sim import Simulation
-from ..sim.models.layout import DP_DQREF, SP_DVREF
+from ..sim.engine import arena
 from ..sim.studies.modal import LinearModel, linearise
 from .tasks import task_named
 from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
@@ -79,7 +79,10 @@ class EnvCore:
         self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
         # the compiled step's constants (envs/update.py: EF_*, EI_*)
         self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT])
-        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column], np.int64)
+        targets = self.task.action_targets(self.n_act)
+        self._act_targets = [(arena.BLOCKS[blk][0], col) for blk, col in targets]  # (block name, column)
+        flat = [v for blk_col in targets for v in blk_col] + [0, 0] * (2 - len(targets))
+        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column, *flat], np.int64)
         # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in the task's linear outputs' order)
         self._sig_unit = np.asarray(self.task.linear_outputs(self.p12_to_unit)[2][: self.n_sig], dtype=np.float64)
         self.sim.reset(self.t_start)
@@ -105,7 +108,7 @@ class EnvCore:
         self.n_meas = int(np.max(np.asarray(spec)[:, 3])) + 1
         base = s0.case.base_mva
         self.p12_to_unit = base / _unit_mva(s0)  # system pu -> pu of one unit's rating
-        self.farm_mva = float(s0.dp[0, 0] * base)
+        self.farm_mva = self.task.farm_mva(s0)
         self.scale = np.array([OBS_SCALE[n] for n in self.sig_names])
 
     def _signals(self, m: np.ndarray) -> np.ndarray:
@@ -124,10 +127,10 @@ class EnvCore:
         system = self.sim.systems[b]
         lm = linearise(system, self.spec, events=self.sim.events[b], topology=topology)
         rows, names, scale = self.task.linear_outputs(self.p12_to_unit)
-        nd = len(system.dfig_ids)
+        n_q = len(system.dfig_ids) + len(system.wecc_ids)  # modal.input_names: farms', plants' dQ_ref, then dV_ref
         cols, u_scale, u_names = [0], [self.dq_max], ["dq_ref"]
         if self.n_act == 2:
-            cols, u_scale, u_names = [0, nd], [self.dq_max, self.dv_max], ["dq_ref", "dv_ref"]
+            cols, u_scale, u_names = [0, n_q], [self.dq_max, self.dv_max], ["dq_ref", "dv_ref"]
         sy, su = np.asarray(scale)[:, None], np.asarray(u_scale)[None, :]
         return replace(lm, b=lm.b[:, cols] * su, c=lm.c[rows] * sy, d=lm.d[np.ix_(rows, cols)] * sy * su,
                        y0=lm.y0[rows] * sy[:, 0], input_names=u_names, output_names=names)  # fmt: skip
@@ -224,9 +227,9 @@ class EnvCore:
         else:
             act = actions
         self.applied[:] = act
-        self.sim.dp[:, 0, DP_DQREF] = act[:, 0] * self.dq_max  # validated by the env (finite, clipped)
-        if self.n_act == 2:
-            self.sim.sp[:, 0, SP_DVREF] = act[:, 1] * self.dv_max
+        for i, scale in enumerate((self.dq_max, self.dv_max)[: self.n_act]):  # validated by the env: finite, clipped
+            name, col = self._act_targets[i]
+            getattr(self.sim, name)[:, 0, col] = act[:, i] * scale
         self.k += 1
         self.sim.advance(self.t_start + self.k * self.dt)  # each slot to its own time (autoreset desynchronises)
         meas = self.sim.measure().copy()

@@ -96,6 +96,7 @@ def _system(case: str, wind_ms: float | None, load_level: float, variant: str | 
 PAPER_SCENARIOS = {
     "two_area_1": Scenario("two_area_wind_s1", name="Scenario I: three-phase fault at B9, 5.0-5.1 s"),
     "two_area_2": Scenario("two_area_wind_s2", name="Scenario II: three-phase fault near B8, 1.5-1.6 s"),
+    "two_area_wecc": Scenario("two_area_wecc", name="Scenario I, the farm a WECC type-3 plant: fault at B9, 5.0-5.1 s"),
     "zhangdong": Scenario("zhangdong", name="Zhangdong: single-phase fault at Ping'an, 30.0-30.15 s, trip 12-13"),
 }
 

@@ -3,6 +3,7 @@ scenario object per task). The env core, the single and vector envs and the rend
 branching on the family's name.
 
 * :class:`TwoAreaTask`: the paper's eqs. (8), (9) on the two-area systems (Scenarios I and II);
+* :class:`TwoAreaWECCTask`: the same on Scenario I with the farm a WECC type-3 plant;
 * :class:`ZhangdongTask`: eqs. (10), (11) on the Zhangdong system.
 
 Units as in :mod:`wind_grid_envs.envs.core`.
@@ -13,7 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim.engine import kernel as K
-from ..sim.models.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
+from ..sim.engine.arena import B_DP, B_SP, B_WP
+from ..sim.models import wecc as W
+from ..sim.models.layout import DP_DQREF, DS_IR, DS_PE, DS_QE, DS_V, SP_DVREF, SS_Q
 
 
 class TwoAreaTask:
@@ -38,12 +41,28 @@ class TwoAreaTask:
     def n_act(has_statcom: bool) -> int:
         return 2 if has_statcom else 1
 
+    #: the farm's measurement rows (kind, signal) of its V, P, Q and current (measurement columns 0, 1, 4, 5)
+    farm_rows = ((K.M_FARM, DS_V), (K.M_FARM, DS_PE), (K.M_FARM, DS_QE), (K.M_FARM, DS_IR))
+    #: the info key of the farm's current (measurement column 5)
+    current_key = "i_rotor_pu"
+
     @staticmethod
-    def measurement_plan(s0, has_statcom: bool) -> list[list[int]]:
+    def action_targets(n_act: int) -> list[tuple[int, int]]:
+        """(arena block, column) each action element drives: the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
+        return [(B_DP, DP_DQREF), (B_SP, SP_DVREF)][:n_act]
+
+    @staticmethod
+    def farm_mva(s0) -> float:
+        """The farm's rating, MVA (its P and Q are measured in pu of it)."""
+        return float(s0.dp[0, 0] * s0.case.base_mva)
+
+    @classmethod
+    def measurement_plan(cls, s0, has_statcom: bool) -> list[list[int]]:
         """Measurement columns: 0 farm V, 1 farm P, 2 tie power (area 1 -> 2), 3 angle difference, 4 farm Q,
-        5 rotor current, then the STATCOM's Q (6) and its bus voltage (7)."""
+        5 the farm's current (the DFIG's rotor current), then the STATCOM's Q (6) and its bus voltage (7)."""
         w = 0
-        spec = [[K.M_FARM, w, DS_V, 0], [K.M_FARM, w, DS_PE, 1]]
+        (kv, sv), (kp, sgp), (kq, sq), (ki, si) = cls.farm_rows
+        spec = [[kv, w, sv, 0], [kp, w, sgp, 1]]
         for k in s0.tie_branches:
             br = s0.branches
             from_in_1 = s0.case["bus"]["area"][br.f[k]] == int(s0.case.header.get("tie_from_area", 1))
@@ -51,8 +70,8 @@ class TwoAreaTask:
         pair = s0.case.header["angle_pair"]
         k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
         spec.append([K.M_ANGLE_DIFF, k1, k2, 3])
-        spec.append([K.M_FARM, w, DS_QE, 4])
-        spec.append([K.M_FARM, w, DS_IR, 5])
+        spec.append([kq, w, sq, 4])
+        spec.append([ki, w, si, 5])
         if has_statcom:
             spec.append([K.M_STATCOM, 0, SS_Q, 6])
             spec.append([K.M_VBUS, s0.stat_bus[0], 0, 7])
@@ -68,8 +87,8 @@ class TwoAreaTask:
         """Measurement rows, names and scales of the linear model's outputs (the reward's signals)."""
         return [0, 1, 2, 3], ["v_wind", "p_wind", "p12", "delta12"], [1.0, 1.0, p12_to_unit, 1.0]
 
-    @staticmethod
-    def info(core, m: list, ref: list, t: float, base: float) -> dict:
+    @classmethod
+    def info(cls, core, m: list, ref: list, t: float, base: float) -> dict:
         """The single env's ``info`` from one slot's measurement row and reference (Python floats)."""
         info = {
             "t": t,
@@ -80,7 +99,7 @@ class TwoAreaTask:
             "p12_pu": m[2] * core.p12_to_unit,
             "p12_mw": m[2] * base,
             "delta12_rad": m[3],
-            "i_rotor_pu": m[5],
+            cls.current_key: m[5],
         }
         if core.has_statcom:
             stat_mva = float(core.sim.sp[0, 0, 0] * base)
@@ -90,8 +109,8 @@ class TwoAreaTask:
                        "delta12_rad": ref[3]}  # fmt: skip
         return info
 
-    @staticmethod
-    def infos(core, m: np.ndarray, base: float) -> dict:
+    @classmethod
+    def infos(cls, core, m: np.ndarray, base: float) -> dict:
         """The same keys as :meth:`info` (without ``ref``) as arrays over the batch."""
         out = dict(
             v_wind_pu=m[:, 0].copy(),
@@ -101,12 +120,31 @@ class TwoAreaTask:
             p12_pu=m[:, 2] * core.p12_to_unit,
             p12_mw=m[:, 2] * base,
             delta12_rad=m[:, 3].copy(),
-            i_rotor_pu=m[:, 5].copy(),
         )
+        out[cls.current_key] = m[:, 5].copy()
         if core.has_statcom:
             out["q_statcom_mvar"] = m[:, 6] * core.sim.sp[:, 0, 0] * base
             out["v_pcc_pu"] = m[:, 7].copy()
         return out
+
+
+class TwoAreaWECCTask(TwoAreaTask):
+    """The two-area task on a system whose farm is a WECC type-3 plant (:mod:`..sim.models.wecc`): the same
+    observations, actions and reward as :class:`TwoAreaTask`, so agents transfer between the two. The action's
+    Delta Q_ref adds to REECA1's Q reference (pu of the plant's rating); the current in ``info`` is the
+    converter's (``i_conv_pu``, pu of the plant's rating) instead of the DFIG's rotor current."""
+
+    name = "two_area_wecc"
+    farm_rows = ((K.M_WECC, W.WSIG_V), (K.M_WECC, W.WSIG_PE), (K.M_WECC, W.WSIG_QE), (K.M_WECC, W.WSIG_I))
+    current_key = "i_conv_pu"
+
+    @staticmethod
+    def action_targets(n_act: int) -> list[tuple[int, int]]:
+        return [(B_WP, W.WP_DQREF), (B_SP, SP_DVREF)][:n_act]
+
+    @staticmethod
+    def farm_mva(s0) -> float:
+        return float(s0.wp[0, W.WP_SRATIO] * s0.case.base_mva)
 
 
 class ZhangdongTask:
@@ -125,6 +163,15 @@ class ZhangdongTask:
     @staticmethod
     def n_act(has_statcom: bool) -> int:
         return 1
+
+    @staticmethod
+    def action_targets(n_act: int) -> list[tuple[int, int]]:
+        """(arena block, column) of the one action: the farm's Delta Q_ref."""
+        return [(B_DP, DP_DQREF)]
+
+    @staticmethod
+    def farm_mva(s0) -> float:
+        return float(s0.dp[0, 0] * s0.case.base_mva)
 
     @staticmethod
     def measurement_plan(s0, has_statcom: bool) -> list[list[int]]:
@@ -169,12 +216,15 @@ class ZhangdongTask:
 
 
 #: the tasks by name (``env.unwrapped.kind``)
-TASKS = {t.name: t for t in (TwoAreaTask, ZhangdongTask)}
+TASKS = {t.name: t for t in (TwoAreaTask, TwoAreaWECCTask, ZhangdongTask)}
 
 
 def task_of(system) -> type:
-    """The task a case's system poses: Zhangdong for the ``zhangdong`` case, the two-area task otherwise."""
-    return ZhangdongTask if system.case.name == "zhangdong" else TwoAreaTask
+    """The task a case's system poses: Zhangdong for the ``zhangdong`` case, the two-area task otherwise (on its
+    WECC plant when the system's farm is one)."""
+    if system.case.name == "zhangdong":
+        return ZhangdongTask
+    return TwoAreaWECCTask if system.wecc_ids and not system.dfig_ids else TwoAreaTask
 
 
 def task_named(kind: str) -> type:

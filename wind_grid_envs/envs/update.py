@@ -13,14 +13,15 @@ import math
 import numpy as np
 
 from ..sim.engine import kernel
-from ..sim.engine.arena import B_DP, B_SP, view2
+from ..sim.engine.arena import view2
 from ..sim.jit import njit
-from ..sim.models.layout import DP_DQREF, SP_DVREF
 
 #: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
 EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT = range(6)
 #: ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has none)
-EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL = range(4)
+#: ``EI_ACT*_BLK``, ``EI_ACT*_COL``: the arena block and column (of the block's first row) each action element
+#: drives, the task's (:meth:`..tasks.TwoAreaTask.action_targets`): a farm's Delta Q_ref, a STATCOM's Delta V_ref
+EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL, EI_ACT0_BLK, EI_ACT0_COL, EI_ACT1_BLK, EI_ACT1_COL = range(8)
 #: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
 _ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
 ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = _ADV["status"], _ADV["t_end"], _ADV["tab"], _ADV["fpar"]
@@ -44,8 +45,8 @@ def check_actions(actions, clipped):
 @njit
 def apply_actions(actions, queue, applied, envf, envi, k, t_end, tab, fpar):
     """Push ``actions`` (B, n_act, finite), clipped to [-1, 1], through the delay queue, write the applied ones
-    into the farm's Delta Q_ref and the STATCOM's Delta V_ref (pu; their blocks of the engine's arena ``tab``,
-    ``fpar``), count the step and set each slot's target time ``t_end``."""
+    into their targets (``envi``'s blocks and columns of the engine's arena ``tab``, ``fpar``: the farm's or plant's
+    Delta Q_ref, the STATCOM's Delta V_ref, pu), count the step and set each slot's target time ``t_end``."""
     delay = envi[EI_DELAY]
     n_act = envi[EI_N_ACT]
     for b in range(actions.shape[0]):
@@ -58,9 +59,9 @@ def apply_actions(actions, queue, applied, envf, envi, k, t_end, tab, fpar):
                 applied[b, a] = queue[b, 0, a]
             else:
                 applied[b, a] = v
-        view2(tab, fpar, B_DP, b)[0, DP_DQREF] = applied[b, 0] * envf[EF_DQ_MAX]
+        view2(tab, fpar, envi[EI_ACT0_BLK], b)[0, envi[EI_ACT0_COL]] = applied[b, 0] * envf[EF_DQ_MAX]
         if n_act == 2:
-            view2(tab, fpar, B_SP, b)[0, SP_DVREF] = applied[b, 1] * envf[EF_DV_MAX]
+            view2(tab, fpar, envi[EI_ACT1_BLK], b)[0, envi[EI_ACT1_COL]] = applied[b, 1] * envf[EF_DV_MAX]
         k[b] += 1
         t_end[b] = envf[EF_T_START] + k[b] * envf[EF_DT]
 

@@ -84,6 +84,7 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "p_pu": (_F, REQUIRED, "any"),
         "v_pu": (_F, REQUIRED, "pos"),
         "angle_rad": (_F, 0.0, "any"),
+        "q_pu": (_F, 0.0, "any"),  # kind "pq" only: its reactive injection
     },
     "genrou": {
         "id": (_I, REQUIRED, "any"),
@@ -409,8 +410,8 @@ def _check_refs(case: Case) -> None:
                 raise _err(n, f"table [dfig] row {i}: bus {b} also has a [generator] (a farm bus is not PV/slack)")
     gen = case["generator"]
     for i, k in enumerate(gen["kind"]):
-        if k not in ("slack", "pv"):
-            raise _err(n, f"table [generator] row {i}: kind must be 'slack' or 'pv', got {k!r}")
+        if k not in ("slack", "pv", "pq"):
+            raise _err(n, f"table [generator] row {i}: kind must be 'slack', 'pv' or 'pq', got {k!r}")
     if list(gen["kind"]).count("slack") != 1:
         raise _err(n, "table [generator]: exactly one generator must have kind 'slack'")
     gb = gen["bus"].tolist()

@@ -166,16 +166,19 @@ def system_views(tab, fpar, cpar, ipar, b):
 
 
 def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None = None,
-                sp: np.ndarray | None = None) -> Arena:  # fmt: skip
+                sp: np.ndarray | None = None, wp: np.ndarray | None = None) -> Arena:  # fmt: skip
     """A one-system arena of ``system`` (a :class:`..system.System`) in one network: its impedance matrix
-    ``zaa`` (n_active, n_active) and POD parameters ``podp`` (n_pod, NPODP); ``dp``/``sp`` replace the farms'
-    and STATCOMs' rows (for perturbed inputs). For the study-time kernels (:func:`.kernel.eval_derivs`)."""
+    ``zaa`` (n_active, n_active) and POD parameters ``podp`` (n_pod, NPODP); ``dp``/``sp``/``wp`` replace the
+    farms', STATCOMs' and WECC plants' rows (for perturbed inputs). For the study-time kernels
+    (:func:`.kernel.eval_derivs`)."""
     one = {name: getattr(system, name) for name in SHARED_BLOCKS}
     one |= {name: getattr(system, name)[None] for name in SYSTEM_BLOCKS}
     if dp is not None:
         one["dp"] = dp[None]
     if sp is not None:
         one["sp"] = sp[None]
+    if wp is not None:
+        one["wp"] = np.asarray(wp)[None]
     one["podp"] = np.asarray(podp)[None, None]
     one["zaa"] = np.asarray(zaa)[None, None]
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels

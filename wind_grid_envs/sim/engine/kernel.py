@@ -75,7 +75,7 @@ from ..models.layout import (
 from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
 from ..models.statcom import statcom_eval
-from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_eval, wecc_update
+from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_eval, wecc_signal, wecc_update
 from ..network.netsolve import n_nonlinear, solve_network
 from .arena import (
     B_DFIG_A,
@@ -665,7 +665,7 @@ def device_signals(x, fam, va, dp, sp, dfig_a, stat_a):
 
 
 #: measurement kinds for :func:`measure` (spec rows: kind, a, b, out)
-M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO = 0, 1, 2, 3, 4, 5, 6
+M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO, M_WECC = 0, 1, 2, 3, 4, 5, 6, 7
 
 
 @njit
@@ -726,6 +726,9 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
             o = first_state(fam, F_STATCOM, a)
             statcom_eval(x[bb], o, a, spb, va[bb, stat_a[a]], nodx, buf, 0.0)
             out[bb, col] += buf[spec[r, 2]]
+        elif kind == M_WECC:
+            out[bb, col] += wecc_signal(x[bb], first_state(fam, F_WECC, a), wpb[a], va[bb], wecc_a, a, spec[r, 2],
+                                        buf)  # fmt: skip
 
 
 @njit_parallel
@@ -736,7 +739,8 @@ def measure(x, va, topo, tab, fpar, cpar, ipar,
     ``spec`` rows (kind, a, b, column): bus-voltage magnitude at bus position a (M_VBUS); active power entering
     branch a at its from end (M_PBRANCH_FROM) or its to end (M_PBRANCH_TO) if the branch is on; rotor-angle
     difference of machines a and b (M_ANGLE_DIFF, rad); farm a's signal b (M_FARM, farm base, see dfig_eval);
-    STATCOM a's signal b (M_STATCOM); machine a's speed (M_SPEED). Several rows may add into one column (a tie).
+    STATCOM a's signal b (M_STATCOM); machine a's speed (M_SPEED); WECC plant a's signal b (M_WECC, plant base,
+    models/wecc.py WSIG_*). Several rows may add into one column (a tie).
     The network is solved at each system's current state first (``va`` is the warm start and is updated).
     """
     for bb in prange(x.shape[0]):

@@ -95,10 +95,12 @@ STATE_NAMES = (
     WP_PE0, WP_QREF0, WP_PREF0, WP_VREF_PC, WP_QLINE0, WP_PLINE0, WP_WREF0, WP_DQREF,
     # network interface: plant MVA / system MVA, the measured branch's series impedance (system pu)
     WP_SRATIO, WP_LINE_R, WP_LINE_X,
+    # REGCA1's command offset when LVG < 1 at the initial voltage (ANDES: Ipcmd0 / LVG - Ipcmd0, else 0)
+    WP_IP_OFFSET,
     # linearisation only: a limit within this of the operating point counts as engaged (0 in simulation)
     WP_KINK_TOL,
     NWP,
-) = range(142)  # fmt: skip
+) = range(143)  # fmt: skip
 
 KS_TRACK = 2.0  # ANDES's tracking gain of the PI back-calculation (REECA1 kqs/kvs, REPCA1 kqs/ksg)
 T_PFILT = 0.02  # REECA1 Pref filter time constant, s (ANDES config tpfilt)
@@ -362,6 +364,31 @@ def _tsel(x, o, p, pe):
 N_ALG = 19
 
 
+#: signals of :func:`wecc_signal` (the measurement kind ``kernel.M_WECC``), plant base: terminal voltage, P, Q, the
+#: converter current's magnitude, the generator speed, the active and reactive current commands
+WSIG_V, WSIG_PE, WSIG_QE, WSIG_I, WSIG_WG, WSIG_IPCMD, WSIG_IQCMD = range(7)
+
+
+@njit
+def wecc_signal(x, o, p, va, wecc_a, j, sig, alg):
+    """Signal ``sig`` (WSIG_*) of plant ``j`` at state ``x`` and active-bus voltages ``va``; ``alg`` is scratch."""
+    vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, p)
+    if sig == WSIG_V:
+        return vm
+    if sig == WSIG_WG:
+        return x[o + WS_WG]
+    wecc_algebra(x, o, p, vm, vcomp, pline, qline, 1.0, alg)
+    if sig == WSIG_PE:
+        return alg[2]
+    if sig == WSIG_QE:
+        return alg[3]
+    if sig == WSIG_I:
+        return math.hypot(alg[0], alg[1])
+    if sig == WSIG_IPCMD:
+        return alg[4]
+    return alg[5]
+
+
 @njit
 def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     """Derivatives of the chain's continuous states (``dx[o:o + NWS]``); the memory slots get 0."""
@@ -378,7 +405,7 @@ def wecc_eval(x, o, p, vm, vcomp, pline, qline, f_pu, dx, alg):
     run = 1.0 - dip  # REECA1 blocks frozen during a dip
     tol = p[WP_KINK_TOL]
     # REGCA1
-    dip_ = (ipcmd - x[o + WS_IP]) / p[WP_TG]
+    dip_ = (ipcmd + p[WP_IP_OFFSET] - x[o + WS_IP]) / p[WP_TG]
     dip_ = min(dip_, p[WP_RRPWR])
     dx[o + WS_IP] = _aw(dip_, x[o + WS_IP], -9999.0, lvpl_limit(x[o + WS_VLV], p))
     diq = (iqcmd - x[o + WS_IQ]) / p[WP_TG]
@@ -599,9 +626,9 @@ def wecc_steady_state(
     p: np.ndarray, s0: complex, vt: complex, i_line: complex, v_line1: complex, where: str = "wecc"
 ) -> np.ndarray:
     """Initial state of the chain at injection ``s0`` = P + jQ (plant base) and terminal voltage ``vt``;
-    ``i_line`` is the measured branch's current leaving ``v_line1`` (its from-bus voltage). Sets the operating
-    point columns of ``p`` (Pe0, Qref0, Pref0, the plant's Vref and line set-points, wref0) and, as ANDES does,
-    raises Temax to the initial torque command when that exceeds it."""
+    ``i_line`` is the measured branch's current leaving ``v_line1`` (its from-bus voltage), system pu. Sets the
+    operating point columns of ``p`` (Pe0, Qref0, Pref0, the plant's Vref and line set-points, wref0) and, as
+    ANDES does, raises Temax to the initial torque command when that exceeds it."""
     vm = abs(vt)
     p0, q0 = s0.real, s0.imag
     lvg = float(lvg_gain(vm, p))
@@ -611,6 +638,9 @@ def wecc_steady_state(
         raise ValueError(f"{where}: terminal voltage {vm:.3f} pu is above Volim = {p[WP_VOLIM]}")
     x = np.zeros(NS_WECC)
     x[WS_IP] = p0 / vm / lvg
+    # ANDES's reading when the initial voltage is on LVG's ramp: REGCA1's command is REECA1's plus the constant
+    # Ipcmd0 / LVG0 - Ipcmd0, so that the converter starts in equilibrium (Ipout = Ipcmd0)
+    p[WP_IP_OFFSET] = p0 / vm / lvg - p0 / vm
     x[WS_IQ] = q0 / vm
     x[WS_VLV] = vm
     x[WS_EVF] = vm
@@ -625,7 +655,7 @@ def wecc_steady_state(
     x[WS_EQF] = (p[WP_QREF0]) / vm
     x[WS_EPRF] = p0
     x[WS_PORD] = p0
-    s_line = v_line1 * np.conj(i_line)
+    s_line = v_line1 * np.conj(i_line) / p[WP_SRATIO]  # plant base, as plant_inputs measures it
     vcomp = abs(vt - complex(p[WP_RC], p[WP_XC]) * i_line)
     p[WP_QLINE0] = s_line.imag
     p[WP_PLINE0] = s_line.real

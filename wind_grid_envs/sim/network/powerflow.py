@@ -69,8 +69,11 @@ def solve_power_flow(
     va = np.array(case["bus"]["a0_rad"], dtype=float)
     for i in range(len(gen)):
         k = pos[int(gen["bus"][i])]
-        kind[k] = 1 if gen["kind"][i] == "slack" else 2
         p_sched[k] += gen["p_pu"][i]
+        if gen["kind"][i] == "pq":  # a constant injection P + jQ (a converter plant at its set-points)
+            q_sched[k] += gen["q_pu"][i]
+            continue
+        kind[k] = 1 if gen["kind"][i] == "slack" else 2
         vm[k] = gen["v_pu"][i]
         if kind[k] == 1:
             va[k] = gen["angle_rad"][i]

@@ -207,32 +207,37 @@ class LinearModel:
 
 def input_names(system: System) -> list[str]:
     """Names of the supplementary inputs of ``system`` in :func:`linearise`'s order: every farm's Delta Q_ref,
-    then every STATCOM's Delta V_ref."""
-    return [f"dq_ref_W{i}" for i in system.dfig_ids] + [f"dv_ref_S{i}" for i in system.statcom_ids]
+    every WECC plant's Delta Q_ref (added to REECA1's Q reference), then every STATCOM's Delta V_ref."""
+    return ([f"dq_ref_W{i}" for i in system.dfig_ids] + [f"dq_ref_R{i}" for i in system.wecc_ids]
+            + [f"dv_ref_S{i}" for i in system.statcom_ids])  # fmt: skip
 
 
-def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.ndarray, zaa=None,
+def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.ndarray, wp: np.ndarray, zaa=None,
                         podp=None) -> np.ndarray:  # fmt: skip
     zaa = system._zaa0 if zaa is None else zaa
     podp = system.podp if podp is None else podp
-    a = pack_system(system, zaa, podp, dp, sp)
+    a = pack_system(system, zaa, podp, dp, sp, wp)
     dx, ok = kernel.eval_derivs(x, a.tab, a.fpar, a.cpar, a.ipar, system.va0.copy())
     if not ok:
         raise InitError("network solution failed")
     return dx
 
 
-def _perturbed_inputs(system: System, k: int, value: float) -> tuple[np.ndarray, np.ndarray]:
-    """Copies of the farm and STATCOM parameter rows with input ``k`` (of :func:`input_names`) at ``value``."""
-    nd = len(system.dfig_ids)
+def _perturbed_inputs(system: System, k: int, value: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Copies of the farm, STATCOM and WECC plant parameter rows with input ``k`` (of :func:`input_names`) at
+    ``value``: (dp, sp, wp)."""
+    nd, nw = len(system.dfig_ids), len(system.wecc_ids)
     dp = np.ascontiguousarray(system.dp.reshape(nd, -1) if nd else system.dp).copy()
     sp = np.ascontiguousarray(system.sp.reshape(len(system.statcom_ids), -1) if system.statcom_ids else system.sp)
     sp = sp.copy()
+    wp = np.array(system.wp, float)
     if k < nd:
         dp[k, DP_DQREF] = value
+    elif k < nd + nw:
+        wp[k - nd, wecc_model.WP_DQREF] = value
     else:
-        sp[k - nd, SP_DVREF] = value
-    return dp, sp
+        sp[k - nd - nw, SP_DVREF] = value
+    return dp, sp, wp
 
 
 def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
@@ -265,13 +270,14 @@ def output_matrices(system: System, spec, eps: float = 1e-6, events=(),
     sim.topo[0] = topology
     used = [int(i) for i in np.nonzero(system.state_mask)[0]]
     x0 = system.x0
-    dp0, sp0 = sim.dp.copy(), sim.sp.copy()
+    dp0, sp0, wp0 = sim.dp.copy(), sim.sp.copy(), sim.wp.copy()
 
-    def meas(x, dp=None, sp=None):
+    def meas(x, dp=None, sp=None, wp=None):
         sim.x[0] = x
         sim.va[0] = system.va0
         sim.dp[:] = dp0 if dp is None else dp
         sim.sp[:] = sp0 if sp is None else sp
+        sim.wp[:] = wp0 if wp is None else wp
         return sim.measure()[0].copy()
 
     y0 = meas(x0)
@@ -285,9 +291,9 @@ def output_matrices(system: System, spec, eps: float = 1e-6, events=(),
     names = input_names(system)
     d = np.empty((y0.shape[0], len(names)))
     for k in range(len(names)):
-        dpp, spp = _perturbed_inputs(system, k, eps)
-        dpm, spm = _perturbed_inputs(system, k, -eps)
-        d[:, k] = (meas(x0, dpp[None], spp[None]) - meas(x0, dpm[None], spm[None])) / (2 * eps)
+        dpp, spp, wpp = _perturbed_inputs(system, k, eps)
+        dpm, spm, wpm = _perturbed_inputs(system, k, -eps)
+        d[:, k] = (meas(x0, dpp[None], spp[None], wpp[None]) - meas(x0, dpm[None], spm[None], wpm[None])) / (2 * eps)
     return y0, c, d
 
 
