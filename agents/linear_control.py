@@ -420,6 +420,10 @@ def without_marginal_modes(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return sla.null_space(w0), p
 
 
+#: |eigenvalue| below which a mode of the projected plant counts as marginal (1/s)
+MARGINAL_TOL = 1e-6
+
+
 def lqr_design(lm, weights: np.ndarray, rho: float, dt: float, y_ref: np.ndarray | None = None) -> LQRDesign:
     """The discrete LQR of one network's linear model ``lm`` at interval ``dt`` (ZOH): stage cost
     (y_k - y_ref)' W (y_k - y_ref) + rho |u_k|^2 with W = diag(``weights``), the collapsed eq. (9)/(11) weights.
@@ -431,6 +435,15 @@ def lqr_design(lm, weights: np.ndarray, rho: float, dt: float, y_ref: np.ndarray
     q_basis, proj = without_marginal_modes(lm.a)
     t = q_basis.T @ proj
     ar, br, cr = t @ lm.a @ q_basis, t @ lm.b, lm.c @ q_basis
+    if np.any(np.abs(np.linalg.eigvals(ar)) < MARGINAL_TOL):  # a zero eigenvalue that is not semisimple
+        # inert states (zero rows of A and B: a WECC plant's PI at rest inside its deadband, whose output still
+        # moves the others) chain into the rotor-angle drift, a Jordan block the projection cannot remove: they
+        # stay at their operating point in the linear model, so they are dropped and get no feedback
+        keep = np.flatnonzero((np.abs(lm.a).sum(axis=1) > 0) | (np.abs(lm.b).sum(axis=1) > 0))
+        sel = np.eye(lm.a.shape[0])[keep]
+        q_basis, proj = without_marginal_modes(lm.a[np.ix_(keep, keep)])
+        t = q_basis.T @ proj @ sel
+        ar, br, cr = t @ lm.a @ sel.T @ q_basis, t @ lm.b, lm.c @ sel.T @ q_basis
     w = np.diag(np.asarray(weights, dtype=float))
     r = rho * np.eye(lm.b.shape[1])
     ad, bd = zoh(ar, br, dt)

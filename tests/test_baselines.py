@@ -194,8 +194,12 @@ def test_pod_agent_is_its_tustin_filter_in_the_envs_units():
         x = ad @ x + bd[:, 0] * y
         a = pod.step(obs)
         assert a[0] == 0.0 and a[1] == pytest.approx(expect, rel=1e-5, abs=1e-9)
+    env_of = {"two_area": "WindGrid/TwoArea-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0",
+              "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip
+    assert set(OBS_LAYOUT) == set(env_of)
     for kind, layout in OBS_LAYOUT.items():
-        c = gym.make("WindGrid/TwoArea-v0" if kind == "two_area" else "WindGrid/Zhangdong-v0").unwrapped.core
+        c = gym.make(env_of[kind]).unwrapped.core
+        assert c.kind == kind
         assert [layout[n] for n in c.sig_names] == [(3 * k, float(s)) for k, s in enumerate(c.scale)]
     assert REWARD_LAG_WEIGHTS == core.LAG_WEIGHTS and REWARD_ANGLE_WEIGHT == core.ANGLE_WEIGHT
 
