@@ -194,3 +194,14 @@ def test_two_area_wecc_episode_survives_the_scenario_fault_without_control():
         n += 1
     assert trunc and not term and n == 525
     assert abs(info["delta12_rad"] - info["ref"]["delta12_rad"]) < 0.05
+
+
+def test_wecc_vs_dfig_script_writes_the_figure_and_the_peaks(tmp_path):
+    from benchmarks.wecc_vs_dfig import main
+
+    rows = main(["--out", str(tmp_path), "--tf", "7"])
+    assert (tmp_path / "wecc_vs_dfig.png").stat().st_size > 10_000
+    assert (tmp_path / "wecc_vs_dfig.csv").read_text().count("\n") == 3
+    dfig, wecc = rows.values()
+    assert dfig["p_pre_mw"] == pytest.approx(wecc["p_pre_mw"], rel=1e-6)  # the same operating point
+    assert wecc["p_min_mw"] < 1e-6  # no active current below Lvpnt0 during the fault
