@@ -205,3 +205,16 @@ def test_wecc_vs_dfig_script_writes_the_figure_and_the_peaks(tmp_path):
     dfig, wecc = rows.values()
     assert dfig["p_pre_mw"] == pytest.approx(wecc["p_pre_mw"], rel=1e-6)  # the same operating point
     assert wecc["p_min_mw"] < 1e-6  # no active current below Lvpnt0 during the fault
+
+
+def test_spec_reading_variant_starts_at_its_own_operating_point():
+    """Variant ``spec``: the sheet's columns read on the generator's 900 MVA base with its Ht, Hg, Kshaft (case
+    notes): 0.78 pu of the plant base, w_ref = 0.984 from the WTTQA1 curve, the torque PI inside Temax = 1.2."""
+    s = build_system("kundur_wtdta1", variant="spec")
+    o = s.wecc_offset(0)
+    x, p = s.x0[o : o + W.NS_WECC], s.wp[0]
+    assert p[W.WP_SRATIO] == pytest.approx(9.0) and x[W.WS_IP] == pytest.approx(7.0 / 9.0, rel=1e-6)
+    assert x[W.WS_WG] == pytest.approx(0.86 + (7.0 / 9.0 - 0.6) * 0.7, rel=1e-9)
+    assert p[W.WP_TEMAX] == pytest.approx(1.2) and p[W.WP_KSHAFT] == pytest.approx(1.0)
+    assert p[W.WP_H2T] + p[W.WP_H2G] == pytest.approx(12.0)
+    assert np.max(np.abs(s.derivs(s.x0))) < 1e-8
