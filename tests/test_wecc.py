@@ -1,4 +1,4 @@
-"""The WECC generic type-3 wind chain (models/wecc.py, issue 15) against ANDES 2.0's kundur_wtdta1 (tests/data,
+"""The WECC generic type-3 wind chain (sim/models/wecc/, issue 15) against ANDES 2.0's kundur_wtdta1 (tests/data,
 copied from shared/reference/andes; summary.md section 8): the chain alone driven by ANDES's voltages, then the
 whole case closed loop, for the bus-8 fault and the shipped Line_8 toggle.
 

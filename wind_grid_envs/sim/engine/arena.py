@@ -54,7 +54,7 @@ BLOCKS = (
     ("zaa", "c", "network", 3),  # active-bus impedance matrix per network (n_topology, n_active, n_active)
     ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
     ("wecc_a", "i", "shared", 2),  # each WECC plant's active buses: terminal, measured branch's two ends (n, 3)
-    ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc.py NWP), plant base
+    ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc/indices.py NWP), plant base
 )
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``

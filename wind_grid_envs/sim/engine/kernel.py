@@ -740,7 +740,7 @@ def measure(x, va, topo, tab, fpar, cpar, ipar,
     branch a at its from end (M_PBRANCH_FROM) or its to end (M_PBRANCH_TO) if the branch is on; rotor-angle
     difference of machines a and b (M_ANGLE_DIFF, rad); farm a's signal b (M_FARM, farm base, see dfig_eval);
     STATCOM a's signal b (M_STATCOM); machine a's speed (M_SPEED); WECC plant a's signal b (M_WECC, plant base,
-    models/wecc.py WSIG_*). Several rows may add into one column (a tie).
+    models/wecc/chain.py WSIG_*). Several rows may add into one column (a tie).
     The network is solved at each system's current state first (``va`` is the warm start and is updated).
     """
     for bb in prange(x.shape[0]):

@@ -167,7 +167,7 @@ NPODP = PD_TIE0 + 4 * POD_MAX_TIE
 #: PODs' outputs enter the farms' and STATCOMs' references); a new family takes the next number
 F_MACHINE, F_POD, F_DFIG, F_STATCOM, F_WECC = range(5)
 N_FAMILIES = 5
-#: states per WECC type-3 plant (models/wecc.py NS_WECC: 26 continuous states and 6 discrete memory slots)
+#: states per WECC type-3 plant (models/wecc/indices.py: 26 continuous states and 6 discrete memory slots)
 NS_WECC = 32
 #: columns of the family table (one row per family, by number): devices, the first device's first state, states
 #: per device

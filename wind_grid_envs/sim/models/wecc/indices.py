@@ -1,23 +1,11 @@
 """The WECC type-3 chain's layout: its states, discrete memory slots and parameter columns (one row per plant,
-``wp``), shared by the seven block modules of :mod:`wind_grid_envs.sim.models.wecc`.
+``wp``), shared by the seven block modules of :mod:`wind_grid_envs.sim.models.wecc` (sources and units there).
 
-Sources: WECC Renewable Energy Modeling Task Force, "WECC Second Generation Wind Turbine Models" (Jan. 2014) and
-"Type 3 Generic Wind Turbine Generator Model for Phase II" (2012); the block diagrams are those of the PSS/E 34
-Model Library (REGCA1 Fig. "REGCA1", REECA1, REPCA1, WTDTA1, WTARA1, WTPTA1, WTTQA1). Where the specification leaves
-a choice open (the order of limits and freezes, the hold timers), this module follows the reading of ANDES 2.0,
-because ANDES is the reference the chain is validated against (``../shared/reference/andes`` summary section 8;
-every departure from the drawn blocks is noted at the block).
-
-Units: per unit on the plant's MVA base (``sn_mva``) and its terminal voltage; time in s; pitch in degrees (as the
-limits thmax = 30, dthmax = 5 are given). PSS/E signs: a positive reactive current injects Q.
-
-The chain is one device of the family: its 26 continuous states (``WS_*``) are followed by 6 discrete memory slots
-(``WM_*``: the hold timers' state and the held values), kept in the state vector with zero derivative and changed
-only by :func:`wecc_update` after each accepted step.
-
-Algebraic inputs of one evaluation: the terminal voltage phasor ``vt`` (its magnitude drives the converter
-logic), the compensated voltage ``vcomp`` and the measured branch's P, Q (REPCA1), the plant frequency ``f_pu``
-and the simulation time ``t`` (for the hold timers).
+The chain is one device of the engine's device table: its 26 continuous states (``WS_*``) are followed by 6
+discrete memory slots (``WM_*``: the hold timers' time left and the held values), kept in the state vector with
+zero derivative and changed only by :func:`.chain.wecc_update` after each accepted step. One evaluation's inputs
+are algebraic: the terminal voltage's magnitude, REPCA1's compensated voltage and branch P, Q
+(:func:`.repca1.plant_inputs`), the plant frequency.
 """
 
 from __future__ import annotations
