@@ -218,3 +218,17 @@ def test_spec_reading_variant_starts_at_its_own_operating_point():
     assert p[W.WP_TEMAX] == pytest.approx(1.2) and p[W.WP_KSHAFT] == pytest.approx(1.0)
     assert p[W.WP_H2T] + p[W.WP_H2G] == pytest.approx(12.0)
     assert np.max(np.abs(s.derivs(s.x0))) < 1e-8
+
+
+@pytest.mark.parametrize("agent", ["pi", "pod", "lqr"])
+def test_compare_runs_the_two_area_wecc_scenario(tmp_path, agent):
+    """``wind-grid-bench compare --scenarios two-area-wecc`` jobs (the engineer's baselines here; the online
+    learners run the same way): a result with the two-area metrics, the converter's current peak in place of the
+    rotor current's."""
+    from benchmarks.jobs import Job, run_job
+
+    res = run_job(Job(agent, "two-area-wecc", 0), tmp_path)
+    m = res["metrics"]
+    assert res["env_id"] == "WindGrid/TwoAreaWECC-v0" and res["kind"] == "two_area_wecc"
+    assert m["stable"] and np.isfinite(m["cost"]) and "i_conv_peak_pu" in m and "p12_peak_dev_pu" in m
+    assert (tmp_path / "results" / f"{res['key']}.json").exists()
