@@ -232,3 +232,33 @@ def test_compare_runs_the_two_area_wecc_scenario(tmp_path, agent):
     assert res["env_id"] == "WindGrid/TwoAreaWECC-v0" and res["kind"] == "two_area_wecc"
     assert m["stable"] and np.isfinite(m["cost"]) and "i_conv_peak_pu" in m and "p12_peak_dev_pu" in m
     assert (tmp_path / "results" / f"{res['key']}.json").exists()
+
+
+def test_chain_limits_freezes_and_holds_through_a_voltage_dip():
+    """The drawn logic, on the chain alone (kundur_wtdta1's data): a dip to 0.3 pu for 0.1 s, then 0.9 pu.
+    Below Lvpnt0 no active current (LVG) and the P order frozen (REECA1 in a dip); after the dip the Kqv
+    injection (20 x (1 - 0.9 - 0.02) = 1.6 pu) held for |Thld| = 2 s; Ipmax held at its pre-dip value for
+    Thld2 = 1 s, then following the reactive current (Q priority)."""
+    s = build_system("kundur_wtdta1")
+    o = s.wecc_offset(0)
+    va = s.network_solution(s.x0)
+    v4_0, v10_0 = va[s.wecc_a[0, 0]], va[s.wecc_a[0, 2]]
+    t = np.round(np.arange(0.0, 4.0, 0.001), 6)
+    mag = np.where(t < 1.0, 1.0, np.where(t < 1.1, 0.3, 0.9)) * abs(v4_0)
+    v4 = mag * np.exp(1j * np.angle(v4_0))
+    out = replay(s.wp[0], s.x0[o : o + W.NS_WECC], t, v4, v4, v4 - (v4_0 - v10_0))
+
+    def at(name, when):
+        return out[name][np.searchsorted(t, when)]
+
+    ipmax0 = np.sqrt(10.0**2 - 1.0609094**2)
+    assert at("Pe", 1.05) == 0.0 and at("Pe", 1.09) == 0.0
+    assert at("Pord", 1.09) == at("Pord", 1.01)  # frozen in the dip (from its first step: the input ramps in 1 ms)
+    assert at("Iqcmd", 2.0) > 1.0609 + 1.5  # the injection held after the dip (REPCA1 moves Q slowly meanwhile)
+    assert at("Iqcmd", 3.09) - at("Iqcmd", 3.11) == pytest.approx(1.6, abs=0.01)  # the hold ends at 1.1 + 2 s
+    # Ipmax held through Thld2 = 1 s at its value of the last step before the dip (the input ramps into the dip in
+    # 1 ms, so that value is within 2e-4 of the steady 9.9436), not the live sqrt(Imax^2 - Iqcmd^2) = 9.57
+    assert at("Ipcmd", 1.5) == at("Ipcmd", 1.9) == pytest.approx(ipmax0, abs=2e-4)
+    assert at("Ipcmd", 1.5) - np.sqrt(100.0 - at("Iqcmd", 1.5) ** 2) > 0.3
+    iq = at("Iqcmd", 2.5)
+    assert at("Ipcmd", 2.5) == pytest.approx(np.sqrt(100.0 - iq * iq), abs=1e-3)  # then Q priority
