@@ -46,3 +46,4 @@ WindGrid/TwoArea-v0: &scenario
   sde_sample_freq: 4
 WindGrid/TwoAreaWeak-v0: *scenario
 WindGrid/Zhangdong-v0: *scenario
+WindGrid/TwoAreaWECC-v0: *scenario  # Scenario I with the WECC plant: the same spaces and reward (issue 15)

@@ -41,3 +41,4 @@ WindGrid/TwoArea-v0: &scenario
   learning_starts: 1000
 WindGrid/TwoAreaWeak-v0: *scenario
 WindGrid/Zhangdong-v0: *scenario
+WindGrid/TwoAreaWECC-v0: *scenario  # Scenario I with the WECC plant: the same spaces and reward (issue 15)
