@@ -169,9 +169,7 @@ class ZhangdongTask:
         """(arena block, column) of the one action: the farm's Delta Q_ref."""
         return [(B_DP, DP_DQREF)]
 
-    @staticmethod
-    def farm_mva(s0) -> float:
-        return float(s0.dp[0, 0] * s0.case.base_mva)
+    farm_mva = staticmethod(TwoAreaTask.farm_mva)  # the DFIG farm's rating, as in the two-area task
 
     @staticmethod
     def measurement_plan(s0, has_statcom: bool) -> list[list[int]]:

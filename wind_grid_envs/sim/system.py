@@ -281,7 +281,7 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     tie = _tie_branches(case, pf)
     pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
     plants = wecc_model.plant_tables(case)
-    wecc_bus, wecc_line = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
+    wecc_bus, wecc_line, wecc_z = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
     active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
                            [b for ends in wecc_line for b in ends])  # fmt: skip
     active_bus = np.array(active, np.int64)
@@ -296,7 +296,8 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
                                                          tie)  # fmt: skip
     x0, names, mask = _with_pod_states(x0, names, mask, pod_ids, podp)
-    wecc_ids, wp, x0, names, mask = _with_wecc_plants(case, plants, pf, wecc_bus, wecc_line, x0, names, mask)
+    wecc_ids, wp, x0, names, mask = _with_wecc_plants(case, plants, pf, wecc_bus, wecc_line, wecc_z, x0, names,
+                                                     mask)  # fmt: skip
     wecc_a = np.array([[active.index(b), active.index(f), active.index(t)]
                        for b, (f, t) in zip(wecc_bus, wecc_line, strict=True)], np.int64).reshape(-1, 3)  # fmt: skip
     system = System(
@@ -444,21 +445,26 @@ def _with_pod_states(x0, names, mask, pod_ids, podp):
     return x0, names, mask
 
 
-def _wecc_buses(case: Case, plants, bus_pos, pf, nl_bus) -> tuple[list[int], list[tuple[int, int]]]:
-    """Bus positions of each WECC plant's terminal and of its REPCA1 branch's from and to ends."""
-    buses, line_ends = [], []
+def _wecc_buses(case: Case, plants, bus_pos, pf, nl_bus) -> tuple[list[int], list[tuple[int, int]], list[complex]]:
+    """Bus positions of each WECC plant's terminal and of its REPCA1 branch's from and to ends, and that branch's
+    series impedance r + jx (system pu, from its [line] or [transformer] row: REPCA1 measures through it)."""
+    buses, line_ends, z_lines = [], [], []
     for chain in plants:
         b = bus_pos[int(chain["regca1"]["bus"])]
         if b in nl_bus:
             raise CaseError(f"case {case.name!r}: REGCA1 {chain['regca1']['id']} shares bus "
                             f"{chain['regca1']['bus']} with a voltage-dependent load (not supported)")  # fmt: skip
-        k = pf.branches.index(str(chain["repca1"]["line"]))
+        name = str(chain["repca1"]["line"])
+        k = pf.branches.index(name)
+        tb = next(t for t in ("line", "transformer") if case.has(t) and name in {str(i) for i in case[t]["id"]})
+        row = case[tb].row(case[tb].index_of(name))
         buses.append(b)
         line_ends.append((int(pf.branches.f[k]), int(pf.branches.t[k])))
-    return buses, line_ends
+        z_lines.append(complex(row["r_pu"], row["x_pu"]))
+    return buses, line_ends, z_lines
 
 
-def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, x0, names, mask):
+def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, z_lines, x0, names, mask):
     """The WECC plants' parameters and states (after the PODs'): each at its generator's power-flow injection,
     the measured branch's current from its series impedance (as REPCA1 measures it)."""
     wp = np.zeros((len(plants), wecc_model.NWP))
@@ -466,10 +472,7 @@ def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, x0, names, ma
     for j, chain in enumerate(plants):
         rid = int(chain["regca1"]["id"])
         where = f"case {case.name!r}: WECC plant (REGCA1 {rid})"
-        k = pf.branches.index(str(chain["repca1"]["line"]))
-        tb = "line" if str(chain["repca1"]["line"]) in {str(x) for x in case["line"]["id"]} else "transformer"
-        row = case[tb].row(case[tb].index_of(chain["repca1"]["line"]))
-        z_line = complex(row["r_pu"], row["x_pu"])
+        z_line = z_lines[j]
         try:
             p = wecc_model.chain_parameters(chain, case.base_mva, z_line, where)
             b = wecc_bus[j]
@@ -480,7 +483,6 @@ def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, x0, names, ma
                                              i_line, v1, where)  # fmt: skip
         except ValueError as e:
             raise InitError(str(e)) from None
-        del k
         wp[j] = p
         ids.append(rid)
         x0 = np.concatenate([x0, x])

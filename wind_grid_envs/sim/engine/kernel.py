@@ -685,6 +685,7 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     buf = np.empty(BUF_LEN)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
+    # conv as _advance_one packs it; slots 7-9 (the PODs' arrays) are placeholders: solve_network reads 0-6, 10, 11
     conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
             np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a)  # fmt: skip
     for c in range(out.shape[1]):

@@ -231,11 +231,12 @@ TABLE_SCHEMAS["repca1"]["Xc"] = (FLOAT, 0.0, "any")
 
 
 def wecc_parameters(
-    tables: dict[str, dict[str, float]], drive_train: dict[str, float], line_z: complex, where: str = "wecc"
+    tables: dict[str, dict[str, float]], drive_train: dict[str, float], where: str = "wecc"
 ) -> np.ndarray:
     """Parameter row of one chain from its seven tables (``tables[model][column]``, plant base) and the drive
-    train's (H, Htfrac, Freq1, Dshaft, DAMP, w0: WTDTA1 as ANDES reads it). Blank REPCA1 Rc/Xc (NaN) take the
-    measured branch's impedance ``line_z`` (ANDES's reading: the compensated voltage is then the far end's)."""
+    train's (H, Htfrac, Freq1, Dshaft, DAMP, w0: WTDTA1 as ANDES reads it). The network interface (plant base
+    ratio, the measured branch, REPCA1's line-drop impedance when taken from the branch) is
+    :func:`chain_parameters`'."""
     p = np.zeros(NWP)
     for model, cols in PARAM_COLUMNS.items():
         row = tables.get(model)
@@ -246,10 +247,6 @@ def wecc_parameters(
             if val is None:
                 raise ValueError(f"{where}: {model} has no column {col!r}")
             p[k] = float(val)
-    if not np.isfinite(p[WP_RC]):  # a blank Rc/Xc (NaN, as in ANDES's tables): the measured branch's impedance
-        p[WP_RC] = line_z.real
-    if not np.isfinite(p[WP_XC]):
-        p[WP_XC] = line_z.imag
     p[WP_H2T], p[WP_H2G], p[WP_KSHAFT], p[WP_DSHAFT], p[WP_DAMP], p[WP_W0] = wtdta1.drive_train_parameters(drive_train)
     p[WP_FREEZE] = 1.0
     bad = [i for i in range(NWP) if not np.isfinite(p[i])]
@@ -364,7 +361,7 @@ def chain_parameters(chain: dict[str, dict], base_mva: float, line_z: complex, w
     if chain["repca1"]["Fflag"]:
         raise ValueError(f"{where}: REPCA1 Fflag = 1 (frequency control) needs a frequency measurement the "
                          "engine does not model yet")  # fmt: skip
-    p = wecc_parameters(tables, {c: chain["wtdta1"][c] for c in WTDTA1_COLUMNS}, line_z, where)
+    p = wecc_parameters(tables, {c: chain["wtdta1"][c] for c in WTDTA1_COLUMNS}, where)
     if chain["repca1"]["line_drop_from_branch"]:
         p[WP_RC], p[WP_XC] = line_z.real, line_z.imag
     p[WP_SRATIO] = float(chain["regca1"]["sn_mva"]) / base_mva

@@ -153,24 +153,30 @@ def reeca1_commands(x, o, p, vm, qe, qext, tol):
     imax = p[WP_IMAX]
     pord = x[o + WS_PORD]
     if p[WP_PQFLAG] == 0.0:  # Q priority
-        iqmax = min(vdl1, imax)
-        piv_ys = p[WP_KVP] * piv_u + x[o + WS_EPIV]
-        piv_y = hard_limit(piv_ys, -iqmax, iqmax, tol)
-        qsel = piv_y if p[WP_QFLAG] > 0.0 else x[o + WS_EQF]
-        iqcmd = hard_limit(qsel + iqinj, -iqmax, iqmax, tol)
-        ipmax_now = math.sqrt(max(imax * imax - iqcmd * iqcmd, 0.0))
-        ipmax = (1.0 - f_hld2) * ipmax_now + f_hld2 * x[o + WM_IPMAXH]
+        piv_track, iqcmd = _iq_command(x, o, p, piv_u, iqinj, min(vdl1, imax), tol)
+        ipmax = _ip_limit(x, o, math.sqrt(max(imax * imax - iqcmd * iqcmd, 0.0)), f_hld2)
         ipcmd = hard_limit(pord / vp, 0.0, ipmax, tol)
     else:  # P priority
-        ipmax_now = min(vdl2, imax)
-        ipmax = (1.0 - f_hld2) * ipmax_now + f_hld2 * x[o + WM_IPMAXH]
+        ipmax = _ip_limit(x, o, min(vdl2, imax), f_hld2)
         ipcmd = hard_limit(pord / vp, 0.0, ipmax, tol)
-        iqmax = math.sqrt(max(imax * imax - ipcmd * ipcmd, 0.0))
-        piv_ys = p[WP_KVP] * piv_u + x[o + WS_EPIV]
-        piv_y = hard_limit(piv_ys, -iqmax, iqmax, tol)
-        qsel = piv_y if p[WP_QFLAG] > 0.0 else x[o + WS_EQF]
-        iqcmd = hard_limit(qsel + iqinj, -iqmax, iqmax, tol)
-    return dip, pfsel / vp, piq_u, piq_ys - piq_y, piv_u, piv_ys - piv_y, iqcmd, ipmax, ipcmd
+        piv_track, iqcmd = _iq_command(x, o, p, piv_u, iqinj, math.sqrt(max(imax * imax - ipcmd * ipcmd, 0.0)), tol)
+    return dip, pfsel / vp, piq_u, piq_ys - piq_y, piv_u, piv_track, iqcmd, ipmax, ipcmd
+
+
+@njit
+def _iq_command(x, o, p, piv_u, iqinj, iqmax, tol):
+    """(PIV ys - y, Iqcmd) within +-``iqmax``: the V PI's output (QFLAG = 1) or the Q command filter, plus the
+    injection."""
+    piv_ys = p[WP_KVP] * piv_u + x[o + WS_EPIV]
+    piv_y = hard_limit(piv_ys, -iqmax, iqmax, tol)
+    qsel = piv_y if p[WP_QFLAG] > 0.0 else x[o + WS_EQF]
+    return piv_ys - piv_y, hard_limit(qsel + iqinj, -iqmax, iqmax, tol)
+
+
+@njit
+def _ip_limit(x, o, ipmax_now, f_hld2):
+    """Ipmax: the priority logic's limit, or the held one through the Thld2 extension."""
+    return (1.0 - f_hld2) * ipmax_now + f_hld2 * x[o + WM_IPMAXH]
 
 
 @njit
