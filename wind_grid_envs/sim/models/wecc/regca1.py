@@ -43,13 +43,32 @@ COLUMNS = {"Tg": WP_TG, "Rrpwr": WP_RRPWR, "Brkpt": WP_BRKPT, "Zerox": WP_ZEROX,
 
 
 @njit
-def lvg_gain(v, p):
-    """REGCA1 low-voltage active current management: 0 below Lvpnt0, linear to 1 at Lvpnt1."""
+def lvg_and_slope(v, p):
+    """REGCA1 low-voltage active current management: the gain (0 below Lvpnt0, linear to 1 at Lvpnt1) and its
+    slope d(gain)/dV."""
     if v <= p[WP_LVPNT0]:
-        return 0.0
+        return 0.0, 0.0
     if v <= p[WP_LVPNT1] - p[WP_KINK_TOL]:  # linearised on the flat side at V = Lvpnt1, as ANDES's Jacobian is
-        return (v - p[WP_LVPNT0]) / (p[WP_LVPNT1] - p[WP_LVPNT0])
-    return 1.0
+        return (v - p[WP_LVPNT0]) / (p[WP_LVPNT1] - p[WP_LVPNT0]), 1.0 / (p[WP_LVPNT1] - p[WP_LVPNT0])
+    return 1.0, 0.0
+
+
+@njit
+def lvg_gain(v, p):
+    """The LVG gain alone (:func:`lvg_and_slope`)."""
+    return lvg_and_slope(v, p)[0]
+
+
+@njit
+def iqout_and_slope(x, o, p, vm):
+    """REGCA1 reactive output current Iqout = Iq - HVG, HVG = max(Khv (V - Volim), 0) (high-voltage reactive
+    current management), Iqout >= Iolim, and its slope dIqout/dV."""
+    hv = p[WP_KHV] * (vm - p[WP_VOLIM])
+    iqo = x[o + WS_IQ] - (hv if hv > 0.0 else 0.0)
+    diqo = -p[WP_KHV] if hv > 0.0 else 0.0
+    if iqo < p[WP_IOLIM]:
+        return p[WP_IOLIM], 0.0
+    return iqo, diqo
 
 
 @njit
@@ -66,34 +85,22 @@ def lvpl_limit(vf, p):
 
 @njit
 def regca1_currents(x, o, p, vm):
-    """REGCA1 output currents (Ipout, Iqout) at terminal voltage magnitude ``vm``: Ipout = Ip LVG(V); Iqout =
-    Iq - HVG with HVG = clip(Khv (V - Volim), 0, inf) (high-voltage reactive current management), Iqout >= Iolim."""
-    ipout = x[o + WS_IP] * lvg_gain(vm, p)
-    hvg = max(p[WP_KHV] * (vm - p[WP_VOLIM]), 0.0)
-    iqout = max(x[o + WS_IQ] - hvg, p[WP_IOLIM])
-    return ipout, iqout
+    """REGCA1 output currents (Ipout, Iqout) at terminal voltage magnitude ``vm``: Ipout = Ip LVG(V), Iqout as
+    :func:`iqout_and_slope`."""
+    return x[o + WS_IP] * lvg_gain(vm, p), iqout_and_slope(x, o, p, vm)[0]
 
 
 @njit
 def wecc_current_jac(v, x, o, p):
     """Injected current (system pu) of the plant at terminal voltage ``v`` and its derivatives dI/dRe(V),
-    dI/dIm(V), for the network's Newton iteration: I = c(|V|) V/|V| with c = (Ipout - j Iqout) S_n/S_base."""
+    dI/dIm(V), for the network's Newton iteration: I = c(|V|) V/|V| with c = (Ipout - j Iqout) S_n/S_base, the
+    currents of :func:`regca1_currents`."""
     vm = abs(v)
     if vm < 1e-9:
         return 0j, 0j, 0j
     ip = x[o + WS_IP]
-    if vm <= p[WP_LVPNT0]:
-        lvg, dlvg = 0.0, 0.0
-    elif vm <= p[WP_LVPNT1] - p[WP_KINK_TOL]:
-        dlvg = 1.0 / (p[WP_LVPNT1] - p[WP_LVPNT0])
-        lvg = (vm - p[WP_LVPNT0]) * dlvg
-    else:
-        lvg, dlvg = 1.0, 0.0
-    hv = p[WP_KHV] * (vm - p[WP_VOLIM])
-    iqo = x[o + WS_IQ] - (hv if hv > 0.0 else 0.0)
-    diqo = -p[WP_KHV] if hv > 0.0 else 0.0
-    if iqo < p[WP_IOLIM]:
-        iqo, diqo = p[WP_IOLIM], 0.0
+    lvg, dlvg = lvg_and_slope(vm, p)
+    iqo, diqo = iqout_and_slope(x, o, p, vm)
     k = p[WP_SRATIO]
     c = complex(ip * lvg, -iqo) * k
     dc = complex(ip * dlvg, -diqo) * k
