@@ -40,8 +40,10 @@ def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a,
     nnl = nl_a.shape[0]
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
+    ng = gen_a.shape[0]
     conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), np.zeros((0, NWP)),
-            np.zeros((0, 3), np.int64))  # fmt: skip
+            np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 24)), np.zeros(ng),
+            np.zeros(0, np.int64), np.zeros((0, 4)), np.ones(ng))  # fmt: skip
     acc = 0.0
     for _ in range(n):
         if network_only:

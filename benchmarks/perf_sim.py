@@ -161,6 +161,64 @@ def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
     return {"us_per_20ms": us_inc, "x_andes": andes_ms * 1e3 / us_inc, "dw": dw, "dp_pct": dp}
 
 
+IEEE39_REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_ieee39_fault16_10ms.csv"
+#: issue 16: "ANDES took about 1.9 s per simulated second here" (ieee39_full, bus-16 fault, h = 2 ms)
+ANDES_IEEE39_QUOTED_MS_PER_SIM_S = 1900.0
+IEEE39_FAULT = [BusFault(16, 1.0, 1.1, r=0.0, x=1e-4)]
+
+
+def andes_ieee39_measure(repeat: int, tf: float = 3.0):
+    """ANDES 2.0 ieee39_full with the bus-16 fault (its shipped Toggler off), h = 2 ms: ms per simulated second
+    of ``TDS.run`` over ``tf`` s, best of ``repeat``. None if andes is not installed."""
+    try:
+        import andes
+    except ImportError:
+        return None
+    andes.config_logger(stream_level=40)
+    best = np.inf
+    for _ in range(repeat):
+        ss = andes.load(andes.get_case("ieee39/ieee39_full.xlsx"), setup=False, no_output=True, default_config=True)
+        ss.add("Fault", {"bus": 16, "tf": 1.0, "tc": 1.1, "rf": 0.0, "xf": 1e-4})
+        ss.setup()
+        ss.Toggler.u.v[:] = 0
+        ss.PFlow.run()
+        ss.TDS.config.tstep = 0.002
+        ss.TDS.config.tf = tf
+        ss.TDS.config.no_tqdm = 1
+        t = time.perf_counter()
+        ss.TDS.run(no_summary=True)
+        best = min(best, (time.perf_counter() - t) / tf * 1e3)
+    return best
+
+
+def ieee39_case(repeat: int, andes_ms_per_s: float) -> dict[str, float]:
+    """ieee39 (10 GENROU + IEEEX1 + TGOV1N + IEEEST, 10 BusFreq; issue 16) with the bus-16 fault at ANDES's
+    h = 2 ms: its ANDES agreement and the wall time of one 15 s call (best of ``repeat``), next to ANDES's ms per
+    simulated second (``andes_ms_per_s``)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the published xl > xd2 of the 39-bus data
+        system = build_system("ieee39")
+    ref = np.genfromtxt(IEEE39_REF, delimiter=",", names=True)
+    sim = Simulation(system, events=IEEE39_FAULT, h=0.002)
+    cols = sim.run(float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    dw = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in range(1, 11))
+    full = []
+    for _ in range(repeat):
+        sim.reset()
+        t = time.perf_counter()
+        sim.advance(15.0)
+        full.append(time.perf_counter() - t)
+    ms_s = min(full) / 15.0 * 1e3
+    print(
+        f"\nieee39 ({system.n_states} states), bus-16 fault, h = 2 ms: max |d omega| = {dw:.2e} pu vs ANDES; "
+        f"{ms_s:.2f} ms per simulated s ({andes_ms_per_s / ms_s:.0f}x ANDES's {andes_ms_per_s:.0f} ms), "
+        f"{1e3 / ms_s:.0f}x real time"
+    )
+    return {"ms_per_sim_s": ms_s, "x_andes": andes_ms_per_s / ms_s, "dw": dw}
+
+
 #: the step schedule measured by benchmarks/step_schedule.py (coarse multiple, window after each event in s)
 WIND_SCHEDULE = step_schedule.CHOSEN
 
@@ -254,6 +312,11 @@ def main(argv=None) -> list[tuple]:
     andes_w = andes_w if andes_w is not None else ANDES_WIND_QUOTED_MS_PER_20MS
     print(f"\nANDES 2.0 kundur_wtdta1 (WECC wind chain), h = 2 ms ({andes_w_label}): {andes_w:.2f} ms per 20 ms step")
     wecc = wecc_case(args.repeat, andes_w)
+    andes_39 = andes_ieee39_measure(max(1, args.repeat // 2))
+    andes_39_label = "measured now" if andes_39 is not None else "quoted (issue 16)"
+    andes_39 = andes_39 if andes_39 is not None else ANDES_IEEE39_QUOTED_MS_PER_SIM_S
+    print(f"\nANDES 2.0 ieee39_full, bus-16 fault, h = 2 ms ({andes_39_label}): {andes_39:.0f} ms per simulated s")
+    ieee39 = ieee39_case(args.repeat, andes_39)
     wind = wind_case(args.repeat, andes_w, big)
     u1, ub, s1, sb = wind[(1, "uniform")], wind[(big, "uniform")], wind[(1, "schedule")], wind[(big, "schedule")]
     print(
@@ -293,6 +356,12 @@ def main(argv=None) -> list[tuple]:
             f"kundur_wtdta1 (WECC chain), h = 2 ms, B = 1: us per 20 ms step (ANDES {andes_w_label})",
             f"{wecc['us_per_20ms']:.1f}",
             f"{wecc['x_andes']:.0f}x ANDES",
+            ">= 100x",
+        ),
+        (
+            f"ieee39, h = 2 ms, B = 1: ms per simulated s (ANDES {andes_39_label})",
+            f"{ieee39['ms_per_sim_s']:.2f}",
+            f"{ieee39['x_andes']:.0f}x ANDES",
             ">= 100x",
         ),
         (

@@ -88,7 +88,7 @@ def test_duplicate_ids_and_islands_are_refused(raw_book):
 def test_inconsistent_machine_reactances_are_refused(raw_book):
     raw = copy.deepcopy(raw_book)
     raw["genrou"]["rows"][0][_col(raw, "genrou", "xd1")] = 2.5  # x'd above xd
-    with pytest.raises(CaseError, match=r"genrou 1: needs xl < xd2 < xd1 < xd"):
+    with pytest.raises(CaseError, match=r"genrou 1: needs xd2 < xd1 < xd and xl < xd1"):
         build_system(parse_case(raw))
 
 

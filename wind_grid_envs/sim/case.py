@@ -17,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .models import busfreq as busfreq_family
 from .models import dfig as dfig_family
+from .models import ieeest as ieeest_family
 from .models import pod as pod_family
 from .models import statcom as statcom_family
 from .models import wecc as wecc_family
@@ -172,6 +174,13 @@ SCHEMA: dict[str, dict[str, tuple]] = {
     },
 }
 
+# IEEEX1 (IEEE 421.5 DC1A as PSS/E and ANDES 2.0): EXDC2's columns; TR = 0 and TB = 0 drop their blocks
+SCHEMA["ieeex1"] = SCHEMA["exdc2"] | {"TR": (_F, REQUIRED, "nonneg"), "TB": (_F, REQUIRED, "nonneg"),
+                                      "TC": (_F, 0.0, "nonneg")}  # fmt: skip
+# TGOV1N (ANDES 2.0): TGOV1 with P_ref summed after the droop gain, the same dynamics from a steady state
+SCHEMA["tgov1n"] = dict(SCHEMA["tgov1"])
+SCHEMA["ieeest"] = ieeest_family.TABLE_SCHEMA
+SCHEMA["busfreq"] = busfreq_family.TABLE_SCHEMA
 SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA
 SCHEMA["statcom"] = statcom_family.TABLE_SCHEMA
 
@@ -396,7 +405,7 @@ def _check_refs(case: Case) -> None:
             for i in range(len(tb)):
                 if tb["from_bus"][i] == tb["to_bus"][i]:
                     raise _err(n, f"table [{t}] row {i} ({tb['id'][i]}): from_bus equals to_bus")
-    for t in ("shunt", "load", "generator", "dfig", "statcom", "regca1"):
+    for t in ("shunt", "load", "generator", "dfig", "statcom", "regca1", "busfreq"):
         need_bus(t, "bus")
     for t, kind in (("dfig", "dfig_types"), ("statcom", "statcom_types")):
         if case.has(t):

@@ -21,7 +21,7 @@ import numpy as np
 
 from .case import CaseError, available_cases, load_case
 from .engine.simulation import DEFAULT_STEP_S, Simulation, SimulationError
-from .network.events import EventError, parse_fault_spec, parse_trip_spec
+from .network.events import EventError, parse_fault_spec, parse_gen_trip_spec, parse_trip_spec
 from .network.powerflow import PowerFlowError
 from .studies.modal import modal_analysis
 from .system import InitError, build_system
@@ -80,6 +80,7 @@ def _cmd_run(args) -> int:
     events = [parse_fault_spec(f) for f in args.fault]
     events += [parse_trip_spec(t) for t in args.trip]
     events += [parse_trip_spec(t, close=True) for t in args.reclose]
+    events += [parse_gen_trip_spec(g) for g in args.trip_gen]
     system = build_system(args.case, variant=args.variant)
     if args.scenario:
         events = system.scenario_events + events
@@ -191,6 +192,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--trip", action="append", default=[], metavar="LINE:T", help="open a branch; repeatable")
     sp.add_argument("--reclose", action="append", default=[], metavar="LINE:T", help="close a branch; repeatable")
+    sp.add_argument(
+        "--trip-gen",
+        action="append",
+        default=[],
+        metavar="MACHINE:T",
+        help="disconnect a synchronous machine (its id or GENROU_<id>, e.g. GENROU_3:1.0); repeatable",
+    )
     sp.add_argument("--scenario", action="store_true", help="apply the case file's own disturbance ([event] table)")
     sp.add_argument("--dq-ref", default=None, metavar="VALUE[@T,...]", help="wind-farm Delta Q_ref, pu of its rating")
     sp.add_argument("--dv-ref", default=None, metavar="VALUE[@T,...]", help="STATCOM Delta V_ref, pu")

@@ -16,6 +16,8 @@ import numpy as np
 from .case import Case, CaseError, load_case
 from .engine import kernel
 from .engine.arena import pack_system
+from .models import busfreq as busfreq_model
+from .models import ieeest as ieeest_model
 from .models import machines
 from .models import pod as pod_model
 from .models import wecc as wecc_model
@@ -35,7 +37,9 @@ from .models.layout import (
     DP_YRE,
     DS_PE,
     DS_QE,
+    F_BUSFREQ,
     F_DFIG,
+    F_IEEEST,
     F_POD,
     F_STATCOM,
     F_WECC,
@@ -49,6 +53,7 @@ from .models.layout import (
     NLP,
     NPODA,
     NPODP,
+    NS_BUSFREQ,
     NS_POD,
     PD_U0,
     POD_MAX_TIE,
@@ -126,6 +131,15 @@ class System:
     wecc_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     wp: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
     wecc_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    #: IEEEST stabilisers (:mod:`.models.ieeest`): case ids, integer maps (n, NIA: machine, MODE, active bus),
+    #: parameters (n, NIP)
+    ieeest_ids: list[int] = field(default_factory=list)
+    ieeest_a: np.ndarray = field(default_factory=lambda: np.zeros((0, ieeest_model.NIA), np.int64))
+    ieeestp: np.ndarray = field(default_factory=lambda: np.zeros((0, ieeest_model.NIP)))
+    #: BusFreq measurements (:mod:`.models.busfreq`): case ids, active-bus index, parameters (n, NBP)
+    busfreq_ids: list[int] = field(default_factory=list)
+    busfreq_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+    bfp: np.ndarray = field(default_factory=lambda: np.zeros((0, busfreq_model.NBP)))
 
     def pod_params(self, branch_on: np.ndarray) -> np.ndarray:
         """The POD parameters (n_pod, NPODP) in a network with branch statuses ``branch_on`` (a circuit that is
@@ -144,7 +158,7 @@ class System:
         """The family table (:func:`.models.layout.family_table`): each device family's count, first state and
         states per device."""
         return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids),
-                            len(self.wecc_ids))  # fmt: skip
+                            len(self.wecc_ids), len(self.ieeest_ids), len(self.busfreq_ids))  # fmt: skip
 
     def dfig_offset(self, j: int) -> int:
         return int(first_state(self.fam, F_DFIG, j))
@@ -158,13 +172,24 @@ class System:
     def wecc_offset(self, j: int) -> int:
         return int(first_state(self.fam, F_WECC, j))
 
+    def ieeest_offset(self, j: int) -> int:
+        return int(first_state(self.fam, F_IEEEST, j))
+
+    def busfreq_offset(self, j: int) -> int:
+        return int(first_state(self.fam, F_BUSFREQ, j))
+
     @property
     def n_states(self) -> int:
         return self.x0.shape[0]
 
-    def y_with(self, faults: Sequence, branch_on: np.ndarray) -> np.ndarray:
-        """Dynamic admittance matrix for a topology: branch statuses and fault shunts applied."""
+    def y_with(self, faults: Sequence, branch_on: np.ndarray, gen_on: np.ndarray | None = None) -> np.ndarray:
+        """Dynamic admittance matrix for a topology: branch statuses, fault shunts and tripped machines (their
+        Norton admittance out) applied."""
         y = self.y_base.copy()
+        if gen_on is not None:
+            for k in np.nonzero(~np.asarray(gen_on, bool))[0]:
+                b = self.machine_bus[k]
+                y[b, b] -= machines.machine_y(int(k), self.mtype[k], self.mp)
         br = self.branches
         for k in range(len(br)):
             if br.in_service[k] and not branch_on[k]:
@@ -232,10 +257,11 @@ class System:
 
     def topology_matrices(self, events: Sequence) -> tuple:
         """(times, topo_after, Zaa list, Z[:, active] list) for an event list."""
-        times, after, topos = compile_events(events, self.bus_pos, self.branches.ids, self.branches.in_service)
+        times, after, topos = compile_events(events, self.bus_pos, self.branches.ids, self.branches.in_service,
+                                             self.machine_ids)  # fmt: skip
         zaa, zba = [], []
-        for faults, on in topos:
-            y = self.y_with(faults, on)
+        for faults, on, gen_on in topos:
+            y = self.y_with(faults, on, gen_on)
             try:
                 z = np.linalg.inv(y)
             except np.linalg.LinAlgError:
@@ -282,8 +308,12 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
     plants = wecc_model.plant_tables(case)
     wecc_bus, wecc_line, wecc_z = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
+    sn_mva = {int(r[0]): float(r[2]["sn_mva"]) for r in ms.rows}
+    ieeest_ids, ieeest_a, ieeestp = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva, bus_pos)
+    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bus_pos, pf.v)
     active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
-                           [b for ends in wecc_line for b in ends])  # fmt: skip
+                           [b for ends in wecc_line for b in ends] + [int(b) for b in ieeest_a[:, 2]] +
+                           busfreq_bus)  # fmt: skip
     active_bus = np.array(active, np.int64)
     gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
                                    for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
@@ -298,6 +328,10 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     x0, names, mask = _with_pod_states(x0, names, mask, pod_ids, podp)
     wecc_ids, wp, x0, names, mask = _with_wecc_plants(case, plants, pf, wecc_bus, wecc_line, wecc_z, x0, names,
                                                      mask)  # fmt: skip
+    ieeest_a[:, ieeest_model.IA_BUS] = [active.index(int(b)) for b in ieeest_a[:, ieeest_model.IA_BUS]]
+    busfreq_a = np.array([active.index(b) for b in busfreq_bus], np.int64)
+    x0, names, mask = _with_ieeest_busfreq(x0, names, mask, ms, pf, active, ieeest_ids, ieeest_a, ieeestp, busfreq_ids,
+                                           bfp)  # fmt: skip
     wecc_a = np.array([[active.index(b), active.index(f), active.index(t)]
                        for b, (f, t) in zip(wecc_bus, wecc_line, strict=True)], np.int64).reshape(-1, 3)  # fmt: skip
     system = System(
@@ -342,6 +376,12 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         wecc_a,
         wp,
         np.array(wecc_bus, np.int64),
+        ieeest_ids,
+        ieeest_a,
+        ieeestp,
+        busfreq_ids,
+        busfreq_a,
+        bfp,
     )
     _, _, zaa, _ = system.topology_matrices([])
     system._zaa0 = zaa[0]
@@ -489,6 +529,37 @@ def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, z_lines, x0, 
         names += [f"{n}_R{rid}" for n in wecc_model.STATE_NAMES]
         mask = np.concatenate([mask, wecc_model.STATE_MASK])
     return ids, wp, x0, names, mask
+
+
+def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids, ieeest_a, ieeestp, busfreq_ids,
+                         bfp):  # fmt: skip
+    """The IEEEST stabilisers' states (after the WECC plants'), at their inputs' steady-state values, then the
+    BusFreq measurements' (zero). A PSS whose steady-state output is not zero (a lag in place of the washout)
+    has it taken off its exciter's reference, so the machine's operating point holds."""
+    from .models.layout import EP_VREF, MP_TM0
+
+    for j, pid in enumerate(ieeest_ids):
+        k, mode, ab = (int(v) for v in ieeest_a[j])
+        ipj = ieeestp[j]
+        ipj[ieeest_model.IP_TM0] = ms.mp[k, MP_TM0]
+        if mode == ieeest_model.MODE_TE:
+            u0 = ms.mp[k, MP_TM0] * ipj[ieeest_model.IP_SNSB]  # te = tm at the steady state
+        elif mode == ieeest_model.MODE_V:
+            u0 = float(abs(pf.v[active[ab]]))
+        else:
+            u0 = 0.0
+        xs, used = ieeest_model.ieeest_steady_state(ipj, u0)
+        if not ipj[ieeest_model.IP_WOK]:
+            vs0 = min(max(xs[ieeest_model.IS_WO], ipj[ieeest_model.IP_LSMIN]), ipj[ieeest_model.IP_LSMAX])
+            ms.ep[k, EP_VREF] -= vs0
+        x0 = np.concatenate([x0, xs])
+        names += [f"{n}_PSS{pid}" for n in ieeest_model.STATE_NAMES]
+        mask = np.concatenate([mask, used])
+    for j, fid in enumerate(busfreq_ids):
+        x0 = np.concatenate([x0, np.zeros(NS_BUSFREQ)])
+        names += [f"{n}_F{fid}" for n in busfreq_model.STATE_NAMES]
+        mask = np.concatenate([mask, busfreq_model.busfreq_state_mask(bfp[j])])
+    return x0, names, mask
 
 
 def _check_equilibrium(case: Case, system: System) -> None:

@@ -26,7 +26,8 @@ from ..jit import njit, njit_inline
 
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
 (B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
- B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP) = range(22)  # fmt: skip
+ B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP,
+ B_BUSFREQ_A, B_BFP, B_GEN_ON) = range(27)  # fmt: skip
 
 #: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
 #: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
@@ -55,6 +56,11 @@ BLOCKS = (
     ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
     ("wecc_a", "i", "shared", 2),  # each WECC plant's active buses: terminal, measured branch's two ends (n, 3)
     ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc/indices.py NWP), plant base
+    ("ieeest_a", "i", "shared", 2),  # each IEEEST's machine, MODE and active bus (n, models/ieeest.py NIA)
+    ("ieeestp", "f", "system", 2),  # IEEEST parameters (n, models/ieeest.py NIP)
+    ("busfreq_a", "i", "shared", 1),  # each BusFreq's active-bus position
+    ("bfp", "f", "system", 2),  # BusFreq parameters (n, models/busfreq.py NBP)
+    ("gen_on", "f", "network", 2),  # per network, each machine 1.0 (connected) or 0.0 (tripped) (n_topology, ng)
 )
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``
@@ -151,8 +157,9 @@ def view3(tab, arr, k, b):
 @njit_inline
 def system_views(tab, fpar, cpar, ipar, b):
     """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
-    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp); the first eleven in the order ``kernel.rk4_step``
-    takes them, podp, zaa and zba with the network as first index."""
+    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_on); the
+    first eleven in the order ``kernel.rk4_step`` takes them, podp, zaa, zba and gen_on with the network as first
+    index."""
     return (
         view1(tab, ipar, B_MTYPE, b), view1(tab, ipar, B_ETYPE, b), view1(tab, ipar, B_PTYPE, b),
         view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b),
@@ -161,7 +168,8 @@ def system_views(tab, fpar, cpar, ipar, b):
         view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b), view1(tab, ipar, B_STAT_A, b),
         view2(tab, ipar, B_POD_A, b), view2(tab, ipar, B_FAM, b), view3(tab, fpar, B_PODP, b),
         view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b), view2(tab, ipar, B_WECC_A, b),
-        view2(tab, fpar, B_WP, b),
+        view2(tab, fpar, B_WP, b), view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b),
+        view1(tab, ipar, B_BUSFREQ_A, b), view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b),
     )  # fmt: skip
 
 
@@ -182,4 +190,5 @@ def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None
     one["podp"] = np.asarray(podp)[None, None]
     one["zaa"] = np.asarray(zaa)[None, None]
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels
+    one["gen_on"] = np.ones((1, 1, len(system.machine_ids)))
     return pack(one, 1)[0]

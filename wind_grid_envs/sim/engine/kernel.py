@@ -31,11 +31,15 @@ import numpy as np
 from numba import prange
 
 from ..jit import njit, njit_parallel
+from ..models.busfreq import busfreq_eval
 from ..models.controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
 from ..models.dfig import dfig_clamp, dfig_eval
+from ..models.ieeest import IA_BUS, IA_MACHINE, IA_MODE, MODE_PACC, MODE_TE, ieeest_eval, ieeest_input
 from ..models.layout import (
     D_WG,
+    F_BUSFREQ,
     F_DFIG,
+    F_IEEEST,
     F_MACHINE,
     F_POD,
     F_STATCOM,
@@ -48,7 +52,9 @@ from ..models.layout import (
     MT_GENCLS,
     MT_GENROU,
     NDS,
+    NS_BUSFREQ,
     NS_DFIG,
+    NS_IEEEST,
     NS_MACH,
     NS_POD,
     NS_STAT,
@@ -59,6 +65,7 @@ from ..models.layout import (
     PD_U0,
     PO_FARM_DQ,
     PO_STATCOM_DV,
+    PT_IEEEST,
     S_DELTA,
     S_E1D,
     S_E1Q,
@@ -82,6 +89,7 @@ from .arena import (
     B_DP,
     B_FAM,
     B_GEN_A,
+    B_GEN_ON,
     B_MP,
     B_MTYPE,
     B_NL_A,
@@ -131,10 +139,33 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     dp, sp, dfig_a, stat_a, fam = conv[0], conv[1], conv[2], conv[3], conv[6]
     pod_a, podp, y_pod = conv[7], conv[8], conv[9]
     o_dfig = fam[F_DFIG, FT_STATE0]
+    ieeest_a, ieeestp, y_pss = conv[12], conv[13], conv[14]
+    o0 = fam[F_IEEEST, FT_STATE0]
+    for j in range(ieeest_a.shape[0]):  # before the machines: a PSS's output enters its machine's exciter
+        k = ieeest_a[j, IA_MACHINE]
+        om = k * NS_MACH
+        mode = ieeest_a[j, IA_MODE]
+        te = 0.0
+        tm = 0.0
+        if mode == MODE_TE:  # the electrical torque does not depend on the field voltage
+            genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
+            te = buf[4]
+        elif mode == MODE_PACC:
+            tm = mech_torque(x, om, k, mp, gtype[k], gp)
+        vmag = abs(va[ieeest_a[j, IA_BUS]])
+        u = ieeest_input(x, om, mode, te, tm, vmag, ieeestp[j])
+        y_pss[k] = ieeest_eval(x, o0 + j * NS_IEEEST, ieeestp[j], u, vmag, dx)
+    gen_on = conv[17]
     for k in range(ng):  # the machines: the table's first family, its first state 0 (layout.family_table)
         o = k * NS_MACH
+        if gen_on[k] == 0.0:  # tripped: off the network, its states and its controls' frozen (ANDES u = 0)
+            for s in range(NS_MACH):
+                dx[o + s] = 0.0
+            continue
         vt = va[gen_a[k]]
         vs = pss_output(x, o, k, ptype[k], pp)
+        if ptype[k] == PT_IEEEST:
+            vs = y_pss[k]
         vf = field_voltage(x, o, k, mp, etype[k], ep, vs)
         genrou_eval(x, o, k, mtype[k], mp, vt, vf, trig[k], trig[ng + k], buf)
         tm = mech_torque(x, o, k, mp, gtype[k], gp)
@@ -164,6 +195,10 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     for j in range(wecc_a.shape[0]):
         vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
         wecc_eval(x, o0 + j * NS_WECC, wp[j], vm, vcomp, pline, qline, 1.0, dx, buf)
+    busfreq_a, bfp = conv[15], conv[16]
+    o0 = fam[F_BUSFREQ, FT_STATE0]
+    for j in range(busfreq_a.shape[0]):  # a measurement: it feeds no device
+        busfreq_eval(x, o0 + j * NS_BUSFREQ, bfp[j], va[busfreq_a[j]], dx)
     return ok
 
 
@@ -283,19 +318,21 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
 
 
 @njit
-def _health(x, fam, ang_limit):
-    """ST_OK, or why the system must stop: a non-finite state, the machines' angle spread beyond ``ang_limit``
-    (rad), a farm's generator speed out of [0.3, 2] pu."""
+def _health(x, fam, ang_limit, gen_on):
+    """ST_OK, or why the system must stop: a non-finite state, the connected machines' angle spread beyond
+    ``ang_limit`` (rad; ``gen_on``: 0.0 for a tripped machine), a farm's generator speed out of [0.3, 2] pu."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return ST_NONFINITE
     lo = 1e300
     hi = -1e300
-    ng = fam[F_MACHINE, FT_COUNT]
-    for k in range(ng):
-        d = x[first_state(fam, F_MACHINE, k) + S_DELTA]
-        lo = min(lo, d)
-        hi = max(hi, d)
+    ng = 0
+    for k in range(fam[F_MACHINE, FT_COUNT]):
+        if gen_on[k] != 0.0:
+            d = x[first_state(fam, F_MACHINE, k) + S_DELTA]
+            lo = min(lo, d)
+            hi = max(hi, d)
+            ng += 1
     if ng > 1 and hi - lo > ang_limit:
         return ST_LOST_SYNC
     for j in range(fam[F_DFIG, FT_COUNT]):
@@ -398,7 +435,8 @@ def _advance_one(
     ang_limit,
 ):
     (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb, dpb, spb, dfig_a, stat_a, pod_a, fam, podpb,
-     zaab, _, wecc_a, wpb) = system_views(tab, fpar, cpar, ipar, b)  # fmt: skip
+     zaab, _, wecc_a, wpb, ieeest_a, ieeestpb, busfreq_a, bfpb, gen_onb) = system_views(tab, fpar, cpar, ipar,
+                                                                                       b)  # fmt: skip
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -418,7 +456,9 @@ def _advance_one(
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
-    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a)
+    y_pss = np.zeros(gen_a.shape[0])
+    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a, ieeestpb,
+            y_pss, busfreq_a, bfpb, gen_onb[topo[b]])  # fmt: skip
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
@@ -443,7 +483,8 @@ def _advance_one(
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
-        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a)  # network in force
+        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
+                ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]])  # the network in force  # fmt: skip
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -457,7 +498,7 @@ def _advance_one(
             status[b] = ST_NETWORK
             t_fail[b] = tn
             break
-        st = _health(xb, fam, ang_limit)
+        st = _health(xb, fam, ang_limit, gen_onb[topo[b]])
         if st != ST_OK:
             status[b] = st
             t_fail[b] = tn
@@ -604,7 +645,7 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
     checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
     (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp, sp, dfig_a, stat_a, pod_a, fam, podps, zaas,
-     _, wecc_a, wp) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
+     _, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_ons) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
     podp, zaa = podps[0], zaas[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
@@ -613,7 +654,8 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     nnl = n_nonlinear(nl_a, wecc_a)
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a)
+    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a, ieeest_a,
+            ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0])  # fmt: skip
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
@@ -638,6 +680,31 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va):
         out[k, 4] = buf[0]
         out[k, 5] = buf[1]
     return out
+
+
+@njit
+def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieeestp, busfreq_a, bfp):
+    """Each IEEEST's input and output [u, Vs] (n_ieeest, 2) and each BusFreq's frequency f = 1 + df (pu) at state
+    ``x`` with active-bus voltages ``va`` (a tripped machine's PSS is not told apart)."""
+    ng = gen_a.shape[0]
+    out_p = np.empty((ieeest_a.shape[0], 2))
+    out_f = np.empty(busfreq_a.shape[0])
+    buf = np.empty(BUF_LEN)
+    trig = np.empty(2 * ng)
+    fill_trig(x, ng, trig)
+    nodx = np.empty(0)
+    for j in range(ieeest_a.shape[0]):
+        k = ieeest_a[j, IA_MACHINE]
+        om = k * NS_MACH
+        genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
+        vmag = abs(va[ieeest_a[j, IA_BUS]])
+        u = ieeest_input(x, om, ieeest_a[j, IA_MODE], buf[4], mech_torque(x, om, k, mp, gtype[k], gp), vmag,
+                         ieeestp[j])  # fmt: skip
+        out_p[j, 0] = u
+        out_p[j, 1] = ieeest_eval(x, first_state(fam, F_IEEEST, j), ieeestp[j], u, vmag, nodx)
+    for j in range(busfreq_a.shape[0]):
+        out_f[j] = 1.0 + busfreq_eval(x, first_state(fam, F_BUSFREQ, j), bfp[j], va[busfreq_a[j]], nodx)
+    return out_p, out_f
 
 
 @njit
@@ -685,12 +752,14 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     buf = np.empty(BUF_LEN)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
-    # conv as _advance_one packs it; slots 7-9 (the PODs' arrays) are placeholders: solve_network reads 0-6, 10, 11
+    # conv as _advance_one packs it; slots 7-9 and 12-16 (the PODs', IEEESTs' and BusFreqs' arrays) are placeholders:
+    # solve_network reads 0-6, 10, 11 and 17
+    tp = topo[bb]
     conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
-            np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a)  # fmt: skip
+            np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a, nl_a, nlpb, nodx, nl_a,
+            nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp])  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
-    tp = topo[bb]
     fill_trig(x[bb], ng, trig)
     solve_network(x[bb], mtype, mpb, gen_a, zaab[tp], nl_a, nlpb, va[bb], ia, trig, conv)
     for r in range(spec.shape[0]):

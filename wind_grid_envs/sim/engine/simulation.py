@@ -66,6 +66,8 @@ STRUCTURE = (
     ("dfig_a", "wind farms"),
     ("stat_a", "STATCOMs"),
     ("pod_a", "POD devices"),
+    ("ieeest_a", "IEEEST stabilisers"),
+    ("busfreq_a", "BusFreq measurements"),
     ("n_bus", "number of buses"),
 )
 
@@ -134,6 +136,8 @@ class Trajectory:
                 s.gen_a,
                 self.va[b, i],
             )
+            off = s.gen_on[b, self.topo[b, i]] == 0.0
+            out[i, off, 0], out[i, off, 1], out[i, off, 4], out[i, off, 5] = 0.0, 0.0, 0.0, 0.0  # tripped
         return out
 
     def columns(self, b: int = 0) -> dict[str, np.ndarray]:
@@ -187,6 +191,29 @@ class Trajectory:
             cols.update(self.device_columns(b))
         if sys0.wecc_ids:
             cols.update(self.wecc_columns(b))
+        if sys0.ieeest_ids or sys0.busfreq_ids:
+            cols.update(self.control_columns(b))
+        return cols
+
+    def control_columns(self, b: int = 0) -> dict[str, np.ndarray]:
+        """Each IEEEST's input and output (``sig_IEEEST<id>``, ``vsout_IEEEST<id>``, pu) and each BusFreq's
+        measured frequency (``f_BusFreq_B<bus>``, pu), as ANDES's reference files name them."""
+        s = self.sim
+        sys0 = s.systems[b]
+        n = int(self.n_valid[b])
+        sig = np.empty((n, len(sys0.ieeest_ids), 2))
+        f = np.empty((n, len(sys0.busfreq_ids)))
+        for i in range(n):
+            sig[i], f[i] = kernel.pss_busfreq_signals(self.x[b, i], s.mtype, s.gtype, s.mp[b], s.gp[b], s.gen_a,
+                                                      s.fam, self.va[b, i], s.ieeest_a, s.ieeestp[b], s.busfreq_a,
+                                                      s.bfp[b])  # fmt: skip
+        cols = {}
+        for j, pid in enumerate(sys0.ieeest_ids):
+            cols[f"sig_IEEEST{pid}"] = sig[:, j, 0]
+            cols[f"vsout_IEEEST{pid}"] = sig[:, j, 1]
+        for j in range(len(sys0.busfreq_ids)):
+            bus = sys0.bus_ids[sys0.active_bus[sys0.busfreq_a[j]]]
+            cols[f"f_BusFreq_B{bus}"] = f[:, j]
         return cols
 
     def wecc_columns(self, b: int = 0) -> dict[str, np.ndarray]:
@@ -404,6 +431,7 @@ class Simulation:
         self.ev_n = np.zeros(self.B, np.int64)
         self.branch_on = []
         self.podp = np.zeros((self.B, nt) + self.systems[0].podp.shape)
+        self.gen_on = np.ones((self.B, nt, len(self.systems[0].machine_ids)))  # 0: a tripped machine
         for b, (times, after, zaa, zba) in enumerate(compiled):
             for i in range(nt):
                 self.zaa[b, i] = zaa[min(i, len(zaa) - 1)]
@@ -416,6 +444,8 @@ class Simulation:
             self.branch_on.append(np.vstack([on, np.repeat(on[-1:], nt - len(on), axis=0)]))
             for i in range(nt):
                 self.podp[b, i] = self.systems[b].pod_params(self.branch_on[b][i])
+            gon = np.array([t[2] for t in topos], float)
+            self.gen_on[b] = np.vstack([gon, np.repeat(gon[-1:], nt - len(gon), axis=0)])
         self.events = per
         self._pack()
 
@@ -509,6 +539,8 @@ class Simulation:
         self.branch_on[b] = np.vstack([on, np.repeat(on[-1:], nt - len(on), axis=0)])
         for i in range(nt):
             self.podp[b, i] = system.pod_params(self.branch_on[b][i])
+        gon = np.array([tp[2] for tp in topos], float)
+        self.gen_on[b] = np.vstack([gon, np.repeat(gon[-1:], nt - len(gon), axis=0)])
         if getattr(self, "_br_on", None) is not None:
             self._br_on[b] = self.branch_on[b]
         self.events[b] = list(events)
@@ -700,4 +732,5 @@ class Simulation:
 def _topologies(system: System, events):
     from ..network.events import compile_events
 
-    return compile_events(events, system.bus_pos, system.branches.ids, system.branches.in_service)
+    return compile_events(events, system.bus_pos, system.branches.ids, system.branches.in_service,
+                          system.machine_ids)  # fmt: skip

@@ -2,6 +2,11 @@
 TGOV1. Time constants enter as their precomputed reciprocals (see synchronous.derive_parameters).
 
 * EXDC2 (IEEE 421.5-1992 DC2A as PSS/E/ANDES implement it, with the field voltage multiplied by speed).
+* IEEEX1 (IEEE 421.5-1992 DC1A, the PSS/E IEEEX1 form; ANDES 2.0 ``IEEEX1``): EXDC2's blocks with the field
+  voltage vp (no speed factor) and the regulator limits VRMIN <= VR <= VRMAX. (ANDES 2.0 declares VRMAX Vt and
+  VRMIN Vt, but its anti-windup lag keeps the limits it was built with: on the 39-bus fault its VR reaches 5.0 =
+  VRMAX of G6 at Vt = 0.59. The plain limits are DC1A's and what ANDES computes.) A zero TR drops the sensing
+  lag (LS_y = Vt) and a zero TB the lead-lag (its output is its input), as ANDES reads zero time constants.
 * ST_TGR: Kundur (1994) Example 12.6 / Fig. 12.13:
   Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
 * Kundur PSS: Vs = KSTAB * sTW/(1+sTW) * (1+sT1)/(1+sT2) * (1+sT3)/(1+sT4) * dw, clamped (Kundur Example 12.6).
@@ -26,6 +31,7 @@ from .layout import (
     EP_VRMAX,
     EP_VRMIN,
     ET_EXDC2,
+    ET_IEEEX1,
     ET_ST_TGR,
     GP_DT,
     GP_IR,
@@ -87,9 +93,11 @@ def pss_output(x, o, k, ptype, pp):
 
 @njit
 def field_voltage(x, o, k, mp, etype, ep, vs):
-    """Field voltage vf seen by the machine (EXDC2: omega * vp; ST_TGR: clamp(KA * lead-lag output))."""
+    """Field voltage vf seen by the machine (EXDC2: omega * vp; IEEEX1: vp; ST_TGR: clamp(KA * lead-lag output))."""
     if etype == ET_EXDC2:
         return x[o + S_OMEGA] * x[o + S_EXDC2_VP]
+    if etype == ET_IEEEX1:
+        return x[o + S_EXDC2_VP]
     if etype == ET_ST_TGR:
         vin = ep[k, EP_VREF] - x[o + S_ST_VM] + vs
         y = ep[k, EP_LLR] * (vin - x[o + S_ST_LL]) + x[o + S_ST_LL]
@@ -110,13 +118,13 @@ def mech_torque(x, o, k, mp, gtype, gp):
 @njit
 def control_derivs(x, o, k, dx, vmag, etype, ep, ptype, pp, gtype, gp, vs):
     """Derivatives of the exciter, PSS and governor states of one machine."""
-    if etype == ET_EXDC2:
+    if etype == ET_EXDC2 or etype == ET_IEEEX1:
         vp = x[o + S_EXDC2_VP]
-        ls = x[o + S_EXDC2_LS]
+        ls = x[o + S_EXDC2_LS] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no sensing lag
         w_y = ep[k, EP_KF1TF1] * (vp - x[o + S_EXDC2_W])
         vi = ep[k, EP_VREF] - ls - w_y + vs
         ll_x = x[o + S_EXDC2_LL]
-        ll_y = ep[k, EP_LLR] * (vi - ll_x) + ll_x
+        ll_y = ep[k, EP_LLR] * (vi - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vi  # TB = 0: no lead-lag
         la = x[o + S_EXDC2_LA]
         se = 0.0
         if vp > ep[k, EP_SATA] and ep[k, EP_SATB] != 0.0:
@@ -150,7 +158,7 @@ def clamp_limited_states(x, ng, etype, ep, gtype, gp):
     """Hold anti-windup states inside their limits after an update."""
     for k in range(ng):
         o = k * NS_MACH
-        if etype[k] == ET_EXDC2:
+        if etype[k] == ET_EXDC2 or etype[k] == ET_IEEEX1:
             x[o + S_EXDC2_LA] = min(max(x[o + S_EXDC2_LA], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
         if gtype[k] == GT_TGOV1:
             x[o + S_GOV_LAG] = min(max(x[o + S_GOV_LAG], gp[k, GP_VMIN]), gp[k, GP_VMAX])

@@ -12,13 +12,15 @@ from ..jit import njit
 
 # --- model type codes -------------------------------------------------------------------------------------------
 MT_GENROU, MT_GENCLS = 0, 1
-ET_NONE, ET_EXDC2, ET_ST_TGR = 0, 1, 2
-PT_NONE, PT_LEADLAG = 0, 1
+ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1 = 0, 1, 2, 3
+#: PT_IEEEST: the machine's PSS is a device of the IEEEST family (models/ieeest.py), not in the machine's slots
+PT_NONE, PT_LEADLAG, PT_IEEEST = 0, 1, 2
 GT_NONE, GT_TGOV1 = 0, 1
 
 # --- state slots per machine --------------------------------------------------------------------------------------
 S_DELTA, S_OMEGA, S_E1Q, S_E1D, S_E2D, S_E2Q = 0, 1, 2, 3, 4, 5
-# exciter: EXDC2 uses all five (vp, LS_y, LL_x, LA_y, W_x); ST_TGR uses (vm, LL_x)
+# exciter: EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y unused with TR = 0, LL_x with TB = 0);
+# ST_TGR uses (vm, LL_x)
 S_EX0 = 6
 S_EXDC2_VP, S_EXDC2_LS, S_EXDC2_LL, S_EXDC2_LA, S_EXDC2_W = 6, 7, 8, 9, 10
 S_ST_VM, S_ST_LL = 6, 7
@@ -165,25 +167,32 @@ NPODP = PD_TIE0 + 4 * POD_MAX_TIE
 # -- the family table -------------------------------------------------------------------------------------------
 #: model families, numbered in the order the kernel evaluates them (a controller before the devices it feeds: the
 #: PODs' outputs enter the farms' and STATCOMs' references); a new family takes the next number
-F_MACHINE, F_POD, F_DFIG, F_STATCOM, F_WECC = range(5)
-N_FAMILIES = 5
+#: PSS before the machines it feeds, a measurement after everything: IEEEST and BusFreq took the next numbers, but
+#: kernel.derivs evaluates IEEEST before the machines (its output enters their exciters) and BusFreq last
+F_MACHINE, F_POD, F_DFIG, F_STATCOM, F_WECC, F_IEEEST, F_BUSFREQ = range(7)
+N_FAMILIES = 7
 #: states per WECC type-3 plant (models/wecc/indices.py: 26 continuous states and 6 discrete memory slots)
 NS_WECC = 32
+#: states per IEEEST PSS (models/ieeest.py) and per BusFreq measurement (models/busfreq.py)
+NS_IEEEST = 7
+NS_BUSFREQ = 2
 #: columns of the family table (one row per family, by number): devices, the first device's first state, states
 #: per device
 FT_COUNT, FT_STATE0, FT_WIDTH = range(3)
 
 
-def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int, n_wecc: int = 0) -> np.ndarray:
+def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int, n_wecc: int = 0, n_ieeest: int = 0,
+                 n_busfreq: int = 0) -> np.ndarray:  # fmt: skip
     """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
 
     Each family's states are contiguous, in the state vector's order machines, farms, STATCOMs, PODs, WECC
-    plants; every
+    plants, IEEEST PSSs, BusFreq measurements; every
     compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of its family's row."""
     tab = np.zeros((N_FAMILIES, 3), np.int64)
     o = 0
     for f, n, width in ((F_MACHINE, n_machine, NS_MACH), (F_DFIG, n_dfig, NS_DFIG), (F_STATCOM, n_statcom, NS_STAT),
-                        (F_POD, n_pod, NS_POD), (F_WECC, n_wecc, NS_WECC)):  # fmt: skip
+                        (F_POD, n_pod, NS_POD), (F_WECC, n_wecc, NS_WECC), (F_IEEEST, n_ieeest, NS_IEEEST),
+                        (F_BUSFREQ, n_busfreq, NS_BUSFREQ)):  # fmt: skip
         tab[f] = (n, o, width)
         o += n * width
     return tab

@@ -1,5 +1,6 @@
 """Synchronous machines and their controls on the Python side: parameter assembly from the case tables
-(``genrou``/``gencls``, ``exdc2``, ``st_tgr``, ``pss_leadlag``, ``tgov1``) into the packed arrays of
+(``genrou``/``gencls``, ``exdc2``/``ieeex1``, ``st_tgr``, ``pss_leadlag``, ``tgov1``/``tgov1n``; an ``ieeest`` row
+marks its machine's PSS code, the PSS itself is a family of its own, :mod:`.ieeest`) into the packed arrays of
 :mod:`.layout`, the steady-state initialisation from the power flow, and the state names (the compiled equations
 are in :mod:`.machines` and :mod:`.controls`).
 
@@ -10,6 +11,7 @@ impedances by (V_n^2 / S_n) / (V_b^2 / S_b), powers and inertia (M = 2H) by S_n 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,6 +34,7 @@ from .layout import (
     EP_VRMAX,
     EP_VRMIN,
     ET_EXDC2,
+    ET_IEEEX1,
     ET_ST_TGR,
     GP_DT,
     GP_PREF,
@@ -67,6 +70,8 @@ from .layout import (
     MP_XQ,
     MP_XQ1,
     MP_XQ2,
+    MP_YIM,
+    MP_YRE,
     MT_GENCLS,
     MT_GENROU,
     NEP,
@@ -82,6 +87,7 @@ from .layout import (
     PP_T3,
     PP_T4,
     PP_TW,
+    PT_IEEEST,
     PT_LEADLAG,
     S_DELTA,
     S_E1D,
@@ -165,7 +171,7 @@ def derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp) -> None:
         mp[..., dst] = inv(mp[..., src])
     for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
         ep[..., dst] = inv(ep[..., src])
-    lead = np.where(etype == ET_EXDC2, ep[..., EP_TC], ep[..., EP_TA])
+    lead = np.where((etype == ET_EXDC2) | (etype == ET_IEEEX1), ep[..., EP_TC], ep[..., EP_TA])
     ep[..., EP_LLR] = lead * inv(ep[..., EP_TB])
     ep[..., EP_KF1TF1] = ep[..., EP_KF1] * inv(ep[..., EP_TF1])
     pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = inv(pp[..., PP_TW]), inv(pp[..., PP_T2]), inv(pp[..., PP_T4])
@@ -214,9 +220,21 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     ng = len(rows)
     machined = {r[0]: k for k, r in enumerate(rows)}
     exdc2 = _table_rows(case, "exdc2")
+    ieeex1 = _table_rows(case, "ieeex1")
     sttgr = _table_rows(case, "st_tgr")
     pss = _table_rows(case, "pss_leadlag")
-    tgov = _table_rows(case, "tgov1")
+    ieeest = _table_rows(case, "ieeest")
+    tgov = _table_rows(case, "tgov1") | _table_rows(case, "tgov1n")  # TGOV1N: TGOV1 with Pref after the gain
+    for a, b, what in (
+        (exdc2, ieeex1, "exciter"),
+        (exdc2, sttgr, "exciter"),
+        (ieeex1, sttgr, "exciter"),
+        (pss, ieeest, "PSS"),
+        (_table_rows(case, "tgov1"), _table_rows(case, "tgov1n"), "governor"),
+    ):
+        both = sorted(set(a) & set(b))
+        if both:
+            raise CaseError(f"case {case.name!r}: machine {both[0]} has two {what}s")
 
     mtype = np.zeros(ng, np.int64)
     etype = np.zeros(ng, np.int64)
@@ -228,6 +246,7 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     gp = np.zeros((ng, NGP))
     machine_bus = np.zeros(ng, np.int64)
     wb = 2 * math.pi * case.freq_hz
+    xl_above = []
     for k, (mid, mt, r) in enumerate(rows):
         b = gen_bus[int(r["gen"])]
         machine_bus[k] = b
@@ -254,10 +273,16 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             where = f"case {case.name!r}: genrou {mid}"
             if abs(r["xd2"] - r["xq2"]) > 1e-12:
                 raise CaseError(f"{where}: xd2 must equal xq2 (GENROU with x''d = x''q), got {r['xd2']}, {r['xq2']}")
-            if not r["xl"] < r["xd2"] < r["xd1"] < r["xd"]:
-                raise CaseError(f"{where}: needs xl < xd2 < xd1 < xd, got {r['xl']}, {r['xd2']}, {r['xd1']}, {r['xd']}")
-            if not r["xl"] < r["xq2"] < r["xq1"] < r["xq"]:
-                raise CaseError(f"{where}: needs xl < xq2 < xq1 < xq, got {r['xl']}, {r['xq2']}, {r['xq1']}, {r['xq']}")
+            if not r["xd2"] < r["xd1"] < r["xd"] or not r["xl"] < r["xd1"]:
+                raise CaseError(f"{where}: needs xd2 < xd1 < xd and xl < xd1, got xl {r['xl']}, xd2 {r['xd2']}, "
+                                f"xd1 {r['xd1']}, xd {r['xd']}")  # fmt: skip
+            if not r["xq2"] < r["xq1"] < r["xq"] or not r["xl"] < r["xq1"]:
+                raise CaseError(f"{where}: needs xq2 < xq1 < xq and xl < xq1, got xl {r['xl']}, xq2 {r['xq2']}, "
+                                f"xq1 {r['xq1']}, xq {r['xq']}")  # fmt: skip
+            if not r["xl"] < r["xd2"]:
+                # the equations hold; the leakage above x''d is implausible but published so (the IEEE 39-bus
+                # dynamic data as ANDES and PSS/E carry it), and ANDES warns only (its GENROU InitChecker xl <= xd2)
+                xl_above.append(mid)
             if not r["Td20"] < r["Td10"] or not r["Tq20"] < r["Tq10"]:
                 raise CaseError(f"{where}: sub-transient time constants must be below the transient ones")
             xl, xd, xq, xd1, xq1, xd2 = (mp[k, i] for i in (MP_XL, MP_XD, MP_XQ, MP_XD1, MP_XQ1, MP_XD2))
@@ -268,9 +293,9 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             mp[k, MP_GQD] = (xq - xl) / (xd - xl)
             s12 = r["S12"] if r["S12"] != 0 else 1.0
             mp[k, MP_SATA], mp[k, MP_SATB] = quad_saturation(1.0, r["S10"], 1.2, s12)
-        if mid in exdc2:
-            e = exdc2[mid]
-            etype[k] = ET_EXDC2
+        if mid in exdc2 or mid in ieeex1:
+            e = exdc2[mid] if mid in exdc2 else ieeex1[mid]
+            etype[k] = ET_EXDC2 if mid in exdc2 else ET_IEEEX1
             for col, idx in (
                 ("TR", EP_TR),
                 ("TA", EP_TA),
@@ -306,6 +331,8 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
                 ("VS_MIN", PP_MIN),
             ):
                 pp[k, idx] = s[col]
+        if mid in ieeest:
+            ptype[k] = PT_IEEEST
         if mid in tgov:
             g = tgov[mid]
             gtype[k] = GT_TGOV1
@@ -313,11 +340,15 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             gp[k, GP_VMAX], gp[k, GP_VMIN], gp[k, GP_DT] = g["VMAX"] * ps, g["VMIN"] * ps, g["Dt"] * ps
             gp[k, GP_T1], gp[k, GP_T2], gp[k, GP_T3] = g["T1"], g["T2"], g["T3"]
             gp[k, GP_WREF] = 1.0
-    for tname, rowsd in (("exdc2", exdc2), ("st_tgr", sttgr), ("pss_leadlag", pss), ("tgov1", tgov)):
+    for tname, rowsd in (("exdc2", exdc2), ("ieeex1", ieeex1), ("st_tgr", sttgr), ("pss_leadlag", pss),
+                         ("ieeest", ieeest), ("tgov1", tgov)):  # fmt: skip
         for mid in rowsd:
             if mid not in machined:
                 raise CaseError(f"case {case.name!r}: [{tname}] refers to machine {mid}, which does not exist")
 
+    if xl_above:
+        warnings.warn(f"case {case.name!r}: genrou {', '.join(map(str, xl_above))}: xl is not below xd2 (kept, as "
+                      "ANDES and PSS/E do: the equations hold)", stacklevel=3)  # fmt: skip
     derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
 
     # machines take the whole generation at their bus (a WECC plant's generator has its converter instead)
@@ -370,7 +401,11 @@ def _genrou_init(mtype, mp, v: complex, s: complex):
             jac[:, j] = (resid(u + du) - resid(u - du)) / 2e-7
         u = u - np.linalg.solve(jac, r)
     else:
-        raise InitError(f"GENROU initialisation did not converge (residual {np.max(np.abs(resid(u))):.3g})")
+        # rounding in E'' is amplified by the Norton admittance 1/(ra + j x''d): with the 39-bus machines' small
+        # x''d on the system base (2.2e-4 pu for GENROU_10) it keeps the residual above 1e-14
+        res = np.max(np.abs(resid(u)))
+        if res > 1e-14 * max(1.0, abs(it), abs(complex(mp[MP_YRE], mp[MP_YIM])) * abs(v)):
+            raise InitError(f"GENROU initialisation did not converge (residual {res:.3g})")
     return u[:5], u[5]
 
 
@@ -398,15 +433,16 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         machines.genrou_eval(x0, o, k, mtype[k], mp, v, vf0, math.sin(x0[o]), math.cos(x0[o]), buf)
         tm0 = buf[4]
         vm = abs(v)
-        if etype[k] == ET_EXDC2:
+        if etype[k] == ET_EXDC2 or etype[k] == ET_IEEEX1:
             a, bsat = ep[k, EP_SATA], ep[k, EP_SATB]
             se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
             vr0 = (ep[k, EP_KE] + se0) * vf0
             if not ep[k, EP_VRMIN] <= vr0 <= ep[k, EP_VRMAX]:
-                raise InitError(f"{where}: EXDC2 regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
+                name = "EXDC2" if etype[k] == ET_EXDC2 else "IEEEX1"
+                raise InitError(f"{where}: {name} regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
             x0[o + S_EXDC2_VP] = vf0
-            x0[o + S_EXDC2_LS] = vm
-            x0[o + S_EXDC2_LL] = vr0 / ep[k, EP_KA]
+            x0[o + S_EXDC2_LS] = vm if ep[k, EP_TR] > 0 else 0.0  # TR = 0: no sensing-lag state
+            x0[o + S_EXDC2_LL] = vr0 / ep[k, EP_KA] if ep[k, EP_TB] > 0 else 0.0  # TB = 0: no lead-lag state
             x0[o + S_EXDC2_LA] = vr0
             x0[o + S_EXDC2_W] = vf0
             ep[k, EP_VREF] = vm + vr0 / ep[k, EP_KA]
@@ -445,15 +481,18 @@ def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
         o = k * NS_MACH
         used = [S_DELTA, S_OMEGA] + ([S_E1Q, S_E1D, S_E2D, S_E2Q] if mtype[k] == MT_GENROU else [])
         labels = dict(slot_names)
-        if etype[k] == ET_EXDC2:
-            used += [S_EXDC2_VP, S_EXDC2_LS, S_EXDC2_LL, S_EXDC2_LA, S_EXDC2_W]
+        if etype[k] == ET_EXDC2 or etype[k] == ET_IEEEX1:
+            used += [S_EXDC2_VP, S_EXDC2_LA, S_EXDC2_W]
+            used += [S_EXDC2_LS] if ms.ep[k, EP_TR] > 0 else []
+            used += [S_EXDC2_LL] if ms.ep[k, EP_TB] > 0 else []
+            pre = "exdc2" if etype[k] == ET_EXDC2 else "ieeex1"
             labels.update(
                 {
-                    S_EXDC2_VP: "exdc2_vp",
-                    S_EXDC2_LS: "exdc2_ls",
-                    S_EXDC2_LL: "exdc2_ll",
-                    S_EXDC2_LA: "exdc2_la",
-                    S_EXDC2_W: "exdc2_w",
+                    S_EXDC2_VP: f"{pre}_vp",
+                    S_EXDC2_LS: f"{pre}_ls",
+                    S_EXDC2_LL: f"{pre}_ll",
+                    S_EXDC2_LA: f"{pre}_la",
+                    S_EXDC2_W: f"{pre}_w",
                 }
             )
         elif etype[k] == ET_ST_TGR:

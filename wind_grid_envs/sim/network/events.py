@@ -1,4 +1,4 @@
-"""Disturbances at exact times: bus faults through an impedance, line trips and recloses.
+"""Disturbances at exact times: bus faults through an impedance, line trips and recloses, generator trips.
 
 A fault is a shunt admittance 1 / (r + j x) at the bus from ``t_on_s`` to ``t_off_s`` (clearing without tripping).
 Impedances may be given in pu on the system base or in ohms, converted on the bus base Z_b = V_n^2 / S_base.
@@ -101,15 +101,43 @@ class LineClose:
             raise EventError(f"reclose t_s must be >= 0, got {self.t_s}")
 
 
-Event = BusFault | LineTrip | LineClose
+@dataclass(frozen=True)
+class GenTrip:
+    """Disconnect synchronous machine ``machine`` (its id, or its ANDES name ``GENROU_<id>``) at ``t_s``: its
+    Norton source and admittance leave the network and its states (and its controls') freeze, as ANDES does
+    for a device switched off (u = 0)."""
+
+    machine: int | str
+    t_s: float
+
+    def __post_init__(self):
+        _finite("generator trip t_s", self.t_s)
+        if self.t_s < 0:
+            raise EventError(f"generator trip t_s must be >= 0, got {self.t_s}")
+
+    def machine_id(self) -> int:
+        m = self.machine
+        if isinstance(m, str):
+            head, _, tail = m.rpartition("_")
+            try:
+                return int(tail if head else m)
+            except ValueError:
+                raise EventError(f"generator trip: {m!r} is not a machine id or GENROU_<id>/GENCLS_<id>") from None
+        return int(m)
 
 
-def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branch_on0: np.ndarray):
+Event = BusFault | LineTrip | LineClose | GenTrip
+
+
+def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branch_on0: np.ndarray,
+                   machine_ids: list[int] | None = None):  # fmt: skip
     """Turn events into switching instants and the topology in force after each.
 
-    :returns: ``(times, topo_after, topologies)`` where each topology is ``(fault_shunts, branch_on)``:
-        ``fault_shunts`` a tuple of ``(bus_position, BusFault)`` and ``branch_on`` a bool array.
+    :returns: ``(times, topo_after, topologies)`` where each topology is ``(fault_shunts, branch_on, gen_on)``:
+        ``fault_shunts`` a tuple of ``(bus_position, BusFault)``, ``branch_on`` a bool array over branches and
+        ``gen_on`` one over ``machine_ids`` (all on without generator trips).
     """
+    machine_ids = list(machine_ids or [])
     switches: list[tuple[float, int, str, object]] = []
     for ev in events:
         if isinstance(ev, BusFault):
@@ -122,12 +150,18 @@ def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branc
             if ev.line not in branch_ids:
                 raise EventError(f"event on line {ev.line!r}, which does not exist; lines: {', '.join(branch_ids)}")
             switches.append((float(ev.t_s), 2, "trip" if isinstance(ev, LineTrip) else "close", ev))
+        elif isinstance(ev, GenTrip):
+            if ev.machine_id() not in machine_ids:
+                raise EventError(f"generator trip of machine {ev.machine!r}, which does not exist; machines: "
+                                 f"{', '.join(f'GENROU_{m}' for m in machine_ids)}")  # fmt: skip
+            switches.append((float(ev.t_s), 2, "gen_trip", ev))
         else:
             raise EventError(f"unknown event {ev!r}")
     switches.sort(key=lambda s: (s[0], s[1]))
     faults: list = []
     on = branch_on0.copy()
-    topologies = [((), on.copy())]
+    gen_on = np.ones(len(machine_ids), bool)
+    topologies = [((), on.copy(), gen_on.copy())]
     times: list[float] = []
     topo_after: list[int] = []
     i = 0
@@ -139,10 +173,12 @@ def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branc
                 faults.append(ev)
             elif kind == "fault_off":
                 faults.remove(ev)
+            elif kind == "gen_trip":
+                gen_on[machine_ids.index(ev.machine_id())] = False
             else:
                 on[branch_ids.index(ev.line)] = kind == "close"
             i += 1
-        topologies.append((tuple((bus_pos[int(f.bus)], f) for f in faults), on.copy()))
+        topologies.append((tuple((bus_pos[int(f.bus)], f) for f in faults), on.copy(), gen_on.copy()))
         times.append(t)
         topo_after.append(len(topologies) - 1)
     return times, topo_after, topologies
@@ -175,6 +211,20 @@ def parse_trip_spec(spec: str, close: bool = False):
     except ValueError:
         raise EventError(f"line event spec {spec!r}: time {t!r} is not a number") from None
     return LineClose(line, ts) if close else LineTrip(line, ts)
+
+
+def parse_gen_trip_spec(spec: str) -> GenTrip:
+    """Parse ``MACHINE:T`` (a machine id or ``GENROU_<id>``) for a generator trip."""
+    name, sep, t = spec.rpartition(":")
+    if not sep or not name:
+        raise EventError(f"generator trip spec {spec!r}: expected MACHINE:T (e.g. GENROU_3:1.0)")
+    try:
+        ts = float(t)
+    except ValueError:
+        raise EventError(f"generator trip spec {spec!r}: time {t!r} is not a number") from None
+    ev = GenTrip(name, ts)
+    ev.machine_id()
+    return ev
 
 
 def events_from_case(case) -> list:

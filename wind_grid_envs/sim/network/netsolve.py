@@ -185,16 +185,18 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     (:func:`solve_loads`). Returns False if that does not converge. ``trig`` holds sin/cos of the rotor angles
     (:func:`fill_trig`); ``conv`` = (dfig params, STATCOM params, their active-bus indices, float and complex
     work arrays, the family table, POD arrays, then the WECC plants' parameters and active buses at conv[10],
-    conv[11]): converters are current sources given their states (PLL-oriented); a WECC plant's current source
-    is oriented on its terminal voltage and depends on its magnitude, so it joins the loads' Newton iteration.
+    conv[11], and at conv[17] each machine's connection, 1.0 or 0.0 when tripped): converters are current sources
+    given their states (PLL-oriented); a WECC plant's current source is oriented on its terminal voltage and
+    depends on its magnitude, so it joins the loads' Newton iteration.
     """
     na = zaa.shape[0]
     ng = gen_a.shape[0]
     for i in range(na):
         ia[i] = 0j
+    gen_on = conv[17]
     for k in range(ng):
-        o = k * NS_MACH
-        ia[gen_a[k]] += machine_norton(x, o, k, mtype[k], mp, trig[k], trig[ng + k])
+        if gen_on[k] != 0.0:  # a tripped machine injects nothing (its admittance is out of zaa too)
+            ia[gen_a[k]] += machine_norton(x, k * NS_MACH, k, mtype[k], mp, trig[k], trig[ng + k])
     dp, sp, dfig_a, stat_a, ws, wsc, fam = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5], conv[6]
     for j in range(fam[F_DFIG, FT_COUNT]):
         ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)

@@ -320,7 +320,8 @@ def linearise(system: System, spec=(), output_names=None, eps: float = 1e-6, eve
         from ..network.events import compile_events
 
         br = system.branches
-        podp = system.pod_params(compile_events(list(events), system.bus_pos, br.ids, br.in_service)[2][topology][1])
+        podp = system.pod_params(compile_events(list(events), system.bus_pos, br.ids, br.in_service,
+                                                system.machine_ids)[2][topology][1])  # fmt: skip
     a, used = state_matrix(system, eps, zaa, podp)
     b = input_matrix(system, eps, zaa, podp)
     f0 = system.derivs(system.x0, zaa, podp)[used]

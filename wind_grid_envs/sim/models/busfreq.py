@@ -1,0 +1,81 @@
+"""BusFreq: bus frequency measurement as a device family (case table ``[busfreq]``).
+
+As ANDES 2.0 ``BusFreq`` (the usual RMS-simulator estimate, e.g. PSS/E's FRQTPA-like angle washout): the bus
+voltage angle theta (rad, in the synchronous frame) through a low-pass filter and a washout that differentiates it,
+
+    L  = (theta - theta0) / (1 + Tf s)
+    df = 1/w_n * s / (1 + Tw s) * L        (pu of the nominal frequency; w_n = 2 pi f_n)
+    f  = 1 + df
+
+with states L and the washout's low-pass state (both 0 at the steady state). Tf = 0 makes L the angle itself.
+The angle is unwrapped against L (its branch nearest the filter state), so it stays continuous through many turns
+(a long frequency excursion). It feeds no other device: it is a measurement, read by the envs and the CLI.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..jit import njit
+from .layout import NS_BUSFREQ
+from .schema import FLOAT, INT, REQUIRED, CaseError
+
+BF_L, BF_W = range(NS_BUSFREQ)
+STATE_NAMES = ("busfreq_lag", "busfreq_wo")
+# parameters: Tf, Tw (s), 1/w_n (s/rad), the steady-state angle theta0 (rad)
+BP_TF, BP_TW, BP_IWN, BP_A0 = range(4)
+NBP = 4
+
+
+@njit
+def busfreq_eval(x, o, bpj, v, dx):
+    """Frequency deviation df (pu) of one BusFreq (states ``x[o:o + 2]``) at bus voltage ``v`` (complex); its
+    state derivatives into ``dx`` if ``dx`` has entries."""
+    lag = x[o + BF_L]
+    u = math.atan2(v.imag, v.real) - bpj[BP_A0]
+    u -= 2.0 * math.pi * math.floor((u - lag + math.pi) / (2.0 * math.pi))  # the branch nearest the filter state
+    if bpj[BP_TF] > 0.0:
+        if dx.shape[0] > 0:
+            dx[o + BF_L] = (u - lag) / bpj[BP_TF]
+    else:
+        lag = u
+        if dx.shape[0] > 0:
+            dx[o + BF_L] = 0.0
+    w = x[o + BF_W]
+    if dx.shape[0] > 0:
+        dx[o + BF_W] = (lag - w) / bpj[BP_TW]
+    return bpj[BP_IWN] * (lag - w) / bpj[BP_TW]
+
+
+#: the case file's [busfreq] table
+TABLE_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "bus": (INT, REQUIRED, "any"),
+    "Tf": (FLOAT, 0.02, "nonneg"),
+    "Tw": (FLOAT, 0.1, "pos"),
+}
+
+
+def busfreq_arrays(case, bus_pos: dict, pf_v: np.ndarray):
+    """The [busfreq] rows in id order: (ids, bus positions, parameters (n, NBP)) at the power flow's angles."""
+    if not case.has("busfreq"):
+        return [], [], np.zeros((0, NBP))
+    tb = case["busfreq"]
+    order = np.argsort(np.asarray(tb["id"]), kind="stable")
+    ids, buses, bp = [], [], np.zeros((len(tb), NBP))
+    for n, i in enumerate(order):
+        r = tb.row(int(i))
+        if int(r["bus"]) not in bus_pos:
+            raise CaseError(f"case {case.name!r}: busfreq {int(r['id'])}: bus {int(r['bus'])} does not exist")
+        b = bus_pos[int(r["bus"])]
+        ids.append(int(r["id"]))
+        buses.append(b)
+        bp[n] = (r["Tf"], r["Tw"], 1.0 / (2.0 * math.pi * case.freq_hz), float(np.angle(pf_v[b])))
+    return ids, buses, bp
+
+
+def busfreq_state_mask(bpj: np.ndarray) -> np.ndarray:
+    """Which of its two states a BusFreq uses (the lag only with Tf > 0)."""
+    return np.array([bpj[BP_TF] > 0, True])
