@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 
 import pandas as pd
 
@@ -75,13 +76,15 @@ ten BusFreq measurements at the generator buses. Readings that reproduce ANDES:
 - IEEEX1 has TR = 0 (no sensing lag) and TB = TC = 0 (no lead-lag); IEEEST has A1..A6 = T1 = T2 = T3 = 0, so
   only its T4 lag and T5/T6 washout have states (ANDES's zero-time-constant reading);
 - TGOV1N's Tn is blank, so its power values are on the machine's rating (ANDES's default).
+Variant "wind" (WindGrid/IEEE39Wind-v0) adds three DFIG farms (its rows state their sources and assumptions).
 The sheet's ACEc (an area-control-error measurement, no dynamics) and its Toggler (off) are not part of the
 case; disturbances are given at run time.
 """
 tie_from_area = 1
 tie_to_area = 2
-angle_pair = [1, 10]
+angle_pair = [5, 10]  # the 0.64 Hz inter-area mode: G10 (the rest of the interconnection) against G1-G9, G5 most
 default_step_s = 0.002
+include = ["_dfig_1p5mw.toml"]  # the DFIG farms of variant "wind"
 '''
     )
     parts.append(
@@ -277,7 +280,12 @@ default_step_s = 0.002
             [[int(str(r.idx).split("_")[1]), int(r.bus), float(r.Tf), float(r.Tw)] for _, r in bf.iterrows()],
         )
     )
+    parts.append(WIND_VARIANT)
     sys.stdout.write("\n".join(parts))
+
+
+#: variant "wind" (issue 16 item 5): the TOML fragment appended to the case
+WIND_VARIANT = (Path(__file__).parent / "ieee39_wind_variant.toml").read_text()
 
 
 if __name__ == "__main__":

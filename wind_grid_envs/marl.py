@@ -1,5 +1,6 @@
 """PettingZoo environments of the two-area systems: agents ``wind_farm`` (Delta Q_ref) and ``statcom``
-(Delta V_ref) share the eq. (9) reward and both see the eq. (8) observation.
+(Delta V_ref) share the eq. (9) reward and both see the eq. (8) observation; and of the IEEE 39-bus system with
+three farms (``ieee39_parallel_env``, ``ieee39_env``, ``ieee39_raw_env``): one agent per farm.
 
 The factories every PettingZoo env ships: ``parallel_env(scenario="two_area_1", **kwargs)`` (a ``ParallelEnv``),
 ``env(...)`` (the AEC form, wrapped in PettingZoo's order-enforcing wrapper) and ``raw_env(...)`` (the AEC form
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from .envs.core import OBS_LIMIT
 from .envs.grid_env import RESET_OPTIONS, WindGridEnv
 from .optional import require
 
@@ -88,6 +90,87 @@ class WindGridParallelEnv(ParallelEnv):
         self.env.close()
 
 
+class IEEE39ParallelEnv(ParallelEnv):
+    """One agent per wind farm of the IEEE 39-bus wind env (``WindGrid/IEEE39Wind-v0``; ``scenario=
+    "ieee39_wind_random"`` for its random faults, with ``split``): agents ``farm_1``, ``farm_2``, ``farm_3``, each
+    acting on its farm's Delta Q_ref (``Box(-1, 1, (1,))``) and observing its own farm's dV and dP and the two
+    wide-area tie powers (dP_tie, dP_G10), each at t, t-1, t-2 (12 values, in the single env's scaling). They
+    share the wide-area reward (a cooperative team, as independent learners would be trained)."""
+
+    metadata = {"name": "wind_grid_ieee39_v0", "render_modes": ["human", "rgb_array"], "is_parallelizable": True}
+
+    def __init__(self, scenario: str = "ieee39_wind", render_mode: str | None = None, **kwargs: Any) -> None:
+        self.env = WindGridEnv(scenario=scenario, render_mode=render_mode, **kwargs)
+        if self.env.kind != "ieee39_wind":
+            raise ValueError(f"the 39-bus multi-agent env needs an ieee39_wind scenario, got {scenario!r}")
+        n = self.env.core.n_act
+        self.possible_agents = [f"farm_{j + 1}" for j in range(n)]
+        self.agents: list[str] = []
+        self.render_mode = render_mode
+        sig = list(self.env.core.sig_names)
+        wide = [sig.index("p_tie"), sig.index("p_g10")]
+        #: each agent's observation: the single env's entries of its farm's V and P, then the tie powers
+        self.obs_index = {a: np.array([3 * s + lag for s in (2 * j, 2 * j + 1, *wide) for lag in range(3)])
+                          for j, a in enumerate(self.possible_agents)}  # fmt: skip
+        self._obs_space = spaces.Box(-OBS_LIMIT, OBS_LIMIT, (12,), np.float32)
+        self._act_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    @functools.cache  # noqa: B019  (PettingZoo's documented pattern)
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._obs_space
+
+    @functools.cache  # noqa: B019
+    def action_space(self, agent: str) -> spaces.Box:
+        return self._act_space
+
+    def _split(self, obs: np.ndarray) -> dict:
+        return {a: obs[self.obs_index[a]].copy() for a in self.agents}
+
+    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
+        """Reset (``options`` as :meth:`WindGridParallelEnv.reset`)."""
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(RESET_OPTIONS), key=str)
+        if unknown:
+            warnings.warn(f"reset option(s) {', '.join(map(repr, unknown))} not used; known: "
+                          f"{', '.join(RESET_OPTIONS)}", stacklevel=2)  # fmt: skip
+            options = {k: v for k, v in options.items() if k in RESET_OPTIONS}
+        obs, info = self.env.reset(seed=seed, options=options)
+        self.agents = list(self.possible_agents)
+        return self._split(obs), {a: dict(info) for a in self.agents}
+
+    def step(self, actions: dict) -> tuple[dict, dict, dict, dict, dict]:
+        if not self.agents:
+            raise RuntimeError("step() called after the episode ended; call reset()")
+        act = np.array([np.asarray(actions[a], dtype=np.float64).reshape(-1)[0] for a in self.possible_agents])
+        obs, r, term, trunc, info = self.env.step(act)
+        out = (self._split(obs), {a: r for a in self.agents}, {a: term for a in self.agents},
+               {a: trunc for a in self.agents}, {a: dict(info) for a in self.agents})  # fmt: skip
+        if term or trunc:
+            self.agents = []
+        return out
+
+    def render(self) -> np.ndarray | None:
+        return self.env.render()
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def ieee39_parallel_env(scenario: str = "ieee39_wind", **kwargs: Any) -> IEEE39ParallelEnv:
+    """The 39-bus env with one agent per farm, a ``ParallelEnv``."""
+    return IEEE39ParallelEnv(scenario=scenario, **kwargs)
+
+
+def ieee39_raw_env(scenario: str = "ieee39_wind", **kwargs: Any) -> Any:
+    """The 39-bus multi-agent env in PettingZoo's AEC form (farm_1 first), unwrapped."""
+    return _conversions.parallel_to_aec_wrapper(ieee39_parallel_env(scenario, **kwargs))
+
+
+def ieee39_env(scenario: str = "ieee39_wind", **kwargs: Any) -> Any:
+    """The 39-bus AEC env in PettingZoo's order-enforcing wrapper."""
+    return _wrappers.OrderEnforcingWrapper(ieee39_raw_env(scenario, **kwargs))
+
+
 def parallel_env(scenario: str = "two_area_1", **kwargs: Any) -> WindGridParallelEnv:
     """The two-agent ``ParallelEnv`` (PettingZoo convention)."""
     return WindGridParallelEnv(scenario=scenario, **kwargs)
@@ -104,8 +187,10 @@ def env(scenario: str = "two_area_1", **kwargs: Any) -> Any:
 
 
 #: PettingZoo registry ids -> scenario
-PZ_IDS = {"WindGrid/TwoArea-v0": "two_area_1", "WindGrid/TwoAreaWeak-v0": "two_area_2"}
+PZ_IDS = {"WindGrid/TwoArea-v0": "two_area_1", "WindGrid/TwoAreaWeak-v0": "two_area_2",
+          "WindGrid/IEEE39Wind-v0": "ieee39_wind", "WindGrid/IEEE39WindRandom-v0": "ieee39_wind_random"}  # fmt: skip
 _ENTRY = {"parallel": "wind_grid_envs.marl:parallel_env", "aec": "wind_grid_envs.marl:env"}
+_ENTRY_39 = {"parallel": "wind_grid_envs.marl:ieee39_parallel_env", "aec": "wind_grid_envs.marl:ieee39_env"}
 
 
 def register() -> bool:
@@ -116,9 +201,10 @@ def register() -> bool:
     reg = getattr(_pz, "register", None)
     if reg is None:
         return False
-    for kind, entry in _ENTRY.items():
+    for kind in _ENTRY:
         registry = getattr(_pz, f"{kind}_registry", {})
         for env_id, scen in PZ_IDS.items():
+            entry = (_ENTRY_39 if scen.startswith("ieee39") else _ENTRY)[kind]
             spec = registry.get(env_id)
             if spec is not None and spec.entry_point == entry and spec.kwargs == {"scenario": scen}:
                 continue
@@ -128,4 +214,5 @@ def register() -> bool:
 
 register()
 
-__all__ = ["AGENTS", "PZ_IDS", "WindGridParallelEnv", "env", "parallel_env", "raw_env", "register"]
+__all__ = ["AGENTS", "PZ_IDS", "IEEE39ParallelEnv", "WindGridParallelEnv", "env", "ieee39_env", "ieee39_parallel_env",
+           "ieee39_raw_env", "parallel_env", "raw_env", "register"]  # fmt: skip

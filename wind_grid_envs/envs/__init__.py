@@ -10,6 +10,8 @@ ENV_IDS = {
     "WindGrid/Zhangdong-v0": {"scenario": "zhangdong"},
     "WindGrid/TwoAreaRandom-v0": {"scenario": "two_area_random"},
     "WindGrid/ZhangdongRandom-v0": {"scenario": "zhangdong_random"},
+    "WindGrid/IEEE39Wind-v0": {"scenario": "ieee39_wind"},
+    "WindGrid/IEEE39WindRandom-v0": {"scenario": "ieee39_wind_random"},
 }
 
 

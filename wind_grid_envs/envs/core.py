@@ -28,7 +28,8 @@ from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
-OBS_SCALE = {"v_wind": 0.2, "p_wind": 0.5, "p12": 0.5, "v_b15": 0.2, "p_b15": 0.5}
+OBS_SCALE = {"v_wind": 0.2, "p_wind": 0.5, "p12": 0.5, "v_b15": 0.2, "p_b15": 0.5, "p_tie": 0.5, "p_g10": 0.5}
+OBS_SCALE |= {f"v_w{j}": 0.2 for j in (1, 2, 3)} | {f"p_w{j}": 0.5 for j in (1, 2, 3)}  # the 39-bus farms
 #: eq. (9)/(11) weights of the signal at t, t-1, t-2
 LAG_WEIGHTS = (1.0, 0.5, 0.1)
 ANGLE_WEIGHT = 3.0
@@ -78,10 +79,13 @@ class EnvCore:
         self._zero_noise = np.zeros((self.B, self.n_sig))
         self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
         # the compiled step's constants (envs/update.py: EF_*, EI_*)
-        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT])
-        targets = self.task.action_targets(self.n_act)
-        self._act_targets = [(arena.BLOCKS[blk][0], col) for blk, col in targets]  # (block name, column)
-        flat = [v for blk_col in targets for v in blk_col] + [0, 0] * (2 - len(targets))
+        #: the physical value of action +1 of each element, pu (the task's: Delta Q_ref limits, Delta V_ref limits)
+        self.act_scale = np.asarray(self.task.action_scales(self.n_act, self.dq_max, self.dv_max), dtype=np.float64)
+        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT,
+                               *self.act_scale])  # fmt: skip
+        targets = [t if len(t) == 3 else (t[0], 0, t[1]) for t in self.task.action_targets(self.n_act)]
+        self._act_targets = [(arena.BLOCKS[blk][0], row, col) for blk, row, col in targets]  # (block, row, column)
+        flat = [v for target in targets for v in target]
         self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column, *flat], np.int64)
         # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in the task's linear outputs' order)
         self._sig_unit = np.asarray(self.task.linear_outputs(self.p12_to_unit)[2][: self.n_sig], dtype=np.float64)
@@ -127,11 +131,8 @@ class EnvCore:
         system = self.sim.systems[b]
         lm = linearise(system, self.spec, events=self.sim.events[b], topology=topology)
         rows, names, scale = self.task.linear_outputs(self.p12_to_unit)
-        n_q = len(system.dfig_ids) + len(system.wecc_ids)  # modal.input_names: farms', plants' dQ_ref, then dV_ref
-        cols, u_scale, u_names = [0], [self.dq_max], ["dq_ref"]
-        if self.n_act == 2:
-            cols, u_scale, u_names = [0, n_q], [self.dq_max, self.dv_max], ["dq_ref", "dv_ref"]
-        sy, su = np.asarray(scale)[:, None], np.asarray(u_scale)[None, :]
+        cols, u_names = self.task.linear_inputs(system, self.n_act)
+        sy, su = np.asarray(scale)[:, None], self.act_scale[None, :]
         return replace(lm, b=lm.b[:, cols] * su, c=lm.c[rows] * sy, d=lm.d[np.ix_(rows, cols)] * sy * su,
                        y0=lm.y0[rows] * sy[:, 0], input_names=u_names, output_names=names)  # fmt: skip
 
@@ -227,9 +228,9 @@ class EnvCore:
         else:
             act = actions
         self.applied[:] = act
-        for i, scale in enumerate((self.dq_max, self.dv_max)[: self.n_act]):  # validated by the env: finite, clipped
-            name, col = self._act_targets[i]
-            getattr(self.sim, name)[:, 0, col] = act[:, i] * scale
+        for i, scale in enumerate(self.act_scale):  # validated by the env: finite, clipped
+            name, row, col = self._act_targets[i]
+            getattr(self.sim, name)[:, row, col] = act[:, i] * scale
         self.k += 1
         self.sim.advance(self.t_start + self.k * self.dt)  # each slot to its own time (autoreset desynchronises)
         meas = self.sim.measure().copy()

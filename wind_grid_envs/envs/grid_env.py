@@ -9,7 +9,7 @@ from numpy.typing import ArrayLike
 
 from ..sim.studies.modal import LinearModel, network_count
 from .core import OBS_LIMIT, EnvCore, NonFiniteActionError
-from .scenarios import PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
+from .scenarios import IEEE39_WIND_RANDOM, PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
 from .tasks import task_of
 
 #: episode window around the fault, s: (before the fault, after it)
@@ -18,7 +18,10 @@ WINDOW = {"paper": (0.5, 10.0), "random": (0.5, 8.0)}
 DEFAULT_CONTROL_DT = 0.02
 #: the keys ``reset(options=...)`` understands
 RESET_OPTIONS = ("scenario_index",)
-RANDOM_SCENARIOS = ("two_area_random", "zhangdong_random")
+#: the random envs' scenario distributions
+DISTRIBUTIONS = {"two_area_random": TWO_AREA_RANDOM, "zhangdong_random": ZHANGDONG_RANDOM,
+                 "ieee39_wind_random": IEEE39_WIND_RANDOM}  # fmt: skip
+RANDOM_SCENARIOS = tuple(DISTRIBUTIONS)
 
 
 def episode_steps(scenario: str, control_dt: float = DEFAULT_CONTROL_DT) -> int:
@@ -225,7 +228,7 @@ class WindGridEnv(gym.Env):
         self.render_mode = render_mode
         self.distribution: Distribution | None = None
         if scenario in RANDOM_SCENARIOS:
-            self.distribution = TWO_AREA_RANDOM if scenario == "two_area_random" else ZHANGDONG_RANDOM
+            self.distribution = DISTRIBUTIONS[scenario]
             self.split = "train" if split is None else split
             combos = self.distribution.split(self.split)  # validates the name
             first = self.distribution.scenario(combos[0])
@@ -303,9 +306,8 @@ class WindGridEnv(gym.Env):
         info = info_from_measurements(core, meas[0], core.ref[0], t)
         info["clipped"] = int(clipped[0])
         applied = core.applied[0].tolist()
-        info["dq_ref_pu"] = applied[0] * core.dq_max
-        if core.n_act == 2:
-            info["dv_ref_pu"] = applied[1] * core.dv_max
+        for i, key in enumerate(core.task.action_keys[: core.n_act]):
+            info[key] = applied[i] * float(core.act_scale[i])
         if term[0]:
             info["reason"] = reasons[0] or "non-finite measurement"
         if self.oracle_state:
@@ -332,7 +334,7 @@ class WindGridEnv(gym.Env):
     @property
     def action_limits_pu(self) -> tuple[float, ...]:
         """The physical value of action +1 per element: (``dq_max_pu``,) or (``dq_max_pu``, ``dv_max_pu``), pu."""
-        return (self.core.dq_max, self.core.dv_max)[: self.core.n_act]
+        return tuple(float(v) for v in self.core.act_scale)
 
     @property
     def network_count(self) -> int:

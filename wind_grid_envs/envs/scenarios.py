@@ -98,6 +98,15 @@ PAPER_SCENARIOS = {
     "two_area_2": Scenario("two_area_wind_s2", name="Scenario II: three-phase fault near B8, 1.5-1.6 s"),
     "two_area_wecc": Scenario("two_area_wecc", name="Scenario I, the farm a WECC type-3 plant: fault at B9, 5.0-5.1 s"),
     "zhangdong": Scenario("zhangdong", name="Zhangdong: single-phase fault at Ping'an, 30.0-30.15 s, trip 12-13"),
+    "ieee39_wind": Scenario(
+        "ieee39",
+        fault_bus=16,
+        t_fault_s=1.0,
+        duration_s=0.1,
+        r_ohm=0.01,
+        variant="wind",
+        name="IEEE 39-bus with three DFIG farms: three-phase fault at bus 16, 1.0-1.1 s",
+    ),
 }
 
 
@@ -118,6 +127,7 @@ class Distribution:
     load_levels: tuple[float, ...]
     t_fault_s: float
     test: tuple[tuple, ...]  # (bus, kind, duration, trip, wind, load)
+    variant: str | None = None  # of the case file (e.g. the 39-bus "wind")
 
     def all(self) -> list[tuple]:
         out = []
@@ -143,7 +153,7 @@ class Distribution:
         bus, kind, dur, trip, wind, load = combo
         return Scenario(self.case, wind, load, bus, kind, self.t_fault_s, dur, trip,
                         name=f"{kind} fault at bus {bus} for {dur * 1e3:.0f} ms, trip '{trip}', {wind} m/s, "
-                        f"load x{load}")  # fmt: skip
+                        f"load x{load}", variant=self.variant)  # fmt: skip
 
     def sample(self, rng: np.random.Generator, split: str = "train") -> Scenario:
         combos = self.split(split)
@@ -199,4 +209,30 @@ ZHANGDONG_RANDOM = Distribution(
 )
 
 
-__all__ = ["PAPER_SCENARIOS", "TWO_AREA_RANDOM", "ZHANGDONG_RANDOM", "Distribution", "Scenario"]
+#: the 39-bus farms' training distribution: three-phase faults across both areas (1phg would need the 39-bus
+#: sequence data, which the case does not carry), cleared or with a trip, at three winds and load levels
+IEEE39_WIND_RANDOM = Distribution(
+    case="ieee39",
+    variant="wind",
+    fault_buses=(3, 4, 14, 15, 16, 17, 21, 26),
+    fault_kinds=("3ph",),
+    durations_s=(0.05, 0.08, 0.1),
+    trips={4: ("", "Line_7"), 14: ("", "Line_19"), 16: ("", "Line_23"), 17: ("", "Line_25"), 26: ("", "Line_32")},
+    winds_ms=(10.0, 11.0, 12.0),
+    load_levels=(0.97, 1.0, 1.03),
+    t_fault_s=1.0,
+    test=(
+        (16, "3ph", 0.1, "", 11.0, 1.0),
+        (16, "3ph", 0.08, "Line_23", 10.0, 1.03),
+        (26, "3ph", 0.1, "Line_32", 12.0, 1.0),
+        (4, "3ph", 0.05, "", 11.0, 0.97),
+        (14, "3ph", 0.1, "Line_19", 11.0, 1.0),
+        (21, "3ph", 0.08, "", 12.0, 1.03),
+        (3, "3ph", 0.1, "", 10.0, 1.0),
+        (17, "3ph", 0.05, "Line_25", 11.0, 0.97),
+    ),
+)
+
+
+__all__ = ["IEEE39_WIND_RANDOM", "PAPER_SCENARIOS", "TWO_AREA_RANDOM", "ZHANGDONG_RANDOM", "Distribution",
+           "Scenario"]  # fmt: skip

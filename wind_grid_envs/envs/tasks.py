@@ -4,7 +4,8 @@ branching on the family's name.
 
 * :class:`TwoAreaTask`: the paper's eqs. (8), (9) on the two-area systems (Scenarios I and II);
 * :class:`TwoAreaWECCTask`: the same on Scenario I with the farm a WECC type-3 plant;
-* :class:`ZhangdongTask`: eqs. (10), (11) on the Zhangdong system.
+* :class:`ZhangdongTask`: eqs. (10), (11) on the Zhangdong system;
+* :class:`IEEE39WindTask`: a wide-area version of eqs. (8), (9) on the IEEE 39-bus system with three farms.
 
 Units as in :mod:`wind_grid_envs.envs.core`.
 """
@@ -48,8 +49,24 @@ class TwoAreaTask:
 
     @staticmethod
     def action_targets(n_act: int) -> list[tuple[int, int]]:
-        """(arena block, column) each action element drives: the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
+        """(arena block, column) each action element drives (in the block's first row; a task may give (block,
+        row, column)): the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
         return [(B_DP, DP_DQREF), (B_SP, SP_DVREF)][:n_act]
+
+    #: info keys of the applied actions (pu), in the action's order
+    action_keys = ("dq_ref_pu", "dv_ref_pu")
+
+    @staticmethod
+    def action_scales(n_act: int, dq_max: float, dv_max: float) -> list[float]:
+        """The physical value of action +1 per element, pu."""
+        return [dq_max, dv_max][:n_act]
+
+    @staticmethod
+    def linear_inputs(system, n_act: int) -> tuple[list[int], list[str]]:
+        """The linearisation's input columns (:func:`..sim.studies.modal.input_names`: every farm's and plant's
+        Delta Q_ref, then every STATCOM's Delta V_ref) the actions drive, and their names."""
+        n_q = len(system.dfig_ids) + len(system.wecc_ids)
+        return [0, n_q][:n_act], ["dq_ref", "dv_ref"][:n_act]
 
     @staticmethod
     def farm_mva(s0) -> float:
@@ -169,6 +186,10 @@ class ZhangdongTask:
         """(arena block, column) of the one action: the farm's Delta Q_ref."""
         return [(B_DP, DP_DQREF)]
 
+    action_keys = ("dq_ref_pu",)
+    action_scales = staticmethod(TwoAreaTask.action_scales)
+    linear_inputs = staticmethod(TwoAreaTask.linear_inputs)
+
     farm_mva = staticmethod(TwoAreaTask.farm_mva)  # the DFIG farm's rating, as in the two-area task
 
     @staticmethod
@@ -213,8 +234,123 @@ class ZhangdongTask:
         )
 
 
+class IEEE39WindTask:
+    """The IEEE 39-bus system with three DFIG farms (case ``ieee39``, variant ``wind``): a wide-area damping task
+    in the spirit of eqs. (8), (9). Signals: each farm's terminal voltage and active power (pu of its rating) and
+    two tie powers in pu of one unit's rating (G1's 1040 MVA, as the two-area task's dP12): area 1 -> 2 (the five
+    circuits between the case's areas) and G10's export (bus 39 into Line_2 and Line_15, the 0.64 Hz inter-area
+    mode's path); the reward's angle term is G5 - G10 (the machines swinging most against each other in that
+    mode, the case's ``angle_pair``). One action per farm, its Delta Q_ref."""
+
+    name = "ieee39_wind"
+    n_farms = 3
+    sig_names = ("v_w1", "p_w1", "v_w2", "p_w2", "v_w3", "p_w3", "p_tie", "p_g10")
+    angle_column = 8
+    reward_keys = ("v_w1_pu", "p_w1_pu", "v_w2_pu", "p_w2_pu", "v_w3_pu", "p_w3_pu", "p_tie_pu", "p_g10_pu")
+    angle_key = "delta_5_10_rad"
+    trace_keys = ("p_tie_mw", "v_w1_pu")
+    trace_labels = ("P tie area 1 -> 2 (MW)", "V farm 1 (pu)")
+    second_action_label = "dQref W3"
+    action_keys = ("dq_ref_w1_pu", "dq_ref_w2_pu", "dq_ref_w3_pu")
+    current_key = "i_rotor_w1_pu"
+    #: the tie into the equivalent machine G10 (bus 39): measured at bus 39
+    g10_lines = ("Line_2", "Line_15")
+
+    @classmethod
+    def n_act(cls, has_statcom: bool) -> int:
+        return cls.n_farms
+
+    @classmethod
+    def action_targets(cls, n_act: int) -> list[tuple[int, int, int]]:
+        """(arena block, row, column): farm j's Delta Q_ref."""
+        return [(B_DP, j, DP_DQREF) for j in range(n_act)]
+
+    @staticmethod
+    def action_scales(n_act: int, dq_max: float, dv_max: float) -> list[float]:
+        return [dq_max] * n_act
+
+    @staticmethod
+    def linear_inputs(system, n_act: int) -> tuple[list[int], list[str]]:
+        return list(range(n_act)), [f"dq_ref_w{j + 1}" for j in range(n_act)]
+
+    farm_mva = staticmethod(TwoAreaTask.farm_mva)  # the farms share one rating
+
+    @classmethod
+    def measurement_plan(cls, s0, has_statcom: bool) -> list[list[int]]:
+        """Columns: 2j farm j's V, 2j + 1 its P (j = 0, 1, 2), 6 the area 1 -> 2 tie power, 7 G10's export,
+        8 the G5 - G10 angle difference, 9-11 the farms' Q, 12-14 their rotor currents."""
+        if len(s0.dfig_ids) != cls.n_farms:
+            raise ValueError(f"the IEEE 39-bus wind task needs {cls.n_farms} DFIG farms, the case has "
+                             f"{len(s0.dfig_ids)}")  # fmt: skip
+        spec = []
+        for j in range(cls.n_farms):
+            spec += [[K.M_FARM, j, DS_V, 2 * j], [K.M_FARM, j, DS_PE, 2 * j + 1]]
+        br = s0.branches
+        fa = int(s0.case.header.get("tie_from_area", 1))
+        for k in s0.tie_branches:
+            from_in_1 = s0.case["bus"]["area"][br.f[k]] == fa
+            spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 6])
+        g10 = s0.bus_pos[int(s0.case["generator"]["bus"][s0.case["generator"].index_of(10)])]
+        for name in cls.g10_lines:
+            k = br.index(name)
+            spec.append([K.M_PBRANCH_FROM if br.f[k] == g10 else K.M_PBRANCH_TO, k, 0, 7])
+        pair = s0.case.header["angle_pair"]
+        k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
+        spec.append([K.M_ANGLE_DIFF, k1, k2, 8])
+        for j in range(cls.n_farms):
+            spec.append([K.M_FARM, j, DS_QE, 9 + j])
+        for j in range(cls.n_farms):
+            spec.append([K.M_FARM, j, DS_IR, 12 + j])
+        return spec
+
+    @staticmethod
+    def signals(m: np.ndarray, p12_to_unit: float) -> np.ndarray:
+        return np.concatenate([m[:, :6], m[:, 6:8] * p12_to_unit], axis=1)
+
+    @staticmethod
+    def linear_outputs(p12_to_unit: float) -> tuple[list[int], list[str], list[float]]:
+        names = ["v_w1", "p_w1", "v_w2", "p_w2", "v_w3", "p_w3", "p_tie", "p_g10", "delta_5_10"]
+        return list(range(9)), names, [1.0] * 6 + [p12_to_unit, p12_to_unit, 1.0]
+
+    @classmethod
+    def info(cls, core, m: list, ref: list, t: float, base: float) -> dict:
+        info = {"t": t}
+        for j in range(cls.n_farms):
+            w = f"w{j + 1}"
+            info[f"v_{w}_pu"] = m[2 * j]
+            info[f"p_{w}_pu"] = m[2 * j + 1]
+            info[f"p_{w}_mw"] = m[2 * j + 1] * core.farm_mva
+            info[f"q_{w}_mvar"] = m[9 + j] * core.farm_mva
+            info[f"i_rotor_{w}_pu"] = m[12 + j]
+        info["p_tie_pu"] = m[6] * core.p12_to_unit
+        info["p_tie_mw"] = m[6] * base
+        info["p_g10_pu"] = m[7] * core.p12_to_unit
+        info["p_g10_mw"] = m[7] * base
+        info["delta_5_10_rad"] = m[8]
+        info["ref"] = {k: (ref[i] * (core.p12_to_unit if i in (6, 7) else 1.0))
+                       for i, k in enumerate(cls.reward_keys)} | {"delta_5_10_rad": ref[8]}  # fmt: skip
+        return info
+
+    @classmethod
+    def infos(cls, core, m: np.ndarray, base: float) -> dict:
+        out = {}
+        for j in range(cls.n_farms):
+            w = f"w{j + 1}"
+            out[f"v_{w}_pu"] = m[:, 2 * j].copy()
+            out[f"p_{w}_pu"] = m[:, 2 * j + 1].copy()
+            out[f"p_{w}_mw"] = m[:, 2 * j + 1] * core.farm_mva
+            out[f"q_{w}_mvar"] = m[:, 9 + j] * core.farm_mva
+            out[f"i_rotor_{w}_pu"] = m[:, 12 + j].copy()
+        out["p_tie_pu"] = m[:, 6] * core.p12_to_unit
+        out["p_tie_mw"] = m[:, 6] * base
+        out["p_g10_pu"] = m[:, 7] * core.p12_to_unit
+        out["p_g10_mw"] = m[:, 7] * base
+        out["delta_5_10_rad"] = m[:, 8].copy()
+        return out
+
+
 #: the tasks by name (``env.unwrapped.kind``)
-TASKS = {t.name: t for t in (TwoAreaTask, TwoAreaWECCTask, ZhangdongTask)}
+TASKS = {t.name: t for t in (TwoAreaTask, TwoAreaWECCTask, ZhangdongTask, IEEE39WindTask)}
 
 
 def task_of(system) -> type:
@@ -222,6 +358,8 @@ def task_of(system) -> type:
     WECC plant when the system's farm is one)."""
     if system.case.name == "zhangdong":
         return ZhangdongTask
+    if system.case.name == "ieee39":
+        return IEEE39WindTask
     return TwoAreaWECCTask if system.wecc_ids and not system.dfig_ids else TwoAreaTask
 
 

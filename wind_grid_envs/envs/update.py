@@ -16,12 +16,13 @@ from ..sim.engine import kernel
 from ..sim.engine.arena import view2
 from ..sim.jit import njit
 
-#: ``envf`` entries of :func:`env_step` (float64) and ``envi`` entries (int64)
-EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT = range(6)
-#: ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has none)
-#: ``EI_ACT*_BLK``, ``EI_ACT*_COL``: the arena block and column (of the block's first row) each action element
-#: drives, the task's (:meth:`..tasks.TwoAreaTask.action_targets`): a farm's Delta Q_ref, a STATCOM's Delta V_ref
-EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL, EI_ACT0_BLK, EI_ACT0_COL, EI_ACT1_BLK, EI_ACT1_COL = range(8)
+#: ``envf`` entries of :func:`env_step` (float64): then from ``EF_ACT_SCALE`` the physical value of +1 of each action
+#: element (pu: a farm's Delta Q_ref limit, a STATCOM's Delta V_ref limit)
+EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT, EF_ACT_SCALE = range(7)
+#: ``envi`` entries (int64). ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has
+#: none). From ``EI_ACT``, three per action element: the arena block, row and column it drives, the task's
+#: (:meth:`..tasks.TwoAreaTask.action_targets`): a farm's Delta Q_ref, a STATCOM's Delta V_ref
+EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL, EI_ACT = range(5)
 #: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
 _ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
 ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = _ADV["status"], _ADV["t_end"], _ADV["tab"], _ADV["fpar"]
@@ -59,9 +60,9 @@ def apply_actions(actions, queue, applied, envf, envi, k, t_end, tab, fpar):
                 applied[b, a] = queue[b, 0, a]
             else:
                 applied[b, a] = v
-        view2(tab, fpar, envi[EI_ACT0_BLK], b)[0, envi[EI_ACT0_COL]] = applied[b, 0] * envf[EF_DQ_MAX]
-        if n_act == 2:
-            view2(tab, fpar, envi[EI_ACT1_BLK], b)[0, envi[EI_ACT1_COL]] = applied[b, 1] * envf[EF_DV_MAX]
+        for a in range(n_act):
+            i = EI_ACT + 3 * a
+            view2(tab, fpar, envi[i], b)[envi[i + 1], envi[i + 2]] = applied[b, a] * envf[EF_ACT_SCALE + a]
         k[b] += 1
         t_end[b] = envf[EF_T_START] + k[b] * envf[EF_DT]
 
@@ -119,10 +120,11 @@ def post_step(meas, ref, hist, hist_obs, noise, scale, sig_unit, angle_col, lag_
               last_obs, obs_out, rew_out, finite_out):  # fmt: skip
     """Update ``hist``/``hist_obs`` (B, 3, n_sig) with this step's deviations and fill ``obs_out`` (B, 3 n_sig),
     ``rew_out`` (B,) and ``finite_out`` (B,). Signal s is (meas[:, s] - ref[:, s]) * sig_unit[s], the task's
-    (two-area [V_wind, P_wind, P12 in pu of a unit's rating], Zhangdong [V_B15, P_B15]); the reward's angle term,
+    (two-area [V_wind, P_wind, P12 in pu of a unit's rating], Zhangdong [V_B15, P_B15], IEEE 39-bus [each farm's
+    V and P, the tie powers]); the reward's angle term,
     if ``angle_col`` >= 0, is the deviation of that measurement column (the two-area rotor-angle difference)."""
     nb, _, ns = hist.shape
-    sig = [0.0, 0.0, 0.0]
+    sig = np.zeros(ns)
     for b in range(nb):
         ok = True
         for c in range(meas.shape[1]):

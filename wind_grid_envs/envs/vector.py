@@ -148,9 +148,8 @@ class WindGridVectorEnv(VectorEnv):
         infos: dict = {"t": core.t_start + core.k * core.dt}
         infos.update(core.task.infos(core, m, base))
         infos["clipped"] = clipped
-        infos["dq_ref_pu"] = core.applied[:, 0] * core.dq_max
-        if core.n_act == 2:
-            infos["dv_ref_pu"] = core.applied[:, 1] * core.dv_max
+        for i, key in enumerate(core.task.action_keys[: core.n_act]):
+            infos[key] = core.applied[:, i] * core.act_scale[i]
         infos["reason"] = np.array([reasons[i] if term[i] else "" for i in range(self.num_envs)], dtype=object)
         return infos
 

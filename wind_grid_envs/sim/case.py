@@ -591,6 +591,22 @@ def parse_case(raw: dict, variant: str | None = None, path: Path | None = None) 
             if not isinstance(val, dict):
                 raise _err(name, f"variant {variant!r}: added item {t!r} is not a table")
             tables[t] = _parse_table(name, t, val)
+        appended = variants[variant].get("append", {})
+        if not isinstance(appended, dict):
+            raise _err(name, f"variant {variant!r}: 'append' must hold tables, got {appended!r}")
+        for t, val in appended.items():
+            if t not in tables:
+                raise _err(name, f"variant {variant!r}: appends rows to table [{t}], which the case does not have")
+            base = raw.get(t, {})
+            if not isinstance(val, dict) or val.get("columns", base.get("columns")) != base.get("columns"):
+                raise _err(name, f"variant {variant!r}: rows appended to [{t}] must have its columns "
+                                 f"{base.get('columns')}")  # fmt: skip
+            merged = dict(base)
+            merged["rows"] = list(base.get("rows", [])) + list(val.get("rows", []))
+            merged["sources"] = dict(base.get("sources", {})) | dict(val.get("sources", {}))
+            if "source" in val:
+                merged["source"] = f"{base.get('source', '')}; appended rows: {val['source']}"
+            tables[t] = _parse_table(name, t, merged)
         for item in variants[variant].get("set", []):
             if not (isinstance(item, list) and len(item) == 4):
                 raise _err(name, f"variant {variant!r}: 'set' items are [table, id, column, value], got {item!r}")
