@@ -42,7 +42,7 @@ FORMAT = "wind_grid_envs.lqr"
 def reward_output_weights(output_names) -> np.ndarray:
     """The collapsed eq. (9)/(11) weight of each output of the env's linear model (see the module docstring)."""
     lag = float(sum(REWARD_LAG_WEIGHTS))
-    return np.array([REWARD_ANGLE_WEIGHT if n == "delta12" else lag for n in output_names])
+    return np.array([REWARD_ANGLE_WEIGHT if n.startswith("delta") else lag for n in output_names])
 
 
 class InfoFeed(gym.Wrapper):

@@ -29,9 +29,20 @@ OBS_LAYOUT = {
     "two_area": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},
     "two_area_wecc": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},  # the same observations
     "zhangdong": {"v_b15": (0, 0.2), "p_b15": (3, 0.5)},
+    # the 39-bus farms (issue 16): each farm's V and P, the area 1 -> 2 tie and G10's export
+    "ieee39_wind": {
+        "v_w1": (0, 0.2),
+        "p_w1": (3, 0.5),
+        "v_w2": (6, 0.2),
+        "p_w2": (9, 0.5),
+        "v_w3": (12, 0.2),
+        "p_w3": (15, 0.5),
+        "p_tie": (18, 0.5),
+        "p_g10": (21, 0.5),
+    },
 }
-#: the supplementary inputs: name -> action index
-OUTPUTS = {"dq_ref": 0, "dv_ref": 1}
+#: the supplementary inputs: name -> action index (the 39-bus env: one Delta Q_ref per farm)
+OUTPUTS = {"dq_ref": 0, "dv_ref": 1, "dq_ref_w1": 0, "dq_ref_w2": 1, "dq_ref_w3": 2}
 FORMAT = "wind_grid_envs.pod"
 
 
@@ -95,7 +106,7 @@ class POD:
         limits = action_limits_pu if action_limits_pu is not None else getattr(u, "action_limits_pu", None)
         sp = action_space if action_space is not None else getattr(env, "action_space", None)
         if self.kind not in OBS_LAYOUT:
-            raise ValueError(f"POD needs a WindGrid env (kind 'two_area' or 'zhangdong'), got kind {self.kind!r}")
+            raise ValueError(f"POD needs a WindGrid env (kind in {sorted(OBS_LAYOUT)}), got kind {self.kind!r}")
         if not (np.isfinite(self.dt) and self.dt > 0) or limits is None or not isinstance(sp, spaces.Box):
             raise ValueError("POD needs an env (or control_dt, action_limits_pu and a Box action_space)")
         self.action_space = sp

@@ -82,7 +82,8 @@ def compare_parser() -> argparse.ArgumentParser:
                     default=list(DEFAULT_SCENARIOS), metavar="LIST",
                     help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: "
                     f"{','.join(DEFAULT_SCENARIOS)}; random-test = the held-out test split of "
-                    "WindGrid/TwoAreaRandom-v0; two-area-wecc = Scenario I with the WECC type-3 plant)")  # fmt: skip
+                    "WindGrid/TwoAreaRandom-v0; two-area-wecc = Scenario I with the WECC type-3 plant; ieee39 = "
+                    "the 39-bus system with three farms)")  # fmt: skip
     ap.add_argument("--train-on", type=lambda v: _csv(v, TRAIN_MODES, "train-on"), default=["family"],
                     metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "

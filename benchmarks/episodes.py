@@ -52,9 +52,9 @@ def run_episode(env: gym.Env, controller, reset_kwargs: dict | None = None, reco
     controller.step(obs, reward, term)  # the online learners adapt on the final transition too
     wall = time.perf_counter() - t0
     keys = [k for k, v in rows[-1].items() if isinstance(v, float)]
-    rows[0].setdefault("dq_ref_pu", 0.0)
-    if "dv_ref_pu" in rows[-1]:
-        rows[0].setdefault("dv_ref_pu", 0.0)
+    for key in env.unwrapped.core.task.action_keys:  # the applied actions: zero at the reset sample
+        if key in rows[-1]:
+            rows[0].setdefault(key, 0.0)
     signals = {k: np.array([r.get(k, np.nan) for r in rows], float) for k in keys}
     rec = {
         "t": signals.pop("t"),

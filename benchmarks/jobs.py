@@ -10,6 +10,10 @@ Scenarios (``wind-grid-bench compare --scenarios``):
 * ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant, issue 15), not in
   the default set (``--scenarios two-area-wecc``): the family-trained SB3 agents meet it untrained (they train on
   the DFIG family), a transfer test; the online learners, POD (its own tuning) and LQR work on it as on the others.
+* ``ieee39``: ``WindGrid/IEEE39Wind-v0`` (the 39-bus system with three DFIG farms, the bus-16 fault; issue 16),
+  not in the default set: GrHDP and HDP as independent learners, one per farm (:mod:`agents.independent`), the
+  POD with one channel per farm (its tuning in agents/pod_settings.toml), the LQR on all three inputs, and the
+  family SB3 agents trained on ``WindGrid/IEEE39WindRandom-v0``.
 
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
 trial 2 carries the weights on, trial 2 is reported), the engineer's baselines ``pod`` (a power-oscillation damper
@@ -54,6 +58,7 @@ SCENARIOS = {
     "zhangdong": ("WindGrid/Zhangdong-v0", {}),
     "random-test": ("WindGrid/TwoAreaRandom-v0", {"split": "test"}),
     "two-area-wecc": ("WindGrid/TwoAreaWECC-v0", {}),
+    "ieee39": ("WindGrid/IEEE39Wind-v0", {}),
 }
 #: the scenarios ``compare`` runs by default (the paper's and the test split)
 DEFAULT_SCENARIOS = ("two-area-1", "two-area-2", "zhangdong", "random-test")
@@ -82,6 +87,8 @@ def train_env_for(scenario: str, agent: str = "ppo") -> str:
     agents, else the matching random env."""
     if agent in SCENARIO_AGENTS:
         return SCENARIOS[scenario][0]
+    if scenario == "ieee39":
+        return "WindGrid/IEEE39WindRandom-v0"
     return "WindGrid/ZhangdongRandom-v0" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v0"
 
 
@@ -130,6 +137,8 @@ def episodes(scenario: str, seed: int, env, n_test: int | None = None) -> list[d
 
 def _controller(job: Job, env, model_dir: Path | None):
     from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, PIBaseline
+    from agents.independent import LAYOUT as INDEPENDENT_LAYOUT
+    from agents.independent import IndependentADP
 
     if job.agent == "pi":
         return PIBaseline(env)
@@ -138,7 +147,10 @@ def _controller(job: Job, env, model_dir: Path | None):
     if job.agent == "lqr":
         return LQR(env)
     if job.agent in ("hdp", "grhdp"):
-        return (GrHDP if job.agent == "grhdp" else HDP)(env, seed=job.seed, **POWER_SYSTEM)
+        algo = GrHDP if job.agent == "grhdp" else HDP
+        if env.unwrapped.kind in INDEPENDENT_LAYOUT:  # several farms: one learner each (agents/independent.py)
+            return IndependentADP(env, algo, seed=job.seed, **POWER_SYSTEM)
+        return algo(env, seed=job.seed, **POWER_SYSTEM)
     if job.agent in RLLIB_AGENTS:
         from agents.train_rllib import RLlibPolicy
 

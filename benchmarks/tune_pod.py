@@ -49,9 +49,14 @@ from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
 SCENARIOS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
-             "zhangdong": "WindGrid/Zhangdong-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0"}  # fmt: skip
+             "zhangdong": "WindGrid/Zhangdong-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0",
+             "ieee39": "WindGrid/IEEE39Wind-v0"}  # fmt: skip
+#: the 39-bus farms' channels (issue 16): the inter-area mode's damping raised by one farm at a time, each channel
+#: designed with the previous ones in place (dP_G10 -> each farm's Delta Q_ref)
+IEEE39_STEPS = (0.21, 0.23, 0.25)
 TW_S = 10.0  # washout, s (Kundur 1994, Example 12.6: TW = 10 s)
-TARGET = {"two_area_wind_s1": 0.30, "two_area_wind_s2": 0.30, "zhangdong": 0.20, "two_area_wecc": 0.30}
+TARGET = {"two_area_wind_s1": 0.30, "two_area_wind_s2": 0.30, "zhangdong": 0.20, "two_area_wecc": 0.30,
+          "ieee39": IEEE39_STEPS[-1]}  # fmt: skip
 VOLTAGE_SUPPORT_K = 2.0  # pu Delta Q per pu Delta V (grid-code reactive-current gain k = 2)
 P15_LIMIT_PU = 0.01
 OTHER_MODES_FLOOR = 0.10
@@ -76,7 +81,17 @@ def tune(case: str) -> dict:
     limits = u.action_limits_pu
     out: dict = {"case": case, "env_id": SCENARIOS[case], "target_zeta": TARGET[case], "channels": []}
     chans = []  # (PODParams in action units per pu, j, i, 1.0)
-    if u.kind in ("two_area", "two_area_wecc"):
+    if u.kind == "ieee39_wind":
+        modes = modal_analysis(u.scenario.system())
+        osc = modes.oscillatory(0.5)
+        mode = complex(modes.eigenvalues[osc[np.argmin(np.abs(modes.freq_hz[osc] - 0.65))]])
+        out["mode_name"] = "inter-area mode G10 against G1-G9"
+        i = lm.output_names.index("p_g10")
+        for j, zeta in enumerate(IEEE39_STEPS):
+            d = residue_design(lm, mode, j, i, zeta, dt, tw_s=TW_S, limit=1.0, other_channels=chans, best_effort=True)
+            chans.append((d.params, j, i, 1.0))
+            out["channels"].append({"input": "p_g10", "output": f"dq_ref_w{j + 1}", "design": d, "method": "residue"})
+    elif u.kind in ("two_area", "two_area_wecc"):
         modes = modal_analysis(u.scenario.system())
         mode = complex(modes.eigenvalues[modes.inter_area(1, 3)])
         out["mode_name"] = "inter-area mode G1-G3"
@@ -193,7 +208,7 @@ def settings_toml(results: list[dict]) -> str:
 
 
 def _kind(case: str) -> str:
-    return {"zhangdong": "zhangdong", "two_area_wecc": "two_area_wecc"}.get(case, "two_area")
+    return {"zhangdong": "zhangdong", "two_area_wecc": "two_area_wecc", "ieee39": "ieee39_wind"}.get(case, "two_area")
 
 
 def main(argv=None) -> None:

@@ -99,3 +99,42 @@ def test_pettingzoo_env_has_one_agent_per_farm_and_passes_the_api_tests():
     assert all(r == s_r for r in rew.values())  # a shared team reward
     assert np.array_equal(obs["farm_2"], s_obs[[6, 7, 8, 9, 10, 11, 18, 19, 20, 21, 22, 23]])
     assert isinstance(marl.ieee39_raw_env(), object)
+
+
+def test_pod_design_for_the_three_farms_reproduces_the_settings_and_damps_the_inter_area_mode():
+    """benchmarks/tune_pod.py's three channels (dP_G10 -> each farm's Delta Q_ref, one at a time with the others
+    in place) equal agents/pod_settings.toml [ieee39], and the sampled closed loop takes the 0.649 Hz mode from
+    17.8 % to 25 %."""
+    from agents.linear_control import closed_loop_mode, damping
+    from agents.pod import action_unit_channels, channel_from_settings, load_settings
+    from benchmarks.tune_pod import tune
+
+    r = tune("ieee39")
+    table = load_settings()["ieee39"]
+    assert [ch["output"] for ch in table["channel"]] == ["dq_ref_w1", "dq_ref_w2", "dq_ref_w3"]
+    for ch, (p, j, _i, _s) in zip(table["channel"], r["chans"], strict=True):
+        _, _, q = channel_from_settings(ch)
+        lim = r["limits"][j]
+        assert np.allclose((p.gain * lim, p.t1_s, p.t2_s, p.limit * lim), (q.gain, q.t1_s, q.t2_s, q.limit), rtol=1e-4)
+    env = gym.make(ID).unwrapped
+    lm = env.linear_model()
+    chans = action_unit_channels("ieee39", lm.output_names, env.action_limits_pu)
+    lam0 = complex(*table["mode_open"])
+    assert abs(damping(lam0) - 0.178) < 0.001
+    assert damping(closed_loop_mode(lm, chans, lam0, env.control_dt)) >= 0.25 - 1e-6
+
+
+def test_independent_grhdp_learners_run_the_episode_and_report_the_wide_area_metrics(tmp_path):
+    """One GrHDP per farm (agents/independent.py) through the benchmark's job runner: trial 2 of the online
+    protocol is reported, with the ieee39_wind metrics."""
+    from benchmarks.jobs import Job, run_job
+
+    res = run_job(Job("grhdp", "ieee39", 0), tmp_path)
+    m = res["metrics"]
+    assert res["kind"] == "ieee39_wind" and m["stable"] and np.isfinite(m["cost"])
+    for key in ("p_tie_peak_dev_pu", "p_g10_mode_damping", "delta_max_swing_rad", "v_farm_min_fault_pu",
+                "i_rotor_peak_pu"):  # fmt: skip
+        assert np.isfinite(m[key]), key
+    assert res["steps_before"] == 525  # trial 1's steps
+    again = run_job(Job("grhdp", "ieee39", 0), tmp_path / "again")
+    assert again["metrics"]["cost"] == m["cost"]  # deterministic for a seed

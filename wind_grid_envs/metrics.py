@@ -313,10 +313,22 @@ REQUIRED_SIGNALS = {
     "two_area": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_rotor_pu", "q_statcom_mvar"),
     "two_area_wecc": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_conv_pu", "q_statcom_mvar"),
     "zhangdong": ("v_b15_pu", "i_b15_pu", "p_b15_pu", "i_rotor_pu"),
+    "ieee39_wind": (
+        "p_tie_pu",
+        "p_g10_pu",
+        "delta_5_10_rad",
+        "v_w1_pu",
+        "v_w2_pu",
+        "v_w3_pu",
+        "i_rotor_w1_pu",
+        "i_rotor_w2_pu",
+        "i_rotor_w3_pu",
+    ),
 }
 #: pre-fault references episode_metrics needs, per kind (i_b15_pu is optional: see episode_metrics)
 REQUIRED_REFS = {"two_area": ("p12_pu", "delta12_rad"), "two_area_wecc": ("p12_pu", "delta12_rad"),
-                 "zhangdong": ("v_b15_pu", "p_b15_pu")}  # fmt: skip
+                 "zhangdong": ("v_b15_pu", "p_b15_pu"),
+                 "ieee39_wind": ("p_tie_pu", "p_g10_pu", "delta_5_10_rad")}  # fmt: skip
 
 
 def _mode_keys(prefix: str, t, y, t_fit: float) -> dict:
@@ -346,7 +358,7 @@ def episode_metrics(
 ) -> dict[str, float | bool]:
     """The benchmark's metrics of one episode as a flat dict (floats and the bool ``stable``).
 
-    :param kind: ``"two_area"``, ``"two_area_wecc"`` or ``"zhangdong"``.
+    :param kind: ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"`` or ``"ieee39_wind"``.
     :param t: sample times, s (the env ``info["t"]`` of every step, optionally with the reset sample first).
     :param signals: the env ``info`` signals by key, one sample per ``t`` (see ``REQUIRED_SIGNALS``).
     :param rewards: the episode's rewards; ``cost`` is their whole sum (select a window before calling, or use
@@ -380,6 +392,15 @@ def episode_metrics(
     * ``v_b15_min_fault_pu``, ``v_b15_recovery_s``: as the two-area PCC voltage keys.
     * ``p_b15_settling_s``, ``p_b15_mode_freq_hz``, ``p_b15_mode_damping``, ``p_b15_mode_fit_residual``: as P12.
     * ``i_rotor_peak_pu``, ``stable``, ``wall_time_s``.
+
+    Keys, IEEE 39-bus with three farms (``ieee39_wind``; P_tie area 1 -> 2 and P_G10, G10's export, in pu of one
+    unit's rating; delta = G5 - G10):
+
+    * ``cost``; ``p_tie_peak_dev_pu``, ``p_tie_settling_s`` and ``p_tie_mode_*`` as P12; ``p_g10_peak_dev_pu`` and
+      ``p_g10_mode_*`` (the 0.64 Hz inter-area mode's path); ``delta_max_swing_rad``;
+    * ``v_farm_min_fault_pu``: the lowest farm terminal voltage during the fault; ``v_farm_recovery_s``: the
+      latest of the farms' recovery to 0.9 pu; ``i_rotor_peak_pu``: the largest farm rotor current;
+    * ``stable``, ``wall_time_s``.
 
     The env reports no pre-fault bus-15 current: ``ref["i_b15_pu"]`` is used if present, else the last sample
     before the fault (the episode starts in the pre-fault steady state).
@@ -440,6 +461,17 @@ def episode_metrics(
         else:  # the WECC plant's converter current
             out["i_conv_peak_pu"] = float(np.max(np.abs(sig["i_conv_pu"])))
         out["q_statcom_peak_mvar"] = float(np.max(np.abs(sig["q_statcom_mvar"])))
+    elif kind == "ieee39_wind":
+        for name in ("p_tie", "p_g10"):
+            out[f"{name}_peak_dev_pu"] = peak_from_fault(f"{name}_pu", r0[f"{name}_pu"])
+        out.update(power_keys("p_tie", "p_tie_pu"))
+        out.update(_mode_keys("p_g10", tt, sig["p_g10_pu"], t_off + MODE_FIT_DELAY_S))
+        swing = max_angle_swing_rad(sig["delta_5_10_rad"][faulted], r0["delta_5_10_rad"]) if np.any(faulted) else nan
+        out["delta_max_swing_rad"] = swing
+        farms = [voltage_keys("v", f"v_w{j}_pu") for j in (1, 2, 3)]
+        out["v_farm_min_fault_pu"] = float(np.min([f["v_min_fault_pu"] for f in farms]))
+        out["v_farm_recovery_s"] = float(np.max([f["v_recovery_s"] for f in farms]))
+        out["i_rotor_peak_pu"] = float(max(np.max(np.abs(sig[f"i_rotor_w{j}_pu"])) for j in (1, 2, 3)))
     else:
         if "i_b15_pu" in ref:
             i0 = _scalar("ref['i_b15_pu']", ref["i_b15_pu"])
