@@ -49,6 +49,9 @@ def test_ieee39_power_flow_matches_andes_within_1e6(ieee39):
 
 
 def test_ieee39_has_andes_families_and_warns_of_the_published_leakage_reactance():
+    from wind_grid_envs.sim.models import synchronous
+
+    synchronous._XL_WARNED.discard("ieee39")  # warned once per process: forget this process's warning
     with pytest.warns(UserWarning, match="xl is not below xd2"):
         s = build_system("ieee39")
     assert (s.etype == ET_IEEEX1).all() and (s.ptype == PT_IEEEST).all()

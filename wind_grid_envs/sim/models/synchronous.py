@@ -202,6 +202,10 @@ class MachineSet:
         return [r[0] for r in self.rows]
 
 
+#: cases whose published xl > xd2 has been warned of in this process
+_XL_WARNED: set[str] = set()
+
+
 def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     """Every machine and its exciter, PSS and governor from the case tables, on the system base; the derived
     columns filled (:func:`derive_parameters`). ``gen_bus``: the bus position of each generator id.
@@ -346,7 +350,8 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             if mid not in machined:
                 raise CaseError(f"case {case.name!r}: [{tname}] refers to machine {mid}, which does not exist")
 
-    if xl_above:
+    if xl_above and case.name not in _XL_WARNED:  # once per case and process (a random env builds many)
+        _XL_WARNED.add(case.name)
         warnings.warn(f"case {case.name!r}: genrou {', '.join(map(str, xl_above))}: xl is not below xd2 (kept, as "
                       "ANDES and PSS/E do: the equations hold)", stacklevel=3)  # fmt: skip
     derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
