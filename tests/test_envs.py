@@ -347,7 +347,7 @@ def _documented_info_keys() -> set[str]:
 def test_the_env_docstring_documents_every_info_key_with_its_unit():
     documented = _documented_info_keys()
     seen = set()
-    for env_id in ("WindGrid/TwoArea-v0", "WindGrid/Zhangdong-v0"):
+    for env_id in ("WindGrid/TwoArea-v0", "WindGrid/Zhangdong-v0", "WindGrid/IEEE39Wind-v0"):
         env = gym.make(env_id)
         _, info = env.reset(seed=0)
         seen |= set(info)

@@ -57,9 +57,10 @@ class WindGridEnv(gym.Env):
     The plant is the compiled phasor-domain simulator of ``wind_grid_envs.sim`` running one of the systems of
     Tang, He, Wen and Liu, "Power System Stability Control for a Wind Farm Based on Adaptive Dynamic Programming":
     Kundur's two-area system with G4 replaced by a DFIG farm and a STATCOM (Scenarios I and II), or the Zhangdong
-    wind-farm system (Sec. V). Every control interval the agent adds a supplementary signal to the farm's
-    reactive-power reference (and the STATCOM's voltage reference) on top of their PI loops (paper Fig. 6). The
-    fault is applied half a second after the start.
+    wind-farm system (Sec. V); or the IEEE 39-bus system with three DFIG farms (issue 16, ``IEEE39Wind-v0``: a
+    wide-area version of the task, one action per farm). Every control interval the agent adds a supplementary
+    signal to the farm's reactive-power reference (and the STATCOM's voltage reference) on top of their PI loops
+    (paper Fig. 6). The fault is applied half a second after the start.
 
     ## Action space
     ``Box(-1, 1, (n,), float32)``, scaled inside the env:
@@ -68,6 +69,7 @@ class WindGridEnv(gym.Env):
     |---|---|---|
     | 0 | Delta Q_ref of the farm (added to Qs0 = 0) | +-``dq_max_pu`` (default 0.1) pu of the farm rating |
     | 1 | Delta V_ref of the STATCOM (added to Vs0 = 1), two-area envs only | +-``dv_max_pu`` (default 0.02) pu |
+    | 0, 1, 2 | IEEE 39-bus: Delta Q_ref of farm 1, 2, 3 | +-``dq_max_pu`` pu of each farm's rating |
 
     The defaults bound the supplementary signals as a stabiliser's output is bounded (PSS output limits are
     typically 0.05-0.1 pu): a supplementary controller trims the PI set-points, it does not replace them. The
@@ -87,10 +89,14 @@ class WindGridEnv(gym.Env):
     | 3-5 | dP_wind, farm power, pu of the farm rating (0.5) | dP_B15, pu of the farm rating (0.5) |
     | 6-8 | dP12, tie power area 1 -> 2, pu of one unit's rating (0.5) | - |
 
+    IEEE 39-bus (24 values, the same scaling): farm 1's dV (0-2, 0.2) and dP (3-5, 0.5), farm 2's (6-11), farm
+    3's (12-17), the tie power area 1 -> 2 (18-20) and G10's export (21-23), both in pu of G1's 1040 MVA (0.5).
+
     ## Rewards
     Eq. (9): r = -sum_{i=0,1,2} w_i (dV_wind(t-i)^2 + dP_wind(t-i)^2 + dP12(t-i)^2) - 3 d_delta12(t)^2 with
     w = (1, 0.5, 0.1) and d_delta12 the G1-G3 rotor-angle deviation in rad; eq. (11) for Zhangdong with dV_B15,
-    dP_B15. Deviations in the units of the table above (not scaled), without measurement noise.
+    dP_B15; on the 39-bus system the same form on its eight signals with the G5 - G10 angle. Deviations in the
+    units of the table above (not scaled), without measurement noise.
 
     Signals are sampled at the end of each control interval; at an event instant (fault on or off) they show
     the network after the event, the state the next interval starts from.
@@ -113,11 +119,24 @@ class WindGridEnv(gym.Env):
     | ``q_b15_mvar`` | farm reactive power into bus 15 (Zhangdong) | Mvar |
     | ``i_b15_pu`` | farm current into bus 15 (Zhangdong) | pu on the 100 MVA system base |
     | ``i_rotor_pu`` | DFIG rotor-current magnitude | pu of the generator rating (one turbine's = the farm's) |
+    | ``v_w1_pu``, ``v_w2_pu``, ``v_w3_pu`` | each farm's terminal voltage (IEEE 39-bus) | pu |
+    | ``p_w1_pu``, ``p_w2_pu``, ``p_w3_pu``, ``p_w1_mw``, ``p_w2_mw``, ``p_w3_mw`` | each farm's active power (IEEE
+      39-bus) | pu of the farm rating, MW |
+    | ``q_w1_mvar``, ``q_w2_mvar``, ``q_w3_mvar`` | each farm's reactive power (IEEE 39-bus) | Mvar |
+    | ``i_rotor_w1_pu``, ``i_rotor_w2_pu``, ``i_rotor_w3_pu`` | each farm's rotor-current magnitude (IEEE 39-bus) |
+      pu of the generator rating |
+    | ``p_tie_pu``, ``p_tie_mw`` | tie power area 1 -> 2, the five circuits between the case's areas (IEEE 39-bus) |
+      pu of G1's 1040 MVA, MW |
+    | ``p_g10_pu``, ``p_g10_mw`` | G10's export, from bus 39 into Line_2 and Line_15 (IEEE 39-bus) | pu of 1040 MVA,
+      MW |
+    | ``delta_5_10_rad`` | G5 - G10 rotor-angle difference (IEEE 39-bus) | rad |
     | ``ref`` | the pre-fault values of the reward's signals and of ``delta12_rad`` (a dict) | as above |
     | ``scenario`` | the scenario's name (``reset`` only) | text |
     | ``clipped`` | how many action elements were clipped to [-1, 1] (``step`` only) | count |
     | ``dq_ref_pu`` | Delta Q_ref applied in the interval, after the delay (``step`` only) | pu of the farm rating |
     | ``dv_ref_pu`` | Delta V_ref applied in the interval (two-area ``step`` only) | pu |
+    | ``dq_ref_w1_pu``, ``dq_ref_w2_pu``, ``dq_ref_w3_pu`` | each farm's Delta Q_ref applied in the interval (IEEE
+      39-bus ``step`` only) | pu of the farm rating |
     | ``reason`` | why the engine stopped (only when ``terminated``) | text |
     | ``oracle_state`` | the full state deviation from the pre-fault operating point, float64, in the order of
       ``linear_model().state_names`` (only with ``oracle_state=True``; an oracle, not a measurement) | engine units
