@@ -88,7 +88,10 @@ def test_pod_closed_loop_eigenvalues_meet_the_target_damping(case):
     assert damping(sampled) >= 0.15 and damping(continuous) >= 0.15
     zd = np.abs(np.linalg.eigvals(discrete_closed_loop(lm, chans, env.control_dt)))
     zc = np.linalg.eigvals(continuous_closed_loop(lm, chans))
-    assert zd.max() < 1 + 1e-9 and zc.real.max() < 1e-9  # the zero modes (angle reference, pitch) stay at 0
+    # the zero modes (angle reference, pitch) stay at 0: within 1e-9, or where LAPACK puts the open loop's own
+    # zero modes (numpy 2.4.6 puts Scenario I's PI-only plant's at +1.56e-9; the POD's loop leaves it there)
+    zero_noise = max(1e-9, 2.0 * float(np.linalg.eigvals(lm.a).real.max()))
+    assert zd.max() < 1 + 1e-9 and zc.real.max() < zero_noise
 
 
 @pytest.mark.parametrize("case", list(IDS))
@@ -195,7 +198,7 @@ def test_pod_agent_is_its_tustin_filter_in_the_envs_units():
         a = pod.step(obs)
         assert a[0] == 0.0 and a[1] == pytest.approx(expect, rel=1e-5, abs=1e-9)
     env_of = {"two_area": "WindGrid/TwoArea-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0",
-              "zhangdong": "WindGrid/Zhangdong-v0"}  # fmt: skip
+              "zhangdong": "WindGrid/Zhangdong-v0", "ieee39_wind": "WindGrid/IEEE39Wind-v0"}  # fmt: skip
     assert set(OBS_LAYOUT) == set(env_of)
     for kind, layout in OBS_LAYOUT.items():
         c = gym.make(env_of[kind]).unwrapped.core
