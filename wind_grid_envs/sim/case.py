@@ -518,13 +518,21 @@ def _check_connected(case: Case) -> None:
 def load_case(name_or_path: str | Path, variant: str | None = None) -> Case:
     """Load and validate a case by name (a file in ``wind_grid_envs/cases``) or by path.
 
-    :param name_or_path: case name such as ``"kundur_andes"``, or a path to a ``.toml`` file.
+    :param name_or_path: case name such as ``"kundur_andes"``, or a path to a ``.toml`` file, a MATPOWER ``.m``
+        case or a PSS/E ``.raw`` file (with the ``.dyr`` file of the same stem next to it, if there is one),
+        imported by :mod:`wind_grid_envs.sim.importers` with its default dynamics for machines without data.
     :param variant: optional variant declared in the file's ``[variants]`` table (e.g. ``"manual_excitation"``):
         ``remove`` lists tables to drop, ``add`` holds tables to add (each in the form of a top-level table, e.g.
         ``[variants.pod.add.pod_leadlag]``), ``set`` items ``[table, id, column, value]`` change single values.
-    :raises CaseError: on any malformed, missing or inconsistent item, naming it.
+    :raises CaseError: on any malformed, missing or inconsistent item, naming it (an imported file: its line).
     """
     p = Path(name_or_path)
+    if p.suffix.lower() in (".m", ".raw"):
+        from .importers import import_case
+
+        if variant is not None:
+            raise CaseError(f"case file {p}: variants are a TOML case feature; an imported case has none")
+        return import_case(p).case()
     if p.suffix != ".toml":
         p = CASES_DIR / f"{name_or_path}.toml"
         if not p.exists():

@@ -7,6 +7,7 @@ Examples::
     wind-grid-sim run kundur_andes --tf 20 --step 0.002 --fault 8:1.0:1.1:0:1e-4 --out traj.csv
     wind-grid-sim eig kundur_book --variant manual_excitation --out modes.csv
     wind-grid-sim warmup
+    wind-grid-sim import tests/data/ieee39.raw --dyr tests/data/ieee39.dyr --out ieee39_psse.toml
 """
 
 from __future__ import annotations
@@ -138,6 +139,22 @@ def _cmd_warmup(args) -> int:
     return 0
 
 
+def _cmd_import(args) -> int:
+    from .importers import import_case, write_toml
+
+    imp = import_case(args.file, dyr=args.dyr, dynamics=args.dynamics)
+    case = imp.case()  # validated before anything is written
+    out = Path(args.out or f"{Path(args.file).stem}.toml")
+    if out.resolve() == Path(args.file).resolve():
+        raise CaseError(f"--out {out} is the input file")
+    write_toml(imp, out)
+    load_case(out)  # the written file reads back
+    print(f"{case.title}: {case.source}")
+    print(imp.report.format())
+    print(f"wrote {out}")
+    return 0
+
+
 def _cmd_eig(args) -> int:
     system = build_system(args.case, variant=args.variant)
     modes = modal_analysis(system)
@@ -162,7 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("cases", help="list the shipped cases").set_defaults(func=_cmd_cases)
 
     def case_args(sp):
-        sp.add_argument("case", help="case name (see 'cases') or path to a .toml case file")
+        sp.add_argument("case", help="case name (see 'cases') or path to a .toml, MATPOWER .m or PSS/E .raw file")
         sp.add_argument("--variant", default=None, help="case variant, e.g. manual_excitation")
 
     sp = sub.add_parser("pflow", help="solve and print the power flow")
@@ -216,6 +233,22 @@ def build_parser() -> argparse.ArgumentParser:
     case_args(sp)
     sp.add_argument("--out", default=None, help="write every mode to this CSV")
     sp.set_defaults(func=_cmd_eig)
+    sp = sub.add_parser(
+        "import",
+        help="import a MATPOWER .m or PSS/E .raw (+ .dyr) case, write it as a TOML case file and print the report",
+    )
+    sp.add_argument("file", help="MATPOWER case (.m, format version 2) or PSS/E RAW file (.raw, revision 33 or 34)")
+    sp.add_argument(
+        "--dyr", default=None, help="PSS/E DYR dynamics file (default: the .dyr of the same stem next to the RAW)"
+    )
+    sp.add_argument(
+        "--dynamics",
+        choices=("gencls", "genrou"),
+        default="gencls",
+        help="default machine model for generators without dynamic data (default gencls: H 5 s, x'd 0.3 pu)",
+    )
+    sp.add_argument("--out", default=None, help="TOML case file to write (default: FILE's stem + .toml, here)")
+    sp.set_defaults(func=_cmd_import)
     sp = sub.add_parser("warmup", help="compile every engine kernel once (about 10 s; cached on disk)")
     sp.set_defaults(func=_cmd_warmup)
     return p

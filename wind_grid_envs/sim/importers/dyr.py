@@ -1,0 +1,313 @@
+"""PSS/E dynamics data files (``.dyr``) for the machines of a RAW file (:mod:`.psse`).
+
+Format: PSS/E Program Operation Manual, "Dynamics Data File Contents", and the PSS/E Model Library for each
+model's parameters (CONs and ICONs, in this order). A record is ``IBUS 'MODEL' ID p1 p2 ... /``; it may span
+lines and ends with ``/`` (the rest of that line is a comment). Models read, on the machine's own base
+(MBASE of its RAW generator record, BASKV of its bus), into the engine's tables:
+
+=======  ============================================================================  ===========
+model    parameters (PSS/E order)                                                      table
+=======  ============================================================================  ===========
+GENROU   T'do T''do T'qo T''qo H D Xd Xq X'd X'q X''d Xl S(1.0) S(1.2)                  genrou
+GENCLS   H D                                                                           gencls
+IEEEX1   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            ieeex1
+EXDC2    TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            exdc2
+TGOV1    R T1 VMAX VMIN T2 T3 Dt                                                       tgov1
+IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU VCL     ieeest
+=======  ============================================================================  ===========
+
+M = 2H; GENROU has x''q = x''d and takes ra = ZR from the generator's ZSORCE (PSS/E's armature resistance),
+GENCLS takes x'd = ZX and ra = ZR. IEEEST ICS is the engine's MODE (1 speed, 3 electrical power, 4
+accelerating power, 5 bus voltage; 2 and 6 are not implemented and skipped with a report) and IB its remote
+bus (0: its own). Any other model is skipped and reported with its bus and line, as is a control whose machine
+has no machine model. A RAW machine without a DYR machine model gets the default dynamics (:mod:`.defaults`).
+A record without its ``/``, with a wrong number of parameters or a non-number is a CaseError naming the line.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import ImportReport, TableBuilder, file_error
+from .psse import Tok, split_fields
+
+PARAMS = {
+    "GENROU": ("Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl", "S10", "S12"),
+    "GENCLS": ("H", "D"),
+    "IEEEX1": (
+        "TR",
+        "KA",
+        "TA",
+        "TB",
+        "TC",
+        "VRMAX",
+        "VRMIN",
+        "KE",
+        "TE",
+        "KF1",
+        "TF1",
+        "SWITCH",
+        "E1",
+        "SE1",
+        "E2",
+        "SE2",
+    ),
+    "EXDC2": (
+        "TR",
+        "KA",
+        "TA",
+        "TB",
+        "TC",
+        "VRMAX",
+        "VRMIN",
+        "KE",
+        "TE",
+        "KF1",
+        "TF1",
+        "SWITCH",
+        "E1",
+        "SE1",
+        "E2",
+        "SE2",
+    ),
+    "TGOV1": ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"),
+    "IEEEST": (
+        "ICS",
+        "IB",
+        "A1",
+        "A2",
+        "A3",
+        "A4",
+        "A5",
+        "A6",
+        "T1",
+        "T2",
+        "T3",
+        "T4",
+        "T5",
+        "T6",
+        "KS",
+        "LSMAX",
+        "LSMIN",
+        "VCU",
+        "VCL",
+    ),
+}
+MACHINE_MODELS = ("GENROU", "GENCLS")
+EXCITER_COLUMNS = [
+    "id",
+    "machine",
+    "TR",
+    "TA",
+    "TC",
+    "TB",
+    "TE",
+    "TF1",
+    "KF1",
+    "KA",
+    "KE",
+    "VRMAX",
+    "VRMIN",
+    "E1",
+    "SE1",
+    "E2",
+    "SE2",
+]
+EXCITER_UNITS = {c: "s" for c in ("TR", "TA", "TC", "TB", "TE", "TF1")} | {
+    c: "pu" for c in ("KF1", "KA", "KE", "VRMAX", "VRMIN", "E1", "SE1", "E2", "SE2")
+}
+TGOV_COLUMNS = ["id", "machine", "R", "VMAX", "VMIN", "T1", "T2", "T3", "Dt"]
+TGOV_UNITS = {
+    "R": "pu (machine base)",
+    "VMAX": "pu (machine base)",
+    "VMIN": "pu (machine base)",
+    "T1": "s",
+    "T2": "s",
+    "T3": "s",
+    "Dt": "pu (machine base)",
+}
+PSS_COLUMNS = [
+    "id",
+    "machine",
+    "MODE",
+    "bus",
+    "A1",
+    "A2",
+    "A3",
+    "A4",
+    "A5",
+    "A6",
+    "T1",
+    "T2",
+    "T3",
+    "T4",
+    "T5",
+    "T6",
+    "KS",
+    "LSMAX",
+    "LSMIN",
+    "VCU",
+    "VCL",
+]
+PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
+    "KS": "pu",
+    "LSMAX": "pu",
+    "LSMIN": "pu",
+    "VCU": "pu (0: off)",
+    "VCL": "pu (0: off)",
+    "MODE": "PSS/E ICS: 1 speed, 3 electrical power (machine base), 4 accelerating power, 5 bus voltage",
+}
+
+
+def records(path: Path, text: str) -> list[tuple[int, list[Tok]]]:
+    """``(first line, fields)`` of every ``/``-terminated record."""
+    out, cur, start = [], [], 0
+    for n, line in enumerate(text.splitlines(), start=1):
+        toks, ended = split_fields(line, path, n)
+        toks = [t for t in toks if t is not None]
+        if toks and not cur:
+            start = n
+        cur += toks
+        if ended:
+            if cur:
+                out.append((start, cur))
+            cur = []
+    if cur:
+        model = cur[1] if len(cur) > 1 else "?"
+        raise file_error(path, start, f"the record {str(model)!r} starting here is not terminated with '/'")
+    return out
+
+
+def _num(path, line, model, name, tok) -> float:
+    try:
+        if tok.quoted:
+            raise ValueError
+        return float(tok)
+    except ValueError:
+        raise file_error(
+            path,
+            line,
+            f"{model} record: parameter {name} must be a number, got {str(tok)!r} (is a "
+            "'/' missing at the end of this record?)",
+        ) from None
+
+
+def read_dyr(
+    path: Path, machines: dict, genrou: TableBuilder, gencls: TableBuilder, rep: ImportReport
+) -> list[TableBuilder]:
+    """Fill the machine tables from the DYR ``path`` for the RAW ``machines`` ({(bus, id): Machine}); return the
+    control tables (ieeex1, exdc2, tgov1, ieeest)."""
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise file_error(path, None, f"cannot be read: {exc}") from exc
+    fname = path.name
+    src = f"imported from {fname}"
+    tabs = {
+        "IEEEX1": TableBuilder("ieeex1", EXCITER_COLUMNS, EXCITER_UNITS, f"{src} (IEEEX1; KF -> KF1)"),
+        "EXDC2": TableBuilder("exdc2", EXCITER_COLUMNS, EXCITER_UNITS, f"{src} (EXDC2; KF -> KF1)"),
+        "TGOV1": TableBuilder("tgov1", TGOV_COLUMNS, TGOV_UNITS, f"{src} (TGOV1)"),
+        "IEEEST": TableBuilder("ieeest", PSS_COLUMNS, PSS_UNITS, f"{src} (IEEEST; ICS -> MODE, IB -> bus)"),
+    }
+    genrou.source = gencls.source = f"{src} (machine base: MBASE and ZSORCE of the RAW generator; M = 2H)"
+    parsed = []
+    for line, toks in records(path, text):
+        try:
+            bus = int(toks[0]) if not toks[0].quoted else None
+        except ValueError:
+            bus = None
+        if bus is None:
+            raise file_error(path, line, f"a DYR record starts with its bus number, got {str(toks[0])!r}")
+        model = str(toks[1]).strip().upper() if len(toks) > 1 else ""
+        if model not in PARAMS:
+            rep.skip(fname, line, f"model {model or '?'} at bus {bus}", "model not supported by the engine")
+            continue
+        if len(toks) < 3:
+            raise file_error(path, line, f"{model} record at bus {bus}: no machine ID")
+        mid = str(toks[2]).strip()
+        names = PARAMS[model]
+        vals = toks[3:]
+        if len(vals) != len(names):
+            hint = ""
+            if any(t.quoted for t in vals):
+                hint = " (a '/' is missing at the end of this record: the next record is read into it)"
+            raise file_error(
+                path,
+                line,
+                f"{model} record at bus {bus} machine '{mid}': {len(vals)} parameters, "
+                f"PSS/E {model} has {len(names)} ({' '.join(names)}){hint}",
+            )
+        p = {nm: _num(path, line, model, nm, t) for nm, t in zip(names, vals, strict=True)}
+        parsed.append((line, bus, model, mid, p))
+
+    have: dict[int, int] = {}  # machine id -> line of its machine model
+    seen: dict[tuple[str, int], int] = {}
+    for line, bus, model, mid, p in sorted(parsed, key=lambda r: r[2] not in MACHINE_MODELS):
+        m = machines.get((bus, mid))
+        what = f"{model} at bus {bus} machine '{mid}'"
+        if m is None:
+            rep.skip(fname, line, what, "no generator in service with this bus and ID in the RAW file")
+            continue
+        origin = f"{fname} line {line}"
+        if model in MACHINE_MODELS:
+            if m.lumped:
+                raise file_error(
+                    path,
+                    line,
+                    f"{what}: bus {bus} has several generators in service; the engine has "
+                    "one machine per bus (lump them in the RAW and DYR files)",
+                )
+            if m.mid in have:
+                raise file_error(path, line, f"{what}: a second machine model (the first is at line {have[m.mid]})")
+            have[m.mid] = line
+            common = {
+                "id": m.mid,
+                "gen": m.gen,
+                "sn_mva": m.mbase,
+                "vn_kv": m.vn,
+                "M": 2.0 * p["H"],
+                "D": p["D"],
+                "ra": m.zr,
+            }
+            if model == "GENCLS":
+                if not m.zx > 0:
+                    raise file_error(
+                        path,
+                        line,
+                        f"{what}: GENCLS takes x'd = ZX of its generator (RAW line {m.line}), which is {m.zx}",
+                    )
+                gencls.add(origin, **common, xd1=m.zx)
+            else:
+                genrou.add(origin, **common, **{k: p[k] for k in PARAMS["GENROU"] if k not in ("H", "D")}, xq2=p["xd2"])
+                if abs(m.zx - p["xd2"]) > 1e-12:
+                    rep.assume(
+                        f"GENROU x''d is used for the machine; the generator's ZSORCE ZX differs: {what} "
+                        f"(x''d {p['xd2']}, ZX {m.zx})"
+                    )
+            continue
+        if m.mid not in have:
+            rep.skip(fname, line, what, "its machine has no GENROU/GENCLS record in the DYR file")
+            continue
+        kind = "exciter" if model in ("IEEEX1", "EXDC2") else model
+        if (kind, m.mid) in seen:
+            raise file_error(
+                path, line, f"{what}: a second {kind} for this machine (the first is at line {seen[(kind, m.mid)]})"
+            )
+        seen[(kind, m.mid)] = line
+        if model in ("IEEEX1", "EXDC2"):
+            if p["SWITCH"] != 0:
+                rep.assume(f"{model} Switch is not used (the engine's exciter has no alternative input): {what}")
+            if p["KE"] == 0:
+                rep.assume(f"{model} KE = 0 is kept as 0 (PSS/E would set KE so that VR starts at zero): {what}")
+            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in EXCITER_COLUMNS[2:]})
+        elif model == "TGOV1":
+            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in TGOV_COLUMNS[2:]})
+        else:
+            ics, ib = p["ICS"], p["IB"]
+            if ics not in (1.0, 3.0, 4.0, 5.0):
+                rep.skip(fname, line, what, f"IEEEST ICS {ics:g} (bus frequency / dV/dt input) is not implemented")
+                continue
+            tabs[model].add(
+                origin, id=m.mid, machine=m.mid, MODE=int(ics), bus=abs(int(ib)), **{c: p[c] for c in PSS_COLUMNS[4:]}
+            )
+    return list(tabs.values())
