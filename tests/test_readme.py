@@ -5,7 +5,8 @@ What runs where:
 * each ```python block, on its own, in a fresh interpreter in an empty folder;
 * each shell command (every line of every ```bash block, and every inline code span of the prose that is a whole
   command: ``wind-grid-sim ...``, ``wind-grid-bench ...``, ``python ...``), through bash in an empty folder that
-  links the repository's ``agents/`` and ``benchmarks/`` (the README's relative paths), in its smoke form where
+  links the repository's ``agents/``, ``benchmarks/``, ``tests/`` and ``tools/`` (the README's relative paths),
+  in its smoke form where
   the README gives one (``readme_commands.QUICK``; the test checks that the README states each of them);
 * the README's full comparison (Results) in its ``--quick`` form runs once per session in the ``quick_comparison``
   fixture (tests/conftest.py), whose outputs tests/test_bench.py checks;
@@ -74,7 +75,7 @@ def test_every_shell_command_of_the_readme_runs(tmp_path, quick_comparison):
     from agents import GrHDP
 
     root = rc.ROOT
-    for name in ("agents", "benchmarks"):
+    for name in ("agents", "benchmarks", "tests", "tools"):  # the README's relative paths
         (tmp_path / name).symlink_to(root / name)
     GrHDP(gym.make("WindGrid/TwoArea-v0"), seed=0).save(tmp_path / "grhdp.ckpt")  # the MODEL of `evaluate`
     commands = _shell_commands()
