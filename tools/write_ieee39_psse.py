@@ -21,6 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 from wind_grid_envs.sim.importers.common import rad_to_deg_text  # noqa: E402
+from wind_grid_envs.sim.importers.dyr import PARAMS  # noqa: E402  (the order the importer reads)
 
 SBASE = 100.0
 
@@ -145,42 +146,19 @@ def main(out_dir: Path) -> None:
         bus = gen_of[m["gen"]]["bus"]
         h = m["M"] / 2.0
         assert 2.0 * h == m["M"]
-        p1 = [m[c] for c in ("Td10", "Td20", "Tq10", "Tq20")] + [h, m["D"], m["xd"], m["xq"]]
-        p2 = [m[c] for c in ("xd1", "xq1", "xd2", "xl", "S10", "S12")]
-        dyr.append(f"{bus} 'GENROU' 1 " + " ".join(map(f, p1)))
-        dyr.append("    " + " ".join(map(f, p2)) + (note if i == 0 else " /"))
+        p = [h if c == "H" else m[c] for c in PARAMS["GENROU"]]
+        dyr.append(f"{bus} 'GENROU' 1 " + " ".join(map(f, p[:8])))
+        dyr.append("    " + " ".join(map(f, p[8:])) + (note if i == 0 else " /"))
     mach_bus = {m["id"]: gen_of[m["gen"]]["bus"] for m in rows(raw, "genrou")}
     for e in rows(raw, "ieeex1"):
-        p = [e[c] for c in ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF1", "TF1")] + [0]
-        p += [e[c] for c in ("E1", "SE1", "E2", "SE2")]
+        p = [0 if c == "SWITCH" else e[c] for c in PARAMS["IEEEX1"]]
         dyr.append(f"{mach_bus[e['machine']]} 'IEEEX1' 1 " + " ".join(map(f, p)) + " /")
     for g in rows(raw, "tgov1n"):
-        p = [g[c] for c in ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt")]
+        p = [g[c] for c in PARAMS["TGOV1"]]
         dyr.append(f"{mach_bus[g['machine']]} 'TGOV1' 1 " + " ".join(map(f, p)) + " /")
     for s in rows(raw, "ieeest"):
         icons = f"{s['MODE']} {s.get('bus', 0)}"
-        p = [
-            s.get(c, 0.0)
-            for c in (
-                "A1",
-                "A2",
-                "A3",
-                "A4",
-                "A5",
-                "A6",
-                "T1",
-                "T2",
-                "T3",
-                "T4",
-                "T5",
-                "T6",
-                "KS",
-                "LSMAX",
-                "LSMIN",
-                "VCU",
-                "VCL",
-            )
-        ]
+        p = [s.get(c, 0.0) for c in PARAMS["IEEEST"][2:]]
         dyr.append(f"{mach_bus[s['machine']]} 'IEEEST' 1 {icons} " + " ".join(map(f, p)) + " /")
     (out_dir / "ieee39.dyr").write_text("\n".join(dyr) + "\n")
     print(f"wrote {out_dir / 'ieee39.raw'} and {out_dir / 'ieee39.dyr'}")

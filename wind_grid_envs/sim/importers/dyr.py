@@ -28,95 +28,30 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..case import SCHEMA
+from ..models import ieeest as ieeest_family
 from .common import ImportReport, TableBuilder, file_error
 from .psse import Tok, split_fields
 
+#: the DC exciters' CONs (IEEEX1 and EXDC2 share them; SWITCH is read and not used)
+_DC_EXCITER = ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF1", "TF1", "SWITCH", "E1", "SE1", "E2",
+               "SE2")  # fmt: skip
+#: each model's parameters in its PSS/E order (ICONs first for IEEEST)
 PARAMS = {
     "GENROU": ("Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl", "S10", "S12"),
     "GENCLS": ("H", "D"),
-    "IEEEX1": (
-        "TR",
-        "KA",
-        "TA",
-        "TB",
-        "TC",
-        "VRMAX",
-        "VRMIN",
-        "KE",
-        "TE",
-        "KF1",
-        "TF1",
-        "SWITCH",
-        "E1",
-        "SE1",
-        "E2",
-        "SE2",
-    ),
-    "EXDC2": (
-        "TR",
-        "KA",
-        "TA",
-        "TB",
-        "TC",
-        "VRMAX",
-        "VRMIN",
-        "KE",
-        "TE",
-        "KF1",
-        "TF1",
-        "SWITCH",
-        "E1",
-        "SE1",
-        "E2",
-        "SE2",
-    ),
+    "IEEEX1": _DC_EXCITER,
+    "EXDC2": _DC_EXCITER,
     "TGOV1": ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"),
-    "IEEEST": (
-        "ICS",
-        "IB",
-        "A1",
-        "A2",
-        "A3",
-        "A4",
-        "A5",
-        "A6",
-        "T1",
-        "T2",
-        "T3",
-        "T4",
-        "T5",
-        "T6",
-        "KS",
-        "LSMAX",
-        "LSMIN",
-        "VCU",
-        "VCL",
-    ),
+    "IEEEST": ("ICS", "IB", *ieeest_family.PSSE_PARAMS),
 }
 MACHINE_MODELS = ("GENROU", "GENCLS")
-EXCITER_COLUMNS = [
-    "id",
-    "machine",
-    "TR",
-    "TA",
-    "TC",
-    "TB",
-    "TE",
-    "TF1",
-    "KF1",
-    "KA",
-    "KE",
-    "VRMAX",
-    "VRMIN",
-    "E1",
-    "SE1",
-    "E2",
-    "SE2",
-]
+#: the engine tables' columns (their schemas' order)
+EXCITER_COLUMNS = list(SCHEMA["exdc2"])  # ieeex1 has the same columns
 EXCITER_UNITS = {c: "s" for c in ("TR", "TA", "TC", "TB", "TE", "TF1")} | {
     c: "pu" for c in ("KF1", "KA", "KE", "VRMAX", "VRMIN", "E1", "SE1", "E2", "SE2")
 }
-TGOV_COLUMNS = ["id", "machine", "R", "VMAX", "VMIN", "T1", "T2", "T3", "Dt"]
+TGOV_COLUMNS = list(SCHEMA["tgov1"])
 TGOV_UNITS = {
     "R": "pu (machine base)",
     "VMAX": "pu (machine base)",
@@ -126,29 +61,7 @@ TGOV_UNITS = {
     "T3": "s",
     "Dt": "pu (machine base)",
 }
-PSS_COLUMNS = [
-    "id",
-    "machine",
-    "MODE",
-    "bus",
-    "A1",
-    "A2",
-    "A3",
-    "A4",
-    "A5",
-    "A6",
-    "T1",
-    "T2",
-    "T3",
-    "T4",
-    "T5",
-    "T6",
-    "KS",
-    "LSMAX",
-    "LSMIN",
-    "VCU",
-    "VCL",
-]
+PSS_COLUMNS = list(ieeest_family.TABLE_SCHEMA)
 PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
     "KS": "pu",
     "LSMAX": "pu",

@@ -158,6 +158,10 @@ TABLE_SCHEMA = {
 }
 
 
+#: a row's parameters in the PSS/E IEEEST order (its CONs; the table's own order after id, machine, MODE, bus)
+PSSE_PARAMS = tuple(c for c in TABLE_SCHEMA if c not in ("id", "machine", "MODE", "bus"))
+
+
 def _stage_kinds(r: dict, where: str) -> tuple[float, float, float, float, float]:
     """The kind of each stage from its time constants (module docstring); ``CaseError`` for an improper one."""
 
