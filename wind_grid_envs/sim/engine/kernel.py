@@ -34,7 +34,7 @@ from ..jit import njit, njit_parallel
 from ..models.busfreq import busfreq_eval
 from ..models.controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
 from ..models.dfig import dfig_clamp, dfig_eval
-from ..models.ieeest import IA_BUS, IA_MACHINE, IA_MODE, MODE_PACC, MODE_TE, ieeest_eval, ieeest_input
+from ..models.ieeest import IA_MACHINE, ieeest_device
 from ..models.layout import (
     D_WG,
     F_BUSFREQ,
@@ -142,19 +142,8 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     ieeest_a, ieeestp, y_pss = conv[12], conv[13], conv[14]
     o0 = fam[F_IEEEST, FT_STATE0]
     for j in range(ieeest_a.shape[0]):  # before the machines: a PSS's output enters its machine's exciter
-        k = ieeest_a[j, IA_MACHINE]
-        om = k * NS_MACH
-        mode = ieeest_a[j, IA_MODE]
-        te = 0.0
-        tm = 0.0
-        if mode == MODE_TE:  # the electrical torque does not depend on the field voltage
-            genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
-            te = buf[4]
-        elif mode == MODE_PACC:
-            tm = mech_torque(x, om, k, mp, gtype[k], gp)
-        vmag = abs(va[ieeest_a[j, IA_BUS]])
-        u = ieeest_input(x, om, mode, te, tm, vmag, ieeestp[j])
-        y_pss[k] = ieeest_eval(x, o0 + j * NS_IEEEST, ieeestp[j], u, vmag, dx)
+        _, y_pss[ieeest_a[j, IA_MACHINE]] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype,
+                                                           mp, gp, gen_a, va, trig, buf, dx)  # fmt: skip
     gen_on = conv[17]
     for k in range(ng):  # the machines: the table's first family, its first state 0 (layout.family_table)
         o = k * NS_MACH
@@ -694,14 +683,8 @@ def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieees
     fill_trig(x, ng, trig)
     nodx = np.empty(0)
     for j in range(ieeest_a.shape[0]):
-        k = ieeest_a[j, IA_MACHINE]
-        om = k * NS_MACH
-        genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
-        vmag = abs(va[ieeest_a[j, IA_BUS]])
-        u = ieeest_input(x, om, ieeest_a[j, IA_MODE], buf[4], mech_torque(x, om, k, mp, gtype[k], gp), vmag,
-                         ieeestp[j])  # fmt: skip
-        out_p[j, 0] = u
-        out_p[j, 1] = ieeest_eval(x, first_state(fam, F_IEEEST, j), ieeestp[j], u, vmag, nodx)
+        out_p[j, 0], out_p[j, 1] = ieeest_device(x, first_state(fam, F_IEEEST, j), j, ieeest_a, ieeestp, mtype, gtype,
+                                                 mp, gp, gen_a, va, trig, buf, nodx)  # fmt: skip
     for j in range(busfreq_a.shape[0]):
         out_f[j] = 1.0 + busfreq_eval(x, first_state(fam, F_BUSFREQ, j), bfp[j], va[busfreq_a[j]], nodx)
     return out_p, out_f

@@ -31,7 +31,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .layout import NS_IEEEST, S_OMEGA
+from .controls import mech_torque
+from .layout import NS_IEEEST, NS_MACH, S_OMEGA
+from .machines import genrou_eval
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
 # state slots
@@ -129,6 +131,28 @@ def ieeest_eval(x, o, ipj, u, vmag, dx):
     if ipj[IP_VCL] < vmag < ipj[IP_VCU]:
         return vss
     return 0.0
+
+
+@njit
+def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig, buf, dx):
+    """Input u and output Vs of IEEEST ``j`` (its states at ``x[o:o + 7]``; ``ieeest_a``, ``ieeestp``: the
+    family's maps and parameters) with the network solved (``va``, the machines' ``trig``); its derivatives into
+    ``dx`` if ``dx`` has entries. MODE 3's electrical torque is its machine's (:func:`.machines.genrou_eval`,
+    which ``buf`` receives; it does not depend on the field voltage), MODE 4's mechanical torque its governor's."""
+    k = ieeest_a[j, IA_MACHINE]
+    om = k * NS_MACH
+    mode = ieeest_a[j, IA_MODE]
+    te = 0.0
+    tm = 0.0
+    if mode == MODE_TE:
+        ng = gen_a.shape[0]
+        genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
+        te = buf[4]
+    elif mode == MODE_PACC:
+        tm = mech_torque(x, om, k, mp, gtype[k], gp)
+    vmag = abs(va[ieeest_a[j, IA_BUS]])
+    u = ieeest_input(x, om, mode, te, tm, vmag, ieeestp[j])
+    return u, ieeest_eval(x, o, ieeestp[j], u, vmag, dx)
 
 
 # -- case table and assembly ---------------------------------------------------------------------------------------
