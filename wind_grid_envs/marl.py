@@ -64,16 +64,20 @@ class WindGridParallelEnv(ParallelEnv):
                           f"{', '.join(RESET_OPTIONS)}", stacklevel=2)  # fmt: skip
             options = {k: v for k, v in options.items() if k in RESET_OPTIONS}
         obs, info = self.env.reset(seed=seed, options=options)
-        self.agents = list(AGENTS)
-        return {a: obs.copy() for a in self.agents}, {a: dict(info) for a in self.agents}
+        self.agents = list(self.possible_agents)
+        return self._split(obs), {a: dict(info) for a in self.agents}
+
+    def _split(self, obs: np.ndarray) -> dict:
+        """Each agent's observation from the single env's (here every agent sees all of it)."""
+        return {a: obs.copy() for a in self.agents}
 
     def step(self, actions: dict) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset()")
-        act = np.array([np.asarray(actions[a], dtype=np.float64).reshape(-1)[0] for a in AGENTS])
+        act = np.array([np.asarray(actions[a], dtype=np.float64).reshape(-1)[0] for a in self.possible_agents])
         obs, r, term, trunc, info = self.env.step(act)
         out = (
-            {a: obs.copy() for a in self.agents},
+            self._split(obs),
             {a: r for a in self.agents},
             {a: term for a in self.agents},
             {a: trunc for a in self.agents},
@@ -90,7 +94,7 @@ class WindGridParallelEnv(ParallelEnv):
         self.env.close()
 
 
-class IEEE39ParallelEnv(ParallelEnv):
+class IEEE39ParallelEnv(WindGridParallelEnv):
     """One agent per wind farm of the IEEE 39-bus wind env (``WindGrid/IEEE39Wind-v0``; ``scenario=
     "ieee39_wind_random"`` for its random faults, with ``split``): agents ``farm_1``, ``farm_2``, ``farm_3``, each
     acting on its farm's Delta Q_ref (``Box(-1, 1, (1,))``) and observing its own farm's dV and dP and the two
@@ -115,45 +119,8 @@ class IEEE39ParallelEnv(ParallelEnv):
         self._obs_space = spaces.Box(-OBS_LIMIT, OBS_LIMIT, (12,), np.float32)
         self._act_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
 
-    @functools.cache  # noqa: B019  (PettingZoo's documented pattern)
-    def observation_space(self, agent: str) -> spaces.Box:
-        return self._obs_space
-
-    @functools.cache  # noqa: B019
-    def action_space(self, agent: str) -> spaces.Box:
-        return self._act_space
-
     def _split(self, obs: np.ndarray) -> dict:
         return {a: obs[self.obs_index[a]].copy() for a in self.agents}
-
-    def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
-        """Reset (``options`` as :meth:`WindGridParallelEnv.reset`)."""
-        options = dict(options or {})
-        unknown = sorted(set(options) - set(RESET_OPTIONS), key=str)
-        if unknown:
-            warnings.warn(f"reset option(s) {', '.join(map(repr, unknown))} not used; known: "
-                          f"{', '.join(RESET_OPTIONS)}", stacklevel=2)  # fmt: skip
-            options = {k: v for k, v in options.items() if k in RESET_OPTIONS}
-        obs, info = self.env.reset(seed=seed, options=options)
-        self.agents = list(self.possible_agents)
-        return self._split(obs), {a: dict(info) for a in self.agents}
-
-    def step(self, actions: dict) -> tuple[dict, dict, dict, dict, dict]:
-        if not self.agents:
-            raise RuntimeError("step() called after the episode ended; call reset()")
-        act = np.array([np.asarray(actions[a], dtype=np.float64).reshape(-1)[0] for a in self.possible_agents])
-        obs, r, term, trunc, info = self.env.step(act)
-        out = (self._split(obs), {a: r for a in self.agents}, {a: term for a in self.agents},
-               {a: trunc for a in self.agents}, {a: dict(info) for a in self.agents})  # fmt: skip
-        if term or trunc:
-            self.agents = []
-        return out
-
-    def render(self) -> np.ndarray | None:
-        return self.env.render()
-
-    def close(self) -> None:
-        self.env.close()
 
 
 def ieee39_parallel_env(scenario: str = "ieee39_wind", **kwargs: Any) -> IEEE39ParallelEnv:

@@ -201,28 +201,26 @@ def parse_fault_spec(spec: str) -> BusFault:
     return BusFault(bus, nums[0], nums[1], nums[2], nums[3], unit, kind)
 
 
+def _name_and_time(spec: str, what: str, form: str) -> tuple[str, float]:
+    """``NAME:T`` split at its last colon; ``EventError`` saying ``what`` spec and its ``form`` otherwise."""
+    name, sep, t = spec.rpartition(":")
+    if not sep or not name:
+        raise EventError(f"{what} spec {spec!r}: expected {form}")
+    try:
+        return name, float(t)
+    except ValueError:
+        raise EventError(f"{what} spec {spec!r}: time {t!r} is not a number") from None
+
+
 def parse_trip_spec(spec: str, close: bool = False):
     """Parse ``LINE:T`` for a trip (or a reclose with ``close=True``)."""
-    line, sep, t = spec.rpartition(":")
-    if not sep or not line:
-        raise EventError(f"line event spec {spec!r}: expected LINE:T")
-    try:
-        ts = float(t)
-    except ValueError:
-        raise EventError(f"line event spec {spec!r}: time {t!r} is not a number") from None
+    line, ts = _name_and_time(spec, "line event", "LINE:T")
     return LineClose(line, ts) if close else LineTrip(line, ts)
 
 
 def parse_gen_trip_spec(spec: str) -> GenTrip:
     """Parse ``MACHINE:T`` (a machine id or ``GENROU_<id>``) for a generator trip."""
-    name, sep, t = spec.rpartition(":")
-    if not sep or not name:
-        raise EventError(f"generator trip spec {spec!r}: expected MACHINE:T (e.g. GENROU_3:1.0)")
-    try:
-        ts = float(t)
-    except ValueError:
-        raise EventError(f"generator trip spec {spec!r}: time {t!r} is not a number") from None
-    ev = GenTrip(name, ts)
+    ev = GenTrip(*_name_and_time(spec, "generator trip", "MACHINE:T (e.g. GENROU_3:1.0)"))
     ev.machine_id()
     return ev
 
