@@ -75,11 +75,29 @@ def _traces(out: Path, scenario: str, seed: int = SEED) -> dict:
     return tr
 
 
-def _save(fig, path: Path) -> None:
+def save_png(fig, path: Path) -> None:
+    """Write ``fig`` as a PNG (110 dpi) atomically and close it."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     plt.close(fig)
     write_atomic(path, buf.getvalue())
+
+
+def line_panels(curves: dict, panels: list[tuple[str, str]], title: str, lw: float = 1.0):
+    """A 3 x 2 figure of time series: ``curves`` maps a legend name to a dict of arrays (``"t"`` and the keys of
+    ``panels``, a list of six (key, axis label))."""
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
+    for ax, (key, label) in zip(axes.flat, panels, strict=True):
+        for name, c in curves.items():
+            ax.plot(c["t"], c[key], lw=lw, label=name)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("t (s)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
 
 
 def draw_six_panel(tr: dict, title: str):
@@ -102,7 +120,7 @@ def draw_six_panel(tr: dict, title: str):
 def six_panel(tr: dict, title: str, path: Path) -> bool:
     if not tr:
         return False
-    _save(draw_six_panel(tr, title), path)
+    save_png(draw_six_panel(tr, title), path)
     return True
 
 
@@ -119,7 +137,7 @@ def single(tr: dict, key: str, ylabel: str, title: str, path: Path, agents=AGENT
     ax.legend(fontsize=8)
     ax.set_title(f"{title} (seed {SEED})")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
     return True
 
 
@@ -144,7 +162,7 @@ def weights(tr: dict, path: Path) -> bool:
     axes[0, -1].legend(fontsize=7, ncol=4)
     fig.suptitle(f"Fig. 14: GrHDP action net, weights from the inputs into hidden unit 1 (seed {SEED})")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
     return True
 
 
@@ -174,7 +192,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
         ax.grid(alpha=0.3, axis="y")
     fig.suptitle("Per-seed cost (GrHDP and HDP: trial 2)")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
     return True
 
 
@@ -215,7 +233,7 @@ def learning_curves(out: Path, path: Path) -> bool:
     fig.suptitle("SB3 and RLlib learning curves (deterministic policy on the evaluation scenario; mean ± std over "
                  "seeds)")  # fmt: skip
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path)
     return True
 
 

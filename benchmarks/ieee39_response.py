@@ -53,29 +53,14 @@ def summary(recs: dict[str, dict]) -> list[dict]:
 
 
 def figure(recs: dict[str, dict], path: Path) -> None:
-    import matplotlib
+    from benchmarks.figures import line_panels, save_png
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
     panels = [("p_tie_mw", "P tie area 1 -> 2 (MW)"), ("p_g10_mw", "G10 export (MW)"),
               ("delta_5_10_rad", "G5 - G10 angle (rad)"), ("v_w1_pu", "farm 1 voltage (pu)"),
               ("q_w2_mvar", "farm 2 Q (Mvar)"), ("dq_ref_w2_pu", "farm 2 Delta Q_ref (pu)")]  # fmt: skip
-    for ax, (key, label) in zip(axes.ravel(), panels, strict=True):
-        for name, rec in recs.items():
-            ax.plot(rec["t"], rec["signals"][key], lw=1.0, label=name)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("t (s)")
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("IEEE 39-bus with three DFIG farms: three-phase fault at bus 16, 1.0-1.1 s")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    write_atomic(path, buf.getvalue())
+    curves = {name: {"t": rec["t"], **rec["signals"]} for name, rec in recs.items()}
+    save_png(line_panels(curves, panels, "IEEE 39-bus with three DFIG farms: three-phase fault at bus 16, 1.0-1.1 s"),
+             path)  # fmt: skip
 
 
 def main(argv=None) -> list[dict]:

@@ -128,6 +128,17 @@ def andes_wind_measure(repeat):
     return min(inc)
 
 
+def _best_call_s(sim: Simulation, tf: float, repeat: int) -> float:
+    """The best wall time (s) of ``repeat`` runs of one ``advance`` call from the reset state to ``tf``."""
+    best = np.inf
+    for _ in range(repeat):
+        sim.reset()
+        t = time.perf_counter()
+        sim.advance(tf)
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
 WECC_REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_kundur_wtdta1_fault8_h0.002.csv"
 
 
@@ -145,17 +156,12 @@ def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
     t_inc, _ = time_increments(system, 0.002, 1, repeat)
     sim = Simulation(system, events=FAULT, h=0.002)
     sim.advance(0.05)
-    full = []
-    for _ in range(repeat):
-        sim.reset()
-        t = time.perf_counter()
-        sim.advance(15.0)
-        full.append(time.perf_counter() - t)
+    full = _best_call_s(sim, 15.0, repeat)
     us_inc = t_inc * 1e6
     print(
         f"\nkundur_wtdta1 (3 GENROU + the WECC chain, {system.n_states} states), bus-8 fault, h = 2 ms: max |d omega| "
         f"= {dw:.2e} pu, |d P_tie| = {dp:.3f} % of range vs ANDES; {us_inc:.1f} us per 20 ms step "
-        f"({andes_ms * 1e3 / us_inc:.0f}x ANDES's {andes_ms:.2f} ms), one 15 s call {min(full) * 1e3:.1f} ms "
+        f"({andes_ms * 1e3 / us_inc:.0f}x ANDES's {andes_ms:.2f} ms), one 15 s call {full * 1e3:.1f} ms "
         f"({0.02 / t_inc:.0f}x real time)"
     )
     return {"us_per_20ms": us_inc, "x_andes": andes_ms * 1e3 / us_inc, "dw": dw, "dp_pct": dp}
@@ -204,13 +210,7 @@ def ieee39_case(repeat: int, andes_ms_per_s: float) -> dict[str, float]:
     sim = Simulation(system, events=IEEE39_FAULT, h=0.002)
     cols = sim.run(float(ref["t"][-1]), t_eval=ref["t"]).columns()
     dw = max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in range(1, 11))
-    full = []
-    for _ in range(repeat):
-        sim.reset()
-        t = time.perf_counter()
-        sim.advance(15.0)
-        full.append(time.perf_counter() - t)
-    ms_s = min(full) / 15.0 * 1e3
+    ms_s = _best_call_s(sim, 15.0, repeat) / 15.0 * 1e3
     print(
         f"\nieee39 ({system.n_states} states), bus-16 fault, h = 2 ms: max |d omega| = {dw:.2e} pu vs ANDES; "
         f"{ms_s:.2f} ms per simulated s ({andes_ms_per_s / ms_s:.0f}x ANDES's {andes_ms_per_s:.0f} ms), "

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
 import os
 from pathlib import Path
 
@@ -53,31 +52,13 @@ def peaks(tr: dict[str, np.ndarray], t_fault: float = 5.0) -> dict[str, float]:
 
 
 def figure(all_tr: dict[str, dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from benchmarks.figures import line_panels, save_png
 
     panels = [("p_mw", "farm P (MW)"), ("q_mvar", "farm Q (Mvar)"), ("v_pu", "farm terminal V (pu)"),
               ("w_pu", "generator speed (pu)"), ("p12_mw", "P12 tie (MW)"),
               ("delta13_rad", "G1-G3 angle (rad)")]  # fmt: skip
-    fig, axes = plt.subplots(3, 2, figsize=(11, 8.5), sharex=True)
-    for ax, (key, label) in zip(axes.flat, panels, strict=True):
-        for name, tr in all_tr.items():
-            ax.plot(tr["t"], tr[key], lw=1.1, label=name)
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("t (s)")
-    axes[0, 0].legend(fontsize=8)
-    fig.suptitle("Scenario I, three-phase fault at B9 5.0-5.1 s, PI loops only: DFIG farm vs WECC type-3 plant")
-    fig.tight_layout()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_bytes(buf.getvalue())
-    os.replace(tmp, path)
+    title = "Scenario I, three-phase fault at B9 5.0-5.1 s, PI loops only: DFIG farm vs WECC type-3 plant"
+    save_png(line_panels(all_tr, panels, title, lw=1.1), path)
 
 
 def main(argv=None) -> dict:
