@@ -81,8 +81,7 @@ class EnvCore:
         # the compiled step's constants (envs/update.py: EF_*, EI_*)
         #: the physical value of action +1 of each element, pu (the task's: Delta Q_ref limits, Delta V_ref limits)
         self.act_scale = np.asarray(self.task.action_scales(self.n_act, self.dq_max, self.dv_max), dtype=np.float64)
-        self._envf = np.array([self.dq_max, self.dv_max, self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT,
-                               *self.act_scale])  # fmt: skip
+        self._envf = np.array([self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT, *self.act_scale])
         targets = [t if len(t) == 3 else (t[0], 0, t[1]) for t in self.task.action_targets(self.n_act)]
         self._act_targets = [(arena.BLOCKS[blk][0], row, col) for blk, row, col in targets]  # (block, row, column)
         flat = [v for target in targets for v in target]

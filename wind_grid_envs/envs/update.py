@@ -18,7 +18,7 @@ from ..sim.jit import njit
 
 #: ``envf`` entries of :func:`env_step` (float64): then from ``EF_ACT_SCALE`` the physical value of +1 of each action
 #: element (pu: a farm's Delta Q_ref limit, a STATCOM's Delta V_ref limit)
-EF_DQ_MAX, EF_DV_MAX, EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT, EF_ACT_SCALE = range(7)
+EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT, EF_ACT_SCALE = range(5)
 #: ``envi`` entries (int64). ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has
 #: none). From ``EI_ACT``, three per action element: the arena block, row and column it drives, the task's
 #: (:meth:`..tasks.TwoAreaTask.action_targets`): a farm's Delta Q_ref, a STATCOM's Delta V_ref

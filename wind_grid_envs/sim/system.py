@@ -37,6 +37,7 @@ from .models.layout import (
     DP_YRE,
     DS_PE,
     DS_QE,
+    EP_VREF,
     F_BUSFREQ,
     F_DFIG,
     F_IEEEST,
@@ -49,6 +50,7 @@ from .models.layout import (
     LP_QP,
     LP_V0,
     LP_VBRK,
+    MP_TM0,
     NDP,
     NLP,
     NPODA,
@@ -536,8 +538,6 @@ def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids
     """The IEEEST stabilisers' states (after the WECC plants'), at their inputs' steady-state values, then the
     BusFreq measurements' (zero). A PSS whose steady-state output is not zero (a lag in place of the washout)
     has it taken off its exciter's reference, so the machine's operating point holds."""
-    from .models.layout import EP_VREF, MP_TM0
-
     for j, pid in enumerate(ieeest_ids):
         k, mode, ab = (int(v) for v in ieeest_a[j])
         ipj = ieeestp[j]

@@ -215,12 +215,11 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
     tb = case["ieeest"]
     order = np.argsort(np.asarray(tb["id"]), kind="stable")
     ids, ia, ip = [], np.zeros((len(tb), NIA), np.int64), np.zeros((len(tb), NIP))
+    seen = set()  # machine indices with a stabiliser
     for n, i in enumerate(order):
         r = tb.row(int(i))
         where = f"case {case.name!r}: ieeest {int(r['id'])}"
-        mid = int(r["machine"])
-        if mid not in machine_ids:
-            raise CaseError(f"case {case.name!r}: [ieeest] refers to machine {mid}, which does not exist")
+        mid = int(r["machine"])  # an existing machine: synchronous.machine_parameters checked every control's
         mode = int(r["MODE"])
         if mode not in MODES:
             raise CaseError(f"{where}: MODE {mode} is not supported (1 speed, 3 electrical torque, 4 accelerating "
@@ -239,8 +238,9 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
         ip[n, IP_VCL] = r["VCL"] if r["VCL"] != 0 else -999.0
         ip[n, IP_SNSB] = case.base_mva / sn_mva[mid]
         ip[n, IP_F1K], ip[n, IP_F2K], ip[n, IP_LL1K], ip[n, IP_LL2K], ip[n, IP_WOK] = _stage_kinds(r, where)
-        if len(set(ia[: n + 1, IA_MACHINE].tolist())) < n + 1:
+        if k in seen:
             raise CaseError(f"{where}: machine {mid} has two IEEEST stabilisers")
+        seen.add(k)
     return ids, ia, ip
 
 

@@ -228,13 +228,14 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     sttgr = _table_rows(case, "st_tgr")
     pss = _table_rows(case, "pss_leadlag")
     ieeest = _table_rows(case, "ieeest")
-    tgov = _table_rows(case, "tgov1") | _table_rows(case, "tgov1n")  # TGOV1N: TGOV1 with Pref after the gain
+    tgov1, tgov1n = _table_rows(case, "tgov1"), _table_rows(case, "tgov1n")
+    tgov = tgov1 | tgov1n  # TGOV1N: TGOV1 with Pref after the gain
     for a, b, what in (
         (exdc2, ieeex1, "exciter"),
         (exdc2, sttgr, "exciter"),
         (ieeex1, sttgr, "exciter"),
         (pss, ieeest, "PSS"),
-        (_table_rows(case, "tgov1"), _table_rows(case, "tgov1n"), "governor"),
+        (tgov1, tgov1n, "governor"),
     ):
         both = sorted(set(a) & set(b))
         if both:
