@@ -31,7 +31,7 @@ CASES = ("two_area_wind_s1", "two_area_wind_s2", "zhangdong")
 
 @njit  # not cached: it calls the engine's kernels, whose changes numba's cache would not see here
 def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, dp, sp, dfig_a,
-          stat_a, pod_a, podp, fam, va):  # fmt: skip
+          stat_a, pod_a, podp, fam, mctl, va):  # fmt: skip
     nx = x.shape[0]
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(16)
@@ -43,7 +43,7 @@ def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a,
     ng = gen_a.shape[0]
     conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), np.zeros((0, NWP)),
             np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 24)), np.zeros(ng),
-            np.zeros(0, np.int64), np.zeros((0, 4)), np.ones(ng))  # fmt: skip
+            np.zeros(0, np.int64), np.zeros((0, 4)), np.ones(ng), mctl)  # fmt: skip
     acc = 0.0
     for _ in range(n):
         if network_only:
@@ -72,7 +72,7 @@ def evaluation_cost(case: str) -> tuple[float, float]:
     sim = Simulation(s)
     args = (s.x0.copy(), sim.mtype, sim.etype, sim.ptype, sim.gtype, sim.mp[0], sim.ep[0], sim.pp[0], sim.gp[0],
             sim.gen_a, sim.zaa[0, 0], sim.nl_a, sim.nlp[0], sim.dp[0], sim.sp[0], sim.dfig_a, sim.stat_a, sim.pod_a,
-            sim.podp[0, 0], sim.fam, sim.va[0].copy())  # fmt: skip
+            sim.podp[0, 0], sim.fam, sim.mctl, sim.va[0].copy())  # fmt: skip
     full = per_call_us(lambda n, *a: _loop(n, False, *a), args, 20000)
     net = per_call_us(lambda n, *a: _loop(n, True, *a), args, 20000)
     return full, net

@@ -14,16 +14,29 @@ from wind_grid_envs.sim.engine import arena, kernel
 from wind_grid_envs.sim.models.layout import (
     DFIG_STATE_NAMES,
     DP_DQREF,
+    ET_EXDC2,
+    ET_IEEEX1,
+    ET_ST_TGR,
+    F_BUSFREQ,
     F_DFIG,
+    F_EXCITER,
+    F_GOVERNOR,
+    F_IEEEST,
     F_MACHINE,
     F_POD,
+    F_PSS,
     F_STATCOM,
+    F_WECC,
     FT_COUNT,
     FT_STATE0,
     FT_WIDTH,
+    MC_EXC,
+    MC_GOV,
+    MC_PSS,
     POD_STATE_NAMES,
     SP_DVREF,
     STAT_STATE_NAMES,
+    control_state,
 )
 
 
@@ -88,23 +101,47 @@ def test_repacking_after_new_events_keeps_the_parameters_and_inputs():
     assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.zaa, sim.arena.cpar)
 
 
-@pytest.mark.parametrize("case", ["kundur_andes", "two_area_wind_s1", "two_area_wind_s2", "zhangdong"])
-def test_the_family_table_places_every_device_state_where_its_name_says(case):
-    system = build_system(case, variant=None if case == "kundur_andes" else "pod")
-    fam, names = system.fam, system.state_names
-    ids = {F_MACHINE: system.machine_ids, F_DFIG: system.dfig_ids, F_STATCOM: system.statcom_ids,
-           F_POD: system.pod_ids}  # fmt: skip
-    first = {F_MACHINE: ("delta", "G"), F_DFIG: (DFIG_STATE_NAMES[0], "W"), F_STATCOM: (STAT_STATE_NAMES[0], "S"),
-             F_POD: (POD_STATE_NAMES[0], "P")}  # fmt: skip
+@pytest.mark.parametrize(
+    "case, variant",
+    [("kundur_andes", None), ("kundur_book", None), ("two_area_wind_s1", "pod"), ("two_area_wind_s2", "pod"),
+     ("zhangdong", "pod"), ("ieee39", "wind"), ("kundur_andes", "ieeest")],
+)  # fmt: skip
+def test_the_family_table_places_every_device_state_where_its_name_says(case, variant):
+    system = build_system(case, variant=variant)
+    fam, names, mctl = system.fam, system.state_names, system.mctl
+    ctl_of = {c: [system.machine_ids[k] for k in range(len(system.machine_ids)) if mctl[k, c] >= 0]
+              for c in (MC_EXC, MC_PSS, MC_GOV)}  # fmt: skip
+    ids = {F_MACHINE: system.machine_ids, F_EXCITER: ctl_of[MC_EXC], F_PSS: ctl_of[MC_PSS],
+           F_GOVERNOR: ctl_of[MC_GOV], F_DFIG: system.dfig_ids, F_STATCOM: system.statcom_ids,
+           F_POD: system.pod_ids, F_WECC: system.wecc_ids, F_IEEEST: system.ieeest_ids,
+           F_BUSFREQ: system.busfreq_ids}  # fmt: skip
+    # the first state's name of a device, and the tag every one of its states' names ends with
+    exc_first = {ET_EXDC2: "exdc2_vp", ET_IEEEX1: "ieeex1_vp", ET_ST_TGR: "exc_vm"}
+    first = {F_MACHINE: lambda j: ("delta", "G"),
+             F_EXCITER: lambda j: (exc_first[system.etype[system.machine_ids.index(ids[F_EXCITER][j])]], "G"),
+             F_PSS: lambda j: ("pss_w", "G"), F_GOVERNOR: lambda j: ("gov_lag", "G"),
+             F_DFIG: lambda j: (DFIG_STATE_NAMES[0], "W"), F_STATCOM: lambda j: (STAT_STATE_NAMES[0], "S"),
+             F_POD: lambda j: (POD_STATE_NAMES[0], "P"), F_WECC: lambda j: (None, None),
+             F_IEEEST: lambda j: ("ieeest_f1", "PSS"), F_BUSFREQ: lambda j: (None, "F")}  # fmt: skip
     covered = 0
     for f, dev_ids in ids.items():
         assert fam[f, FT_COUNT] == len(dev_ids)
+        assert fam[f, FT_STATE0] == covered  # the families in their numbered order
         for j, dev in enumerate(dev_ids):
             o = fam[f, FT_STATE0] + j * fam[f, FT_WIDTH]
-            assert names[o] == f"{first[f][0]}_{first[f][1]}{dev}", (f, j, names[o])
-            assert all(n.endswith(f"_{first[f][1]}{dev}") for n in names[o : o + fam[f, FT_WIDTH]])
+            name, tag = first[f](j)
+            if name is not None:
+                assert names[o] == f"{name}_{tag}{dev}", (f, j, names[o])
+            if tag is not None:
+                assert all(n.endswith(f"_{tag}{dev}") for n in names[o : o + fam[f, FT_WIDTH]])
             covered += fam[f, FT_WIDTH]
     assert covered == system.n_states  # the families' states tile the state vector
+    for c, f in ((MC_EXC, F_EXCITER), (MC_PSS, F_PSS), (MC_GOV, F_GOVERNOR)):  # the control map agrees
+        for k in range(len(system.machine_ids)):
+            o = control_state(fam, mctl, k, c)
+            assert (o < 0) == (mctl[k, c] < 0)
+            if o >= 0:
+                assert names[o].endswith(f"_G{system.machine_ids[k]}") and fam[f, FT_STATE0] <= o
 
 
 @pytest.mark.parametrize("how", ["deepcopy", "pickle"])

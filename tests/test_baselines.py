@@ -98,7 +98,14 @@ def test_pod_closed_loop_eigenvalues_meet_the_target_damping(case):
 def test_tune_pod_reproduces_the_settings_file(case):
     """benchmarks/tune_pod.py's design equals the committed agents/pod_settings.toml (physical units; to 1e-4,
     ten times the Nelder-Mead step tolerance of the refinement, as another BLAS may end it elsewhere in that
-    box; on this machine the values agree to the file's 8 digits)."""
+    box; on this machine the values agree to the file's 8 digits). Designs are compared as transfer functions:
+    K sTW/(1 + sTW) (1 + sT1)(1 + sT3) / ((1 + sT2)(1 + sT4)) is the same with T1, T3 or T2, T4 swapped, and the
+    refinement can end on either twin (Zhangdong's did when the state vector was reordered, a rounding-level change
+    of the linearisation)."""
+
+    def transfer_function(gain, tw, t1, t2, t3, t4, limit):
+        return (gain, tw, *sorted((t1, t3)), *sorted((t2, t4)), limit)
+
     from benchmarks.tune_pod import tune
 
     r = tune(case)
@@ -107,8 +114,8 @@ def test_tune_pod_reproduces_the_settings_file(case):
     for ch, (p, j, _i, _s) in zip(table, r["chans"], strict=True):
         lim = r["limits"][j]
         _, _, q = channel_from_settings(ch)
-        got = (p.gain * lim, p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit * lim)
-        want = (q.gain, q.tw_s, q.t1_s, q.t2_s, q.t3_s, q.t4_s, q.limit)
+        got = transfer_function(p.gain * lim, p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit * lim)
+        want = transfer_function(q.gain, q.tw_s, q.t1_s, q.t2_s, q.t3_s, q.t4_s, q.limit)
         assert np.allclose(got, want, rtol=1e-4, atol=0.0), (got, want)
 
 

@@ -159,7 +159,8 @@ def _gencls_case():
 
 def test_gencls_machines_hold_steady_state_and_swing_after_a_fault():
     system = _gencls_case()
-    assert system.n_states == 4 * 16 and int(system.state_mask.sum()) == 4 * 2 + 4 * 2  # delta, omega, governor
+    # the machine family's 6 slots each (delta, omega used) and the governor family's 2: the case keeps TGOV1
+    assert system.n_states == 4 * 6 + 4 * 2 and int(system.state_mask.sum()) == 4 * 2 + 4 * 2
     flat = Simulation(system).run(5.0, record_dt=0.1)
     assert np.max(np.abs(flat.x[0] - system.x0)) < 1e-6
     sim = Simulation(system, events=[BusFault(8, 1.0, 1.05)])

@@ -16,7 +16,7 @@ import wind_grid_envs.cases as cases_pkg
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 from wind_grid_envs.sim.case import CaseError, parse_case
 from wind_grid_envs.sim.cli import main
-from wind_grid_envs.sim.models.layout import ET_IEEEX1, NS_MACH, PT_IEEEST, S_EXDC2_LA, S_EXDC2_VP
+from wind_grid_envs.sim.models.layout import ET_IEEEX1, EX_LA, EX_VP, MC_EXC, PT_IEEEST, control_state
 from wind_grid_envs.sim.network.events import EventError, GenTrip, parse_gen_trip_spec
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
@@ -107,8 +107,10 @@ def test_ieeex1_regulator_and_ieeest_output_follow_andes_through_the_fault(ieee3
     vmax = ieee39.ep[:, 9]  # EP_VRMAX
     for k in (5, 6):
         g = f"G{k + 1}"
-        la = tr.x[0, :, k * NS_MACH + S_EXDC2_LA]
-        vp = tr.x[0, :, k * NS_MACH + S_EXDC2_VP]
+        oe = control_state(ieee39.fam, ieee39.mctl, k, MC_EXC)  # its exciter's first state
+        assert ieee39.state_names[oe + EX_LA] == f"ieeex1_la_{g}"
+        la = tr.x[0, :, oe + EX_LA]
+        vp = tr.x[0, :, oe + EX_VP]
         on = (ref["t"] > 1.03) & (ref["t"] < 1.1)
         assert np.allclose(ref[f"LA_y_{g}"][on], vmax[k]) and np.allclose(la[on], vmax[k])  # at VRMAX
         assert np.max(ref[f"LS_y_{g}"][on]) < 0.75  # while Vt is below 0.75: VRMAX Vt would be below VRMAX

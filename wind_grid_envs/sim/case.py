@@ -19,8 +19,11 @@ import numpy as np
 
 from .models import busfreq as busfreq_family
 from .models import dfig as dfig_family
+from .models import exciters as exciter_family
+from .models import governors as governor_family
 from .models import ieeest as ieeest_family
 from .models import pod as pod_family
+from .models import pss as pss_family
 from .models import statcom as statcom_family
 from .models import wecc as wecc_family
 from .models.schema import FLOAT, INT, REQUIRED, STR, CaseError
@@ -120,65 +123,10 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "ra": (_F, 0.0, "nonneg"),
         "xd1": (_F, REQUIRED, "pos"),
     },
-    "exdc2": {
-        "id": (_I, REQUIRED, "any"),
-        "machine": (_I, REQUIRED, "any"),
-        "TR": (_F, REQUIRED, "pos"),
-        "TA": (_F, REQUIRED, "pos"),
-        "TC": (_F, REQUIRED, "nonneg"),
-        "TB": (_F, REQUIRED, "pos"),
-        "TE": (_F, REQUIRED, "pos"),
-        "TF1": (_F, REQUIRED, "pos"),
-        "KF1": (_F, REQUIRED, "nonneg"),
-        "KA": (_F, REQUIRED, "pos"),
-        "KE": (_F, REQUIRED, "any"),
-        "VRMAX": (_F, REQUIRED, "any"),
-        "VRMIN": (_F, REQUIRED, "any"),
-        "E1": (_F, 0.0, "nonneg"),
-        "SE1": (_F, 0.0, "nonneg"),
-        "E2": (_F, 1.0, "nonneg"),
-        "SE2": (_F, 1.0, "nonneg"),
-    },
-    "st_tgr": {
-        "id": (_I, REQUIRED, "any"),
-        "machine": (_I, REQUIRED, "any"),
-        "KA": (_F, REQUIRED, "pos"),
-        "TR": (_F, REQUIRED, "pos"),
-        "TA": (_F, REQUIRED, "nonneg"),
-        "TB": (_F, REQUIRED, "pos"),
-        "EFD_MAX": (_F, REQUIRED, "any"),
-        "EFD_MIN": (_F, REQUIRED, "any"),
-    },
-    "pss_leadlag": {
-        "id": (_I, REQUIRED, "any"),
-        "machine": (_I, REQUIRED, "any"),
-        "KSTAB": (_F, REQUIRED, "any"),
-        "TW": (_F, REQUIRED, "pos"),
-        "T1": (_F, REQUIRED, "nonneg"),
-        "T2": (_F, REQUIRED, "pos"),
-        "T3": (_F, REQUIRED, "nonneg"),
-        "T4": (_F, REQUIRED, "pos"),
-        "VS_MAX": (_F, REQUIRED, "any"),
-        "VS_MIN": (_F, REQUIRED, "any"),
-    },
-    "tgov1": {
-        "id": (_I, REQUIRED, "any"),
-        "machine": (_I, REQUIRED, "any"),
-        "R": (_F, REQUIRED, "pos"),
-        "VMAX": (_F, REQUIRED, "any"),
-        "VMIN": (_F, REQUIRED, "any"),
-        "T1": (_F, REQUIRED, "pos"),
-        "T2": (_F, REQUIRED, "nonneg"),
-        "T3": (_F, REQUIRED, "pos"),
-        "Dt": (_F, 0.0, "nonneg"),
-    },
 }
-
-# IEEEX1 (IEEE 421.5 DC1A as PSS/E and ANDES 2.0): EXDC2's columns; TR = 0 and TB = 0 drop their blocks
-SCHEMA["ieeex1"] = SCHEMA["exdc2"] | {"TR": (_F, REQUIRED, "nonneg"), "TB": (_F, REQUIRED, "nonneg"),
-                                      "TC": (_F, 0.0, "nonneg")}  # fmt: skip
-# TGOV1N (ANDES 2.0): TGOV1 with P_ref summed after the droop gain, the same dynamics from a steady state
-SCHEMA["tgov1n"] = dict(SCHEMA["tgov1"])
+SCHEMA |= exciter_family.TABLE_SCHEMAS  # exdc2, ieeex1, st_tgr
+SCHEMA["pss_leadlag"] = pss_family.TABLE_SCHEMA
+SCHEMA |= governor_family.TABLE_SCHEMAS  # tgov1, tgov1n (ANDES 2.0: TGOV1 with P_ref after the droop gain)
 SCHEMA["ieeest"] = ieeest_family.TABLE_SCHEMA
 SCHEMA["busfreq"] = busfreq_family.TABLE_SCHEMA
 SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA

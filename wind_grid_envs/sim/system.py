@@ -40,8 +40,12 @@ from .models.layout import (
     EP_VREF,
     F_BUSFREQ,
     F_DFIG,
+    F_EXCITER,
+    F_GOVERNOR,
     F_IEEEST,
+    F_MACHINE,
     F_POD,
+    F_PSS,
     F_STATCOM,
     F_WECC,
     LP_PI,
@@ -50,6 +54,9 @@ from .models.layout import (
     LP_QP,
     LP_V0,
     LP_VBRK,
+    MC_EXC,
+    MC_GOV,
+    MC_PSS,
     MP_TM0,
     NDP,
     NLP,
@@ -142,6 +149,9 @@ class System:
     busfreq_ids: list[int] = field(default_factory=list)
     busfreq_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     bfp: np.ndarray = field(default_factory=lambda: np.zeros((0, busfreq_model.NBP)))
+    #: the machines' control map (ng, 3): each machine's device in the exciter, lead-lag PSS and governor families
+    #: (:data:`.models.layout.MC_EXC` ...; -1 none), devices numbered in machine order
+    mctl: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
 
     def pod_params(self, branch_on: np.ndarray) -> np.ndarray:
         """The POD parameters (n_pod, NPODP) in a network with branch statuses ``branch_on`` (a circuit that is
@@ -159,8 +169,11 @@ class System:
     def fam(self) -> np.ndarray:
         """The family table (:func:`.models.layout.family_table`): each device family's count, first state and
         states per device."""
-        return family_table(len(self.machine_ids), len(self.dfig_ids), len(self.statcom_ids), len(self.pod_ids),
-                            len(self.wecc_ids), len(self.ieeest_ids), len(self.busfreq_ids))  # fmt: skip
+        n_ctl = (self.mctl >= 0).sum(axis=0)
+        return family_table({F_MACHINE: len(self.machine_ids), F_EXCITER: n_ctl[MC_EXC], F_PSS: n_ctl[MC_PSS],
+                             F_GOVERNOR: n_ctl[MC_GOV], F_DFIG: len(self.dfig_ids), F_STATCOM: len(self.statcom_ids),
+                             F_POD: len(self.pod_ids), F_WECC: len(self.wecc_ids), F_IEEEST: len(self.ieeest_ids),
+                             F_BUSFREQ: len(self.busfreq_ids)})  # fmt: skip
 
     def dfig_offset(self, j: int) -> int:
         return int(first_state(self.fam, F_DFIG, j))
@@ -384,6 +397,7 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         busfreq_ids,
         busfreq_a,
         bfp,
+        ms.mctl,
     )
     _, _, zaa, _ = system.topology_matrices([])
     system._zaa0 = zaa[0]

@@ -27,7 +27,7 @@ from ..jit import njit, njit_inline
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
 (B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
  B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP,
- B_BUSFREQ_A, B_BFP, B_GEN_ON) = range(27)  # fmt: skip
+ B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL) = range(28)  # fmt: skip
 
 #: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
 #: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
@@ -61,6 +61,7 @@ BLOCKS = (
     ("busfreq_a", "i", "shared", 1),  # each BusFreq's active-bus position
     ("bfp", "f", "system", 2),  # BusFreq parameters (n, models/busfreq.py NBP)
     ("gen_on", "f", "network", 2),  # per network, each machine 1.0 (connected) or 0.0 (tripped) (n_topology, ng)
+    ("mctl", "i", "shared", 2),  # each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*)
 )
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``
@@ -157,7 +158,7 @@ def view3(tab, arr, k, b):
 @njit_inline
 def system_views(tab, fpar, cpar, ipar, b):
     """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
-    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_on); the
+    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_on, mctl); the
     first eleven in the order ``kernel.rk4_step`` takes them, podp, zaa, zba and gen_on with the network as first
     index."""
     return (
@@ -170,6 +171,7 @@ def system_views(tab, fpar, cpar, ipar, b):
         view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b), view2(tab, ipar, B_WECC_A, b),
         view2(tab, fpar, B_WP, b), view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b),
         view1(tab, ipar, B_BUSFREQ_A, b), view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b),
+        view2(tab, ipar, B_MCTL, b),
     )  # fmt: skip
 
 

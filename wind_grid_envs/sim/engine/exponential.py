@@ -42,16 +42,18 @@ from ..models.layout import (
     DP_WB,
     EP_ITR,
     ET_ST_TGR,
+    EX_VM,
     F_DFIG,
     F_MACHINE,
     F_STATCOM,
     FT_COUNT,
-    S_ST_VM,
+    MC_EXC,
     SC_ID,
     SC_IQ,
     SC_VM,
     SP_TI,
     SP_TM,
+    control_state,
     first_state,
 )
 
@@ -102,8 +104,9 @@ def etd_coefficients(lam, dt, cf):
 
 
 @njit
-def lag_rates(fam, etype, ep, dp, sp, lam):
-    """The rates of the first-order linear lags, 1/s, into ``lam`` (zero elsewhere); ``fam``: the family table.
+def lag_rates(fam, mctl, etype, ep, dp, sp, lam):
+    """The rates of the first-order linear lags, 1/s, into ``lam`` (zero elsewhere); ``fam``, ``mctl``: the family
+    table and the machines' control map.
 
     Thyristor exciter (ST_TGR): the voltage transducer, -1 / T_R. DFIG farm: the GSC choke current under its PI
     loop, (L_g / w_b) dI/dt = k_p (I_ref - I) + x_i - R_g I + ..., so lambda = -(k_p + R_g) w_b / L_g on both
@@ -112,7 +115,7 @@ def lag_rates(fam, etype, ep, dp, sp, lam):
         lam[i] = 0.0
     for k in range(fam[F_MACHINE, FT_COUNT]):
         if etype[k] == ET_ST_TGR:
-            lam[first_state(fam, F_MACHINE, k) + S_ST_VM] = -ep[k, EP_ITR]
+            lam[control_state(fam, mctl, k, MC_EXC) + EX_VM] = -ep[k, EP_ITR]
     for j in range(fam[F_DFIG, FT_COUNT]):
         o = first_state(fam, F_DFIG, j)
         rate = -(dp[j, DP_KP_IG] + dp[j, DP_RG]) * dp[j, DP_WB] / dp[j, DP_LG]

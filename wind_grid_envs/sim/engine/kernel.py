@@ -13,11 +13,12 @@ Equations (all on the system base, time in s):
 * GENROU, as PSS/E and ANDES 2.0 define it (stator transients neglected, x''d = x''q, quadratic saturation of the
   air-gap flux |psi''|): see :func:`genrou_eval`.
 * GENCLS: constant e'q behind ra + j x'd with the swing equation.
-* EXDC2 (IEEE 421.5-1992 DC2A as PSS/E/ANDES implement it, with the field voltage multiplied by speed).
-* ST_TGR: Kundur's thyristor exciter with transient gain reduction, Kundur (1994) Example 12.6 / Fig. 12.13:
-  Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
-* Kundur PSS: Vs = KSTAB * sTW/(1+sTW) * (1+sT1)/(1+sT2) * (1+sT3)/(1+sT4) * dw, clamped (Kundur Example 12.6).
-* TGOV1 (PSS/E): valve lag with anti-windup limits, then lead-lag (T2, T3), with turbine damping Dt.
+* Exciters (:mod:`..models.exciters`): EXDC2 (IEEE 421.5-1992 DC2A as PSS/E/ANDES implement it, the field
+  voltage multiplied by speed), IEEEX1 (DC1A), and Kundur's thyristor exciter with transient gain reduction
+  ST_TGR (Kundur (1994) Example 12.6 / Fig. 12.13).
+* PSSs: Kundur's lead-lag PSS (:mod:`..models.pss`) and IEEEST (:mod:`..models.ieeest`).
+* Governors (:mod:`..models.governors`): TGOV1 (PSS/E) and TGOV1N, valve lag with anti-windup limits, then
+  lead-lag (T2, T3), with turbine damping Dt.
 * POD (:mod:`.pod`): the same gain, washout and two lead-lags on a measured deviation (tie power, a bus voltage,
   a farm's power), its limited output added to a farm's Delta Q_ref or a STATCOM's Delta V_ref. Its states follow
   the STATCOMs' in the state vector; it is evaluated after the network solution and before the converters.
@@ -32,31 +33,40 @@ from numba import prange
 
 from ..jit import njit, njit_parallel
 from ..models.busfreq import busfreq_eval
-from ..models.controls import clamp_limited_states, control_derivs, field_voltage, mech_torque, pss_output
 from ..models.dfig import dfig_clamp, dfig_eval
+from ..models.exciters import exciter_clamp, exciter_eval, field_voltage
+from ..models.governors import governor_clamp, governor_eval, mech_torque
 from ..models.ieeest import IA_MACHINE, ieeest_device
 from ..models.layout import (
     D_WG,
     F_BUSFREQ,
     F_DFIG,
+    F_EXCITER,
+    F_GOVERNOR,
     F_IEEEST,
     F_MACHINE,
     F_POD,
+    F_PSS,
     F_STATCOM,
     F_WECC,
     FT_COUNT,
     FT_STATE0,
+    MC_EXC,
+    MC_GOV,
+    MC_PSS,
     MP_D,
     MP_IM,
     MP_WB,
-    MT_GENCLS,
     MT_GENROU,
     NDS,
     NS_BUSFREQ,
     NS_DFIG,
+    NS_EXC,
+    NS_GOV,
     NS_IEEEST,
     NS_MACH,
     NS_POD,
+    NS_PSS,
     NS_STAT,
     NS_WECC,
     NSS,
@@ -65,7 +75,6 @@ from ..models.layout import (
     PD_U0,
     PO_FARM_DQ,
     PO_STATCOM_DV,
-    PT_IEEEST,
     S_DELTA,
     S_E1D,
     S_E1Q,
@@ -77,10 +86,12 @@ from ..models.layout import (
     ST_NONFINITE,
     ST_OK,
     ST_WIND,
+    control_state,
     first_state,
 )
 from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
+from ..models.pss import pss_eval, pss_output
 from ..models.statcom import statcom_eval
 from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_eval, wecc_signal, wecc_update
 from ..network.netsolve import n_nonlinear, solve_network
@@ -126,38 +137,64 @@ BUF_LEN = max(16, N_ALG)
 def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv):
     """dx/dt of one system; solves the network first (``va`` is warm start and result). Returns success.
 
-    Then every device, one pass per family in the families' numbered order (:data:`..models.layout.F_MACHINE`,
-    ...: a controller before the devices it feeds); a device's states start at its family's first state plus its
-    index times the family's width, the first state from the family table ``conv[6]``
-    (:func:`..models.layout.family_table`), the width the family's constant (the table's width column equals it;
-    read from the table it cost 4.5 % per evaluation on Kundur). A new family is one row of that table and one
-    pass here. (A single loop over the table with a branch per family measured 15 % slower per evaluation on
-    Scenario I, so the passes are written out.)"""
+    Then every device, one pass per family, a controller before the devices it feeds: the PSSs (IEEEST, lead-lag),
+    the exciters and governors, the machines, the PODs, the converters, the WECC plants, BusFreq (the machines'
+    controls map to their devices through ``conv[18]``, :data:`..models.layout.MC_EXC`). A device's states start
+    at its family's first state plus its index times the family's width, the first state from the family table
+    ``conv[6]`` (:func:`..models.layout.family_table`), the width the family's constant (the table's width column
+    equals it; read from the table it cost 4.5 % per evaluation on Kundur). A new family is one row of that table
+    and one pass here. (A single loop over the table with a branch per family measured 15 % slower per evaluation
+    on Scenario I, so the passes are written out.)"""
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
     ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv)
     dp, sp, dfig_a, stat_a, fam = conv[0], conv[1], conv[2], conv[3], conv[6]
     pod_a, podp, y_pod = conv[7], conv[8], conv[9]
     o_dfig = fam[F_DFIG, FT_STATE0]
-    ieeest_a, ieeestp, y_pss = conv[12], conv[13], conv[14]
+    ieeest_a, ieeestp, y_pss, gen_on, mctl = conv[12], conv[13], conv[14], conv[17], conv[18]
     o0 = fam[F_IEEEST, FT_STATE0]
-    for j in range(ieeest_a.shape[0]):  # before the machines: a PSS's output enters its machine's exciter
+    for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
         _, y_pss[ieeest_a[j, IA_MACHINE]] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype,
-                                                           mp, gp, gen_a, va, trig, buf, dx)  # fmt: skip
-    gen_on = conv[17]
+                                                           mp, gp, gen_a, va, trig, buf, dx, fam, mctl)  # fmt: skip
+    # the machines' controls, each a family whose devices are numbered in machine order (mctl: a machine's
+    # device in each); a tripped machine's controls are frozen with it (ANDES u = 0)
+    o0 = fam[F_PSS, FT_STATE0]
+    for k in range(ng):
+        j = mctl[k, MC_PSS]
+        if j >= 0:
+            op = o0 + j * NS_PSS
+            y_pss[k] = pss_eval(x, k * NS_MACH, op, k, pp, dx)
+            if gen_on[k] == 0.0:
+                for s in range(NS_PSS):
+                    dx[op + s] = 0.0
+    o0 = fam[F_EXCITER, FT_STATE0]
+    for k in range(ng):
+        j = mctl[k, MC_EXC]
+        if j >= 0:
+            oe = o0 + j * NS_EXC
+            exciter_eval(x, oe, k, dx, abs(va[gen_a[k]]), etype[k], ep, y_pss[k])
+            if gen_on[k] == 0.0:
+                for s in range(NS_EXC):
+                    dx[oe + s] = 0.0
+    o0 = fam[F_GOVERNOR, FT_STATE0]
+    for k in range(ng):
+        j = mctl[k, MC_GOV]
+        if j >= 0:
+            og = o0 + j * NS_GOV
+            governor_eval(x, k * NS_MACH, og, k, gp, dx)
+            if gen_on[k] == 0.0:
+                for s in range(NS_GOV):
+                    dx[og + s] = 0.0
     for k in range(ng):  # the machines: the table's first family, its first state 0 (layout.family_table)
         o = k * NS_MACH
-        if gen_on[k] == 0.0:  # tripped: off the network, its states and its controls' frozen (ANDES u = 0)
+        if gen_on[k] == 0.0:  # tripped: off the network, its states frozen (ANDES u = 0)
             for s in range(NS_MACH):
                 dx[o + s] = 0.0
             continue
         vt = va[gen_a[k]]
-        vs = pss_output(x, o, k, ptype[k], pp)
-        if ptype[k] == PT_IEEEST:
-            vs = y_pss[k]
-        vf = field_voltage(x, o, k, mp, etype[k], ep, vs)
+        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, y_pss[k])
         genrou_eval(x, o, k, mtype[k], mp, vt, vf, trig[k], trig[ng + k], buf)
-        tm = mech_torque(x, o, k, mp, gtype[k], gp)
+        tm = mech_torque(x, o, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
         w = x[o + S_OMEGA]
         dx[o + S_DELTA] = mp[k, MP_WB] * (w - 1.0)
         dx[o + S_OMEGA] = (tm - buf[4] - mp[k, MP_D] * (w - 1.0)) * mp[k, MP_IM]
@@ -166,9 +203,9 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
             dx[o + S_E1D] = buf[6]
             dx[o + S_E2D] = buf[7]
             dx[o + S_E2Q] = buf[8]
-        for s in range(S_E1Q if mtype[k] == MT_GENCLS else S_E2Q + 1, NS_MACH):
-            dx[o + s] = 0.0
-        control_derivs(x, o, k, dx, abs(vt), etype[k], ep, ptype[k], pp, gtype[k], gp, vs)
+        else:
+            for s in range(S_E1Q, NS_MACH):
+                dx[o + s] = 0.0
     o0 = fam[F_POD, FT_STATE0]
     for j in range(pod_a.shape[0]):  # before the converters: its output feeds their references
         u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv[4][:0]) - podp[j, PD_U0]
@@ -297,8 +334,14 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     else:
         for i in range(n):
             xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    clamp_limited_states(xout, gen_a.shape[0], etype, ep, gtype, gp)
-    dp, fam = conv[0], conv[6]
+    dp, fam, mctl = conv[0], conv[6], conv[18]
+    for k in range(gen_a.shape[0]):  # the anti-windup states of the exciters and governors
+        oe = control_state(fam, mctl, k, MC_EXC)
+        if oe >= 0:
+            exciter_clamp(xout, oe, k, etype[k], ep)
+        og = control_state(fam, mctl, k, MC_GOV)
+        if og >= 0:
+            governor_clamp(xout, og, k, gp)
     for j in range(fam[F_DFIG, FT_COUNT]):
         dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
     if fam[F_WECC, FT_COUNT] > 0:
@@ -424,8 +467,8 @@ def _advance_one(
     ang_limit,
 ):
     (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb, dpb, spb, dfig_a, stat_a, pod_a, fam, podpb,
-     zaab, _, wecc_a, wpb, ieeest_a, ieeestpb, busfreq_a, bfpb, gen_onb) = system_views(tab, fpar, cpar, ipar,
-                                                                                       b)  # fmt: skip
+     zaab, _, wecc_a, wpb, ieeest_a, ieeestpb, busfreq_a, bfpb, gen_onb, mctl) = system_views(tab, fpar, cpar, ipar,
+                                                                                             b)  # fmt: skip
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -447,12 +490,12 @@ def _advance_one(
     y_pod = np.empty(pod_a.shape[0])
     y_pss = np.zeros(gen_a.shape[0])
     conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a, ieeestpb,
-            y_pss, busfreq_a, bfpb, gen_onb[topo[b]])  # fmt: skip
+            y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
     if stiff == 1:
-        lag_rates(fam, etype, epb, dpb, spb, lam)
+        lag_rates(fam, mctl, etype, epb, dpb, spb, lam)
     cf = np.zeros((ETD_ROWS, n))
     cf_dt = np.full(1, np.nan)
     sysv = (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb)
@@ -473,7 +516,7 @@ def _advance_one(
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
         conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
-                ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]])  # the network in force  # fmt: skip
+                ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # the network in force  # fmt: skip
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -634,7 +677,8 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
     checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
     (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp, sp, dfig_a, stat_a, pod_a, fam, podps, zaas,
-     _, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_ons) = system_views(tab, fpar, cpar, ipar, 0)  # fmt: skip
+     _, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_ons, mctl) = system_views(tab, fpar, cpar, ipar,
+                                                                                    0)  # fmt: skip
     podp, zaa = podps[0], zaas[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
@@ -644,14 +688,15 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a, ieeest_a,
-            ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0])  # fmt: skip
+            ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0], mctl)  # fmt: skip
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
 
 @njit
-def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va):
-    """Per-machine [Pe, Qe, vf, tm, Id, Iq] (system base) at state ``x`` with active-bus voltages ``va``."""
+def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va, fam, mctl):
+    """Per-machine [Pe, Qe, vf, tm, Id, Iq] (system base) at state ``x`` with active-bus voltages ``va``
+    (``fam``, ``mctl``: the family table and the machines' control map; vf leaves out an IEEEST's output)."""
     ng = gen_a.shape[0]
     out = np.empty((ng, 6))
     buf = np.empty(10)
@@ -659,20 +704,21 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va):
     fill_trig(x, ng, trig)
     for k in range(ng):
         o = k * NS_MACH
-        vs = pss_output(x, o, k, ptype[k], pp)
-        vf = field_voltage(x, o, k, mp, etype[k], ep, vs)
+        op = control_state(fam, mctl, k, MC_PSS)
+        vs = pss_output(x, o, op, k, pp) if op >= 0 else 0.0
+        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, vs)
         genrou_eval(x, o, k, mtype[k], mp, va[gen_a[k]], vf, trig[k], trig[ng + k], buf)
         out[k, 0] = buf[2]
         out[k, 1] = buf[3]
         out[k, 2] = vf
-        out[k, 3] = mech_torque(x, o, k, mp, gtype[k], gp)
+        out[k, 3] = mech_torque(x, o, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
         out[k, 4] = buf[0]
         out[k, 5] = buf[1]
     return out
 
 
 @njit
-def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieeestp, busfreq_a, bfp):
+def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieeestp, busfreq_a, bfp, mctl):
     """Each IEEEST's input and output [u, Vs] (n_ieeest, 2) and each BusFreq's frequency f = 1 + df (pu) at state
     ``x`` with active-bus voltages ``va`` (a tripped machine's PSS is not told apart)."""
     ng = gen_a.shape[0]
@@ -684,7 +730,7 @@ def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieees
     nodx = np.empty(0)
     for j in range(ieeest_a.shape[0]):
         out_p[j, 0], out_p[j, 1] = ieeest_device(x, first_state(fam, F_IEEEST, j), j, ieeest_a, ieeestp, mtype, gtype,
-                                                 mp, gp, gen_a, va, trig, buf, nodx)  # fmt: skip
+                                                 mp, gp, gen_a, va, trig, buf, nodx, fam, mctl)  # fmt: skip
     for j in range(busfreq_a.shape[0]):
         out_f[j] = 1.0 + busfreq_eval(x, first_state(fam, F_BUSFREQ, j), bfp[j], va[busfreq_a[j]], nodx)
     return out_p, out_f
@@ -735,12 +781,12 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     buf = np.empty(BUF_LEN)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
-    # conv as _advance_one packs it; slots 7-9 and 12-16 (the PODs', IEEESTs' and BusFreqs' arrays) are placeholders:
-    # solve_network reads 0-6, 10, 11 and 17
+    # conv as _advance_one packs it; slots 7-9, 12-16 and 18 (the PODs', IEEESTs' and BusFreqs' arrays, the control
+    # map) are placeholders: solve_network reads 0-6, 10, 11 and 17
     tp = topo[bb]
     conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
             np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a, nl_a, nlpb, nodx, nl_a,
-            nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp])  # fmt: skip
+            nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp], fam)  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     fill_trig(x[bb], ng, trig)

@@ -135,6 +135,8 @@ class Trajectory:
                 s.gp[b],
                 s.gen_a,
                 self.va[b, i],
+                s.fam,
+                s.mctl,
             )
             off = s.gen_on[b, self.topo[b, i]] == 0.0
             out[i, off, 0], out[i, off, 1], out[i, off, 4], out[i, off, 5] = 0.0, 0.0, 0.0, 0.0  # tripped
@@ -206,7 +208,7 @@ class Trajectory:
         for i in range(n):
             sig[i], f[i] = kernel.pss_busfreq_signals(self.x[b, i], s.mtype, s.gtype, s.mp[b], s.gp[b], s.gen_a,
                                                       s.fam, self.va[b, i], s.ieeest_a, s.ieeestp[b], s.busfreq_a,
-                                                      s.bfp[b])  # fmt: skip
+                                                      s.bfp[b], s.mctl)  # fmt: skip
         cols = {}
         for j, pid in enumerate(sys0.ieeest_ids):
             cols[f"sig_IEEEST{pid}"] = sig[:, j, 0]

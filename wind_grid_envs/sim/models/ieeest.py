@@ -31,8 +31,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .controls import mech_torque
-from .layout import NS_IEEEST, NS_MACH, S_OMEGA
+from .governors import mech_torque
+from .layout import MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state
 from .machines import genrou_eval
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
@@ -134,11 +134,12 @@ def ieeest_eval(x, o, ipj, u, vmag, dx):
 
 
 @njit
-def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig, buf, dx):
+def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig, buf, dx, fam, mctl):
     """Input u and output Vs of IEEEST ``j`` (its states at ``x[o:o + 7]``; ``ieeest_a``, ``ieeestp``: the
     family's maps and parameters) with the network solved (``va``, the machines' ``trig``); its derivatives into
     ``dx`` if ``dx`` has entries. MODE 3's electrical torque is its machine's (:func:`.machines.genrou_eval`,
-    which ``buf`` receives; it does not depend on the field voltage), MODE 4's mechanical torque its governor's."""
+    which ``buf`` receives; it does not depend on the field voltage), MODE 4's mechanical torque its governor's
+    (``fam``, ``mctl``: the family table and the machines' control map)."""
     k = ieeest_a[j, IA_MACHINE]
     om = k * NS_MACH
     mode = ieeest_a[j, IA_MODE]
@@ -149,7 +150,7 @@ def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, t
         genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
         te = buf[4]
     elif mode == MODE_PACC:
-        tm = mech_torque(x, om, k, mp, gtype[k], gp)
+        tm = mech_torque(x, om, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
     vmag = abs(va[ieeest_a[j, IA_BUS]])
     u = ieeest_input(x, om, mode, te, tm, vmag, ieeestp[j])
     return u, ieeest_eval(x, o, ieeestp[j], u, vmag, dx)

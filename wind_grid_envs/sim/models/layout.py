@@ -1,10 +1,9 @@
-"""Memory layout of the compiled engine: state slots and parameter columns per machine.
+"""Memory layout of the compiled engine: state slots and parameter columns per device family.
 
-Every machine owns ``NS_MACH`` consecutive state slots; a slot that its models do not use stays at zero with zero
-derivative and is masked out of the linearisation. Model type codes are shared by every system of a batch (the
-batch varies parameters and events, not structure). The family table (end of the module) places every device
-family's states.
-"""
+Every device owns its family's width of consecutive state slots (a machine ``NS_MACH``, its exciter ``NS_EXC``,
+...); a slot that its model does not use stays at zero with zero derivative and is masked out of the linearisation.
+Model type codes are shared by every system of a batch (the batch varies parameters and events, not structure). The
+family table (end of the module) places every device family's states."""
 
 import numpy as np
 
@@ -17,18 +16,25 @@ ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1 = 0, 1, 2, 3
 PT_NONE, PT_LEADLAG, PT_IEEEST = 0, 1, 2
 GT_NONE, GT_TGOV1 = 0, 1
 
-# --- state slots per machine --------------------------------------------------------------------------------------
+# --- state slots per machine: the machine family (models/machines.py); its controls are families of their own -----
 S_DELTA, S_OMEGA, S_E1Q, S_E1D, S_E2D, S_E2Q = 0, 1, 2, 3, 4, 5
-# exciter: EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y unused with TR = 0, LL_x with TB = 0);
-# ST_TGR uses (vm, LL_x)
-S_EX0 = 6
-S_EXDC2_VP, S_EXDC2_LS, S_EXDC2_LL, S_EXDC2_LA, S_EXDC2_W = 6, 7, 8, 9, 10
-S_ST_VM, S_ST_LL = 6, 7
-# PSS: washout, lead-lag 1, lead-lag 2
-S_PSS_W, S_PSS_L1, S_PSS_L2 = 11, 12, 13
-# governor TGOV1: valve lag (anti-windup), lead-lag
-S_GOV_LAG, S_GOV_LL = 14, 15
-NS_MACH = 16
+NS_MACH = 6
+
+# --- state slots per control device, from the device's first state -----------------------------------------------
+# exciter (models/exciters.py): EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y unused with TR = 0,
+# LL_x with TB = 0); ST_TGR uses (vm, LL_x)
+EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
+EX_VM, EX_TGR = 0, 1
+NS_EXC = 5
+# lead-lag PSS (models/pss.py): washout, lead-lag 1, lead-lag 2
+PS_W, PS_L1, PS_L2 = 0, 1, 2
+NS_PSS = 3
+# governor TGOV1 / TGOV1N (models/governors.py): valve lag (anti-windup), lead-lag
+GV_LAG, GV_LL = 0, 1
+NS_GOV = 2
+#: columns of the per-machine control map ``mctl`` (ng, 3) int64: the device index of the machine's exciter, lead-lag
+#: PSS and governor in their families, -1 for none (:func:`control_state`)
+MC_EXC, MC_PSS, MC_GOV = 0, 1, 2
 
 # --- machine parameters (system base) --------------------------------------------------------------------------
 (
@@ -165,12 +171,12 @@ PD_TIE0 = 14
 NPODP = PD_TIE0 + 4 * POD_MAX_TIE
 
 # -- the family table -------------------------------------------------------------------------------------------
-#: model families, numbered in the order the kernel evaluates them (a controller before the devices it feeds: the
-#: PODs' outputs enter the farms' and STATCOMs' references); a new family takes the next number
-#: PSS before the machines it feeds, a measurement after everything: IEEEST and BusFreq took the next numbers, but
-#: kernel.derivs evaluates IEEEST before the machines (its output enters their exciters) and BusFreq last
-F_MACHINE, F_POD, F_DFIG, F_STATCOM, F_WECC, F_IEEEST, F_BUSFREQ = range(7)
-N_FAMILIES = 7
+#: model families, numbered in the order of their states in the state vector. kernel.derivs evaluates a controller
+#: before the devices it feeds: the PSSs (IEEEST, lead-lag), then the exciters and governors, then the machines;
+#: the PODs before the farms and STATCOMs whose references they move; BusFreq, a measurement, last
+(F_MACHINE, F_EXCITER, F_PSS, F_GOVERNOR, F_DFIG, F_STATCOM, F_POD, F_WECC, F_IEEEST,
+ F_BUSFREQ) = range(10)  # fmt: skip
+N_FAMILIES = 10
 #: states per WECC type-3 plant (models/wecc/indices.py: 26 continuous states and 6 discrete memory slots)
 NS_WECC = 32
 #: states per IEEEST PSS (models/ieeest.py) and per BusFreq measurement (models/busfreq.py)
@@ -179,22 +185,23 @@ NS_BUSFREQ = 2
 #: columns of the family table (one row per family, by number): devices, the first device's first state, states
 #: per device
 FT_COUNT, FT_STATE0, FT_WIDTH = range(3)
+#: every family's states per device, by family number
+FAMILY_WIDTHS = (NS_MACH, NS_EXC, NS_PSS, NS_GOV, NS_DFIG, NS_STAT, NS_POD, NS_WECC, NS_IEEEST, NS_BUSFREQ)
 
 
-def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int, n_wecc: int = 0, n_ieeest: int = 0,
-                 n_busfreq: int = 0) -> np.ndarray:  # fmt: skip
+def family_table(counts: dict[int, int]) -> np.ndarray:
     """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
 
-    Each family's states are contiguous, in the state vector's order machines, farms, STATCOMs, PODs, WECC
-    plants, IEEEST PSSs, BusFreq measurements; every
-    compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of its family's row."""
+    ``counts``: devices per family number (a family left out has none). Each family's states are contiguous,
+    in family-number order (machines, exciters, PSSs, governors, farms, STATCOMs, PODs, WECC plants, IEEEST
+    PSSs, BusFreq measurements); every compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of
+    its family's row."""
     tab = np.zeros((N_FAMILIES, 3), np.int64)
     o = 0
-    for f, n, width in ((F_MACHINE, n_machine, NS_MACH), (F_DFIG, n_dfig, NS_DFIG), (F_STATCOM, n_statcom, NS_STAT),
-                        (F_POD, n_pod, NS_POD), (F_WECC, n_wecc, NS_WECC), (F_IEEEST, n_ieeest, NS_IEEEST),
-                        (F_BUSFREQ, n_busfreq, NS_BUSFREQ)):  # fmt: skip
-        tab[f] = (n, o, width)
-        o += n * width
+    for f in range(N_FAMILIES):
+        n = int(counts.get(f, 0))
+        tab[f] = (n, o, FAMILY_WIDTHS[f])
+        o += n * FAMILY_WIDTHS[f]
     return tab
 
 
@@ -202,3 +209,12 @@ def family_table(n_machine: int, n_dfig: int, n_statcom: int, n_pod: int, n_wecc
 def first_state(fam, f, j):
     """The first state of device ``j`` of family ``f`` in the family table ``fam`` (usable from Python too)."""
     return fam[f, FT_STATE0] + j * fam[f, FT_WIDTH]
+
+
+@njit
+def control_state(fam, mctl, k, c):
+    """The first state of machine ``k``'s control ``c`` (MC_EXC, MC_PSS, MC_GOV), -1 if it has none."""
+    j = mctl[k, c]
+    if j < 0:
+        return -1
+    return fam[F_EXCITER + c, FT_STATE0] + j * fam[F_EXCITER + c, FT_WIDTH]

@@ -2,7 +2,7 @@
 ``[pod_leadlag]``).
 
 Structure: the lead-lag stabiliser of Kundur (1994) section 12.5 / Example 12.6 (the machine PSS of
-:mod:`wind_grid_envs.sim.models.controls`), on a measured deviation instead of the rotor speed:
+:mod:`wind_grid_envs.sim.models.pss`), on a measured deviation instead of the rotor speed:
 
     y = clip( K * sTW/(1 + sTW) * (1 + sT1)/(1 + sT2) * (1 + sT3)/(1 + sT4) * (u - u0), -limit, +limit )
 

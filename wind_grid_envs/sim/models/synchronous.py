@@ -1,8 +1,10 @@
 """Synchronous machines and their controls on the Python side: parameter assembly from the case tables
 (``genrou``/``gencls``, ``exdc2``/``ieeex1``, ``st_tgr``, ``pss_leadlag``, ``tgov1``/``tgov1n``; an ``ieeest`` row
 marks its machine's PSS code, the PSS itself is a family of its own, :mod:`.ieeest`) into the packed arrays of
-:mod:`.layout`, the steady-state initialisation from the power flow, and the state names (the compiled equations
-are in :mod:`.machines` and :mod:`.controls`).
+:mod:`.layout`, the steady-state initialisation from the power flow, and the state names. The compiled machine
+equations are in :mod:`.machines`; each control is a device family of its own, whose module holds its table
+schema, equations, row assembly, steady state and state names: :mod:`.exciters`, :mod:`.pss`, :mod:`.governors`
+(this module runs them per machine).
 
 Machine and control data are converted from their own base to the system base as PSS/E and ANDES do:
 impedances by (V_n^2 / S_n) / (V_b^2 / S_b), powers and inertia (M = 2H) by S_n / S_b, droop R by S_b / S_n.
@@ -17,34 +19,23 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..case import Case, CaseError
-from . import machines
+from . import exciters, governors, machines
+from . import pss as pss_family
 from .layout import (
-    EP_KA,
-    EP_KE,
     EP_KF1,
-    EP_SATA,
-    EP_SATB,
     EP_TA,
     EP_TB,
     EP_TC,
     EP_TE,
     EP_TF1,
     EP_TR,
-    EP_VREF,
-    EP_VRMAX,
-    EP_VRMIN,
     ET_EXDC2,
     ET_IEEEX1,
-    ET_ST_TGR,
-    GP_DT,
-    GP_PREF,
+    ET_NONE,
     GP_R,
     GP_T1,
     GP_T2,
     GP_T3,
-    GP_VMAX,
-    GP_VMIN,
-    GP_WREF,
     GT_TGOV1,
     MP_D,
     MP_GD1,
@@ -79,9 +70,7 @@ from .layout import (
     NMP,
     NPP,
     NS_MACH,
-    PP_K,
-    PP_MAX,
-    PP_MIN,
+    NS_PSS,
     PP_T1,
     PP_T2,
     PP_T3,
@@ -94,19 +83,7 @@ from .layout import (
     S_E1Q,
     S_E2D,
     S_E2Q,
-    S_EXDC2_LA,
-    S_EXDC2_LL,
-    S_EXDC2_LS,
-    S_EXDC2_VP,
-    S_EXDC2_W,
-    S_GOV_LAG,
-    S_GOV_LL,
     S_OMEGA,
-    S_PSS_L1,
-    S_PSS_L2,
-    S_PSS_W,
-    S_ST_LL,
-    S_ST_VM,
 )
 
 
@@ -200,6 +177,13 @@ class MachineSet:
     @property
     def ids(self) -> list[int]:
         return [r[0] for r in self.rows]
+
+    @property
+    def mctl(self) -> np.ndarray:
+        """The control map (ng, 3) int64 (:data:`.layout.MC_EXC` ...): each machine's device index in the
+        exciter, lead-lag PSS and governor families (devices numbered in machine order), -1 for none."""
+        has = np.stack([self.etype != ET_NONE, self.ptype == PT_LEADLAG, self.gtype == GT_TGOV1], axis=1)
+        return np.where(has, np.cumsum(has, axis=0) - 1, -1).astype(np.int64)
 
 
 #: cases whose published xl > xd2 has been warned of in this process
@@ -298,53 +282,18 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             mp[k, MP_GQD] = (xq - xl) / (xd - xl)
             s12 = r["S12"] if r["S12"] != 0 else 1.0
             mp[k, MP_SATA], mp[k, MP_SATB] = quad_saturation(1.0, r["S10"], 1.2, s12)
-        if mid in exdc2 or mid in ieeex1:
-            e = exdc2[mid] if mid in exdc2 else ieeex1[mid]
-            etype[k] = ET_EXDC2 if mid in exdc2 else ET_IEEEX1
-            for col, idx in (
-                ("TR", EP_TR),
-                ("TA", EP_TA),
-                ("TC", EP_TC),
-                ("TB", EP_TB),
-                ("TE", EP_TE),
-                ("TF1", EP_TF1),
-                ("KF1", EP_KF1),
-                ("KA", EP_KA),
-                ("KE", EP_KE),
-                ("VRMAX", EP_VRMAX),
-                ("VRMIN", EP_VRMIN),
-            ):
-                ep[k, idx] = e[col]
-            ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(e["E1"], e["SE1"], e["E2"], e["SE2"])
+        if mid in exdc2:
+            exciters.exciter_row("exdc2", exdc2[mid], k, etype, ep)
+        elif mid in ieeex1:
+            exciters.exciter_row("ieeex1", ieeex1[mid], k, etype, ep)
         elif mid in sttgr:
-            e = sttgr[mid]
-            etype[k] = ET_ST_TGR
-            ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = e["KA"], e["TR"], e["TB"]
-            ep[k, EP_TA] = e["TA"] if e["TA"] > 0 else e["TB"]  # TA = 0: no transient gain reduction
-            ep[k, EP_VRMAX], ep[k, EP_VRMIN] = e["EFD_MAX"], e["EFD_MIN"]
+            exciters.exciter_row("st_tgr", sttgr[mid], k, etype, ep)
         if mid in pss:
-            s = pss[mid]
-            ptype[k] = PT_LEADLAG
-            for col, idx in (
-                ("KSTAB", PP_K),
-                ("TW", PP_TW),
-                ("T1", PP_T1),
-                ("T2", PP_T2),
-                ("T3", PP_T3),
-                ("T4", PP_T4),
-                ("VS_MAX", PP_MAX),
-                ("VS_MIN", PP_MIN),
-            ):
-                pp[k, idx] = s[col]
+            pss_family.pss_row(pss[mid], k, ptype, pp)
         if mid in ieeest:
             ptype[k] = PT_IEEEST
         if mid in tgov:
-            g = tgov[mid]
-            gtype[k] = GT_TGOV1
-            gp[k, GP_R] = g["R"] / ps
-            gp[k, GP_VMAX], gp[k, GP_VMIN], gp[k, GP_DT] = g["VMAX"] * ps, g["VMIN"] * ps, g["Dt"] * ps
-            gp[k, GP_T1], gp[k, GP_T2], gp[k, GP_T3] = g["T1"], g["T2"], g["T3"]
-            gp[k, GP_WREF] = 1.0
+            governors.governor_row(tgov[mid], k, ps, gtype, gp)
     for tname, rowsd in (("exdc2", exdc2), ("ieeex1", ieeex1), ("st_tgr", sttgr), ("pss_leadlag", pss),
                          ("ieeest", ieeest), ("tgov1", tgov)):  # fmt: skip
         for mid in rowsd:
@@ -416,12 +365,14 @@ def _genrou_init(mtype, mp, v: complex, s: complex):
 
 
 def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
-    """The machines' and controls' initial states from the power flow ``pf`` (their slots of x0); sets the
+    """The machines' and their controls' initial states from the power flow ``pf``: the machine family's slots,
+    then the exciters', PSSs' and governors' (the families' order, :func:`.layout.family_table`); sets the
     references that hold them there (exciter V_ref, field voltage, mechanical torque, governor P_ref) and
     refills the derived columns. ``InitError`` names a machine whose control output is outside its limits."""
     ng = len(ms.rows)
     mtype, etype, gtype, mp, ep, gp, machine_bus = ms.mtype, ms.etype, ms.gtype, ms.mp, ms.ep, ms.gp, ms.machine_bus
     x0 = np.zeros(ng * NS_MACH)
+    x_exc, x_pss, x_gov = [], [], []
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         o = k * NS_MACH
         b = machine_bus[k]
@@ -438,82 +389,40 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         buf = np.empty(10)
         machines.genrou_eval(x0, o, k, mtype[k], mp, v, vf0, math.sin(x0[o]), math.cos(x0[o]), buf)
         tm0 = buf[4]
-        vm = abs(v)
-        if etype[k] == ET_EXDC2 or etype[k] == ET_IEEEX1:
-            a, bsat = ep[k, EP_SATA], ep[k, EP_SATB]
-            se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
-            vr0 = (ep[k, EP_KE] + se0) * vf0
-            if not ep[k, EP_VRMIN] <= vr0 <= ep[k, EP_VRMAX]:
-                name = "EXDC2" if etype[k] == ET_EXDC2 else "IEEEX1"
-                raise InitError(f"{where}: {name} regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
-            x0[o + S_EXDC2_VP] = vf0
-            x0[o + S_EXDC2_LS] = vm if ep[k, EP_TR] > 0 else 0.0  # TR = 0: no sensing-lag state
-            x0[o + S_EXDC2_LL] = vr0 / ep[k, EP_KA] if ep[k, EP_TB] > 0 else 0.0  # TB = 0: no lead-lag state
-            x0[o + S_EXDC2_LA] = vr0
-            x0[o + S_EXDC2_W] = vf0
-            ep[k, EP_VREF] = vm + vr0 / ep[k, EP_KA]
-        elif etype[k] == ET_ST_TGR:
-            if not ep[k, EP_VRMIN] <= vf0 <= ep[k, EP_VRMAX]:
-                raise InitError(f"{where}: field voltage {vf0:.4f} outside [EFD_MIN, EFD_MAX]")
-            x0[o + S_ST_VM] = vm
-            x0[o + S_ST_LL] = vf0 / ep[k, EP_KA]
-            ep[k, EP_VREF] = vm + vf0 / ep[k, EP_KA]
+        if etype[k] != ET_NONE:
+            x_exc.append(exciters.exciter_steady_state(etype[k], ep[k], vf0, abs(v), where))
+        if ms.ptype[k] == PT_LEADLAG:
+            x_pss.append(np.zeros(NS_PSS))
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
         if gtype[k] == GT_TGOV1:
-            if not gp[k, GP_VMIN] <= tm0 <= gp[k, GP_VMAX]:
-                raise InitError(f"{where}: TGOV1 initial valve position {tm0:.4f} outside [VMIN, VMAX]")
-            x0[o + S_GOV_LAG] = tm0
-            x0[o + S_GOV_LL] = tm0
-            gp[k, GP_PREF] = tm0
+            x_gov.append(governors.governor_steady_state(gp[k], tm0, where))
     derive_parameters(mtype, etype, ms.ptype, gtype, mp, ep, ms.pp, gp)
-    return x0
+    return np.concatenate([x0, *x_exc, *x_pss, *x_gov])
 
 
 def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
-    """Names of the machines' state slots (``<state>_G<id>``) and which slots their models use."""
-    ng = len(ms.rows)
-    mtype, etype, ptype, gtype = ms.mtype, ms.etype, ms.ptype, ms.gtype
-    names, mask = [], np.zeros(ng * NS_MACH, bool)
-    slot_names = {
-        S_DELTA: "delta",
-        S_OMEGA: "omega",
-        S_E1Q: "e1q",
-        S_E1D: "e1d",
-        S_E2D: "e2d",
-        S_E2Q: "e2q",
-    }
+    """Names of the machines' and their controls' states (``<state>_G<id>``, in :func:`machine_steady_state`'s
+    order) and which of them their models use."""
+    mtype = ms.mtype
+    names, mask = [], []
+    slot_names = ("delta", "omega", "e1q", "e1d", "e2d", "e2q")
     for k, (mid, _mt, _r) in enumerate(ms.rows):
-        o = k * NS_MACH
-        used = [S_DELTA, S_OMEGA] + ([S_E1Q, S_E1D, S_E2D, S_E2Q] if mtype[k] == MT_GENROU else [])
-        labels = dict(slot_names)
-        if etype[k] == ET_EXDC2 or etype[k] == ET_IEEEX1:
-            used += [S_EXDC2_VP, S_EXDC2_LA, S_EXDC2_W]
-            used += [S_EXDC2_LS] if ms.ep[k, EP_TR] > 0 else []
-            used += [S_EXDC2_LL] if ms.ep[k, EP_TB] > 0 else []
-            pre = "exdc2" if etype[k] == ET_EXDC2 else "ieeex1"
-            labels.update(
-                {
-                    S_EXDC2_VP: f"{pre}_vp",
-                    S_EXDC2_LS: f"{pre}_ls",
-                    S_EXDC2_LL: f"{pre}_ll",
-                    S_EXDC2_LA: f"{pre}_la",
-                    S_EXDC2_W: f"{pre}_w",
-                }
-            )
-        elif etype[k] == ET_ST_TGR:
-            used += [S_ST_VM, S_ST_LL]
-            labels.update({S_ST_VM: "exc_vm", S_ST_LL: "exc_tgr"})
-        if ptype[k] == PT_LEADLAG:
-            used += [S_PSS_W, S_PSS_L1, S_PSS_L2]
-            labels.update({S_PSS_W: "pss_w", S_PSS_L1: "pss_ll1", S_PSS_L2: "pss_ll2"})
-        if gtype[k] == GT_TGOV1:
-            used += [S_GOV_LAG, S_GOV_LL]
-            labels.update({S_GOV_LAG: "gov_lag", S_GOV_LL: "gov_ll"})
-        for s in range(NS_MACH):
-            names.append(f"{labels.get(s, f'unused{s}')}_G{mid}")
-        for s in used:
-            mask[o + s] = True
+        names += [f"{n}_G{mid}" for n in slot_names]
+        used = np.ones(NS_MACH, bool)
         if mtype[k] == MT_GENCLS:
-            mask[o + S_E1Q] = False  # constant EMF
-    return names, mask
+            used[S_E1Q:] = False  # constant EMF, no sub-transient circuits
+        mask.append(used)
+    per_family = [[], [], []]
+    for k, (mid, _mt, _r) in enumerate(ms.rows):
+        if ms.etype[k] != ET_NONE:
+            per_family[0].append(exciters.exciter_state_names(ms.etype[k], ms.ep[k], mid))
+        if ms.ptype[k] == PT_LEADLAG:
+            per_family[1].append(pss_family.pss_state_names(mid))
+        if ms.gtype[k] == GT_TGOV1:
+            per_family[2].append(governors.governor_state_names(mid))
+    for fam in per_family:
+        for n, m in fam:
+            names += n
+            mask.append(m)
+    return names, np.concatenate(mask) if mask else np.zeros(0, bool)

@@ -1,0 +1,221 @@
+"""The exciter family: EXDC2, IEEEX1 and Kundur's thyristor exciter ST_TGR (case tables ``[exdc2]``,
+``[ieeex1]``, ``[st_tgr]``; one device per machine that has one, at most one per machine).
+
+* EXDC2 (IEEE Std 421.5-1992 DC2A as PSS/E and ANDES implement it, the field voltage multiplied by speed):
+  sensing lag 1/(1 + s TR), lead-lag (1 + s TC)/(1 + s TB), regulator KA/(1 + s TA) with the anti-windup limits
+  VRMIN <= VR <= VRMAX, exciter 1/(KE + SE + s TE) with the quadratic saturation SE(vp) through (E1, SE1),
+  (E2, SE2), and the rate feedback s KF1/(1 + s TF1).
+* IEEEX1 (IEEE Std 421.5-1992 DC1A, the PSS/E IEEEX1 form; ANDES 2.0 ``IEEEX1``): EXDC2's blocks with the field
+  voltage vp (no speed factor) and the regulator limits VRMIN <= VR <= VRMAX. (ANDES 2.0 declares VRMAX Vt and
+  VRMIN Vt, but its anti-windup lag keeps the limits it was built with: on the 39-bus fault its VR reaches
+  5.0 = VRMAX of G6 at Vt = 0.59. The plain limits are DC1A's and what ANDES computes.) A zero TR drops the
+  sensing lag (LS_y = Vt) and a zero TB the lead-lag (its output is its input), as ANDES reads zero time
+  constants.
+* ST_TGR: Kundur (1994) Example 12.6 / Fig. 12.13:
+  Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
+
+Inputs: the machine's terminal voltage magnitude, its speed (EXDC2) and its PSS output Vs; output: the field
+voltage of its machine (:func:`field_voltage`, read by the machine pass of :func:`..engine.kernel.derivs`).
+Parameters sit in the machine-indexed rows ``ep`` (NEP columns of :mod:`.layout`, time constants as their
+reciprocals after :func:`.synchronous.derive_parameters`), the model code in ``etype``; the device's states at
+its first state (``NS_EXC`` slots, :data:`.layout.EX_VP` ...; ST_TGR uses two, the rest stay zero and masked).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import njit
+from .blocks import anti_windup
+from .layout import (
+    EP_ITA,
+    EP_ITB,
+    EP_ITE,
+    EP_ITF1,
+    EP_ITR,
+    EP_KA,
+    EP_KE,
+    EP_KF1,
+    EP_KF1TF1,
+    EP_LLR,
+    EP_SATA,
+    EP_SATB,
+    EP_TA,
+    EP_TB,
+    EP_TC,
+    EP_TE,
+    EP_TF1,
+    EP_TR,
+    EP_VREF,
+    EP_VRMAX,
+    EP_VRMIN,
+    ET_EXDC2,
+    ET_IEEEX1,
+    ET_ST_TGR,
+    EX_LA,
+    EX_LL,
+    EX_LS,
+    EX_TGR,
+    EX_VM,
+    EX_VP,
+    EX_W,
+    MP_VF0,
+    NS_EXC,
+    S_OMEGA,
+)
+from .schema import FLOAT, INT, REQUIRED
+
+# -- case tables ---------------------------------------------------------------------------------------------------
+#: [exdc2] (PSS/E EXDC2; time constants in s, gains and limits in pu of the machine's field base)
+EXDC2_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "TR": (FLOAT, REQUIRED, "pos"),
+    "TA": (FLOAT, REQUIRED, "pos"),
+    "TC": (FLOAT, REQUIRED, "nonneg"),
+    "TB": (FLOAT, REQUIRED, "pos"),
+    "TE": (FLOAT, REQUIRED, "pos"),
+    "TF1": (FLOAT, REQUIRED, "pos"),
+    "KF1": (FLOAT, REQUIRED, "nonneg"),
+    "KA": (FLOAT, REQUIRED, "pos"),
+    "KE": (FLOAT, REQUIRED, "any"),
+    "VRMAX": (FLOAT, REQUIRED, "any"),
+    "VRMIN": (FLOAT, REQUIRED, "any"),
+    "E1": (FLOAT, 0.0, "nonneg"),
+    "SE1": (FLOAT, 0.0, "nonneg"),
+    "E2": (FLOAT, 1.0, "nonneg"),
+    "SE2": (FLOAT, 1.0, "nonneg"),
+}
+#: [ieeex1] (IEEE 421.5 DC1A as PSS/E and ANDES 2.0): EXDC2's columns; TR = 0 and TB = 0 drop their blocks
+IEEEX1_SCHEMA = EXDC2_SCHEMA | {"TR": (FLOAT, REQUIRED, "nonneg"), "TB": (FLOAT, REQUIRED, "nonneg"),
+                                "TC": (FLOAT, 0.0, "nonneg")}  # fmt: skip
+#: [st_tgr] (Kundur Example 12.6: gain, transient gain reduction TA/TB, transducer TR; field limits in pu)
+ST_TGR_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "KA": (FLOAT, REQUIRED, "pos"),
+    "TR": (FLOAT, REQUIRED, "pos"),
+    "TA": (FLOAT, REQUIRED, "nonneg"),
+    "TB": (FLOAT, REQUIRED, "pos"),
+    "EFD_MAX": (FLOAT, REQUIRED, "any"),
+    "EFD_MIN": (FLOAT, REQUIRED, "any"),
+}
+TABLE_SCHEMAS = {"exdc2": EXDC2_SCHEMA, "ieeex1": IEEEX1_SCHEMA, "st_tgr": ST_TGR_SCHEMA}
+#: the model code of each table
+CODES = {"exdc2": ET_EXDC2, "ieeex1": ET_IEEEX1, "st_tgr": ET_ST_TGR}
+
+
+# -- compiled equations --------------------------------------------------------------------------------------------
+@njit
+def field_voltage(x, om, oe, k, mp, etype, ep, vs):
+    """Field voltage vf of machine ``k`` (its states at ``om``, its exciter's at ``oe``): EXDC2 omega * vp,
+    IEEEX1 vp, ST_TGR clamp(KA * lead-lag output); without an exciter the constant vf0."""
+    if etype == ET_EXDC2:
+        return x[om + S_OMEGA] * x[oe + EX_VP]
+    if etype == ET_IEEEX1:
+        return x[oe + EX_VP]
+    if etype == ET_ST_TGR:
+        vin = ep[k, EP_VREF] - x[oe + EX_VM] + vs
+        y = ep[k, EP_LLR] * (vin - x[oe + EX_TGR]) + x[oe + EX_TGR]
+        return min(max(ep[k, EP_KA] * y, ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+    return mp[k, MP_VF0]
+
+
+@njit
+def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
+    """Derivatives of machine ``k``'s exciter (states at ``oe``) at terminal voltage ``vmag`` and PSS output
+    ``vs``."""
+    if etype == ET_EXDC2 or etype == ET_IEEEX1:
+        vp = x[oe + EX_VP]
+        ls = x[oe + EX_LS] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no sensing lag
+        w_y = ep[k, EP_KF1TF1] * (vp - x[oe + EX_W])
+        vi = ep[k, EP_VREF] - ls - w_y + vs
+        ll_x = x[oe + EX_LL]
+        ll_y = ep[k, EP_LLR] * (vi - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vi  # TB = 0: no lead-lag
+        la = x[oe + EX_LA]
+        se = 0.0
+        if vp > ep[k, EP_SATA] and ep[k, EP_SATB] != 0.0:
+            se = ep[k, EP_SATB] * (vp - ep[k, EP_SATA]) ** 2 / vp
+        dx[oe + EX_LS] = (vmag - ls) * ep[k, EP_ITR]
+        dx[oe + EX_W] = (vp - x[oe + EX_W]) * ep[k, EP_ITF1]
+        dx[oe + EX_LL] = (vi - ll_x) * ep[k, EP_ITB]
+        dx[oe + EX_LA] = anti_windup(la, (ep[k, EP_KA] * ll_y - la) * ep[k, EP_ITA], ep[k, EP_VRMIN], ep[k, EP_VRMAX])
+        dx[oe + EX_VP] = (la - ep[k, EP_KE] * vp - se * vp) * ep[k, EP_ITE]
+    elif etype == ET_ST_TGR:
+        vm = x[oe + EX_VM]
+        vin = ep[k, EP_VREF] - vm + vs
+        dx[oe + EX_VM] = (vmag - vm) * ep[k, EP_ITR]
+        dx[oe + EX_TGR] = (vin - x[oe + EX_TGR]) * ep[k, EP_ITB]
+        for s in range(EX_TGR + 1, NS_EXC):
+            dx[oe + s] = 0.0
+    else:
+        for s in range(NS_EXC):
+            dx[oe + s] = 0.0
+
+
+@njit
+def exciter_clamp(x, oe, k, etype, ep):
+    """Hold the regulator's anti-windup state inside [VRMIN, VRMAX] after an update (EXDC2, IEEEX1)."""
+    if etype == ET_EXDC2 or etype == ET_IEEEX1:
+        x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+
+
+# -- parameters, steady state and names ----------------------------------------------------------------------------
+def exciter_row(kind: str, r: dict, k: int, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s exciter from its row ``r`` of table ``kind`` (a key of :data:`TABLE_SCHEMAS`) into its code
+    and parameter row (the machine's own base: DC and thyristor exciters are per unit of its field)."""
+    from .synchronous import quad_saturation
+
+    etype[k] = CODES[kind]
+    if kind == "st_tgr":
+        ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = r["KA"], r["TR"], r["TB"]
+        ep[k, EP_TA] = r["TA"] if r["TA"] > 0 else r["TB"]  # TA = 0: no transient gain reduction
+        ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
+        return
+    for col, idx in (("TR", EP_TR), ("TA", EP_TA), ("TC", EP_TC), ("TB", EP_TB), ("TE", EP_TE), ("TF1", EP_TF1),
+                     ("KF1", EP_KF1), ("KA", EP_KA), ("KE", EP_KE), ("VRMAX", EP_VRMAX),
+                     ("VRMIN", EP_VRMIN)):  # fmt: skip
+        ep[k, idx] = r[col]
+    ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(r["E1"], r["SE1"], r["E2"], r["SE2"])
+
+
+def exciter_steady_state(etype: int, epk: np.ndarray, vf0: float, vm: float, where: str) -> np.ndarray:
+    """The exciter's states holding field voltage ``vf0`` at terminal voltage ``vm``; sets V_ref in ``epk`` (its
+    parameter row). ``InitError`` if the regulator output needed is outside its limits."""
+    from .synchronous import InitError
+
+    xe = np.zeros(NS_EXC)
+    if etype == ET_EXDC2 or etype == ET_IEEEX1:
+        a, bsat = epk[EP_SATA], epk[EP_SATB]
+        se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
+        vr0 = (epk[EP_KE] + se0) * vf0
+        if not epk[EP_VRMIN] <= vr0 <= epk[EP_VRMAX]:
+            name = "EXDC2" if etype == ET_EXDC2 else "IEEEX1"
+            raise InitError(f"{where}: {name} regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
+        xe[EX_VP] = vf0
+        xe[EX_LS] = vm if epk[EP_TR] > 0 else 0.0  # TR = 0: no sensing-lag state
+        xe[EX_LL] = vr0 / epk[EP_KA] if epk[EP_TB] > 0 else 0.0  # TB = 0: no lead-lag state
+        xe[EX_LA] = vr0
+        xe[EX_W] = vf0
+        epk[EP_VREF] = vm + vr0 / epk[EP_KA]
+    elif etype == ET_ST_TGR:
+        if not epk[EP_VRMIN] <= vf0 <= epk[EP_VRMAX]:
+            raise InitError(f"{where}: field voltage {vf0:.4f} outside [EFD_MIN, EFD_MAX]")
+        xe[EX_VM] = vm
+        xe[EX_TGR] = vf0 / epk[EP_KA]
+        epk[EP_VREF] = vm + vf0 / epk[EP_KA]
+    return xe
+
+
+def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str], np.ndarray]:
+    """Names (``<state>_G<machine>``) and linearisation mask of one exciter's ``NS_EXC`` slots."""
+    if etype == ET_ST_TGR:
+        labels = {EX_VM: "exc_vm", EX_TGR: "exc_tgr"}
+        used = [EX_VM, EX_TGR]
+    else:
+        pre = "exdc2" if etype == ET_EXDC2 else "ieeex1"
+        labels = {EX_VP: f"{pre}_vp", EX_LS: f"{pre}_ls", EX_LL: f"{pre}_ll", EX_LA: f"{pre}_la", EX_W: f"{pre}_w"}
+        used = [EX_VP, EX_LA, EX_W] + ([EX_LS] if epk[EP_TR] > 0 else []) + ([EX_LL] if epk[EP_TB] > 0 else [])
+    mask = np.zeros(NS_EXC, bool)
+    mask[used] = True
+    return [f"{labels.get(s, f'exc_unused{s}')}_G{mid}" for s in range(NS_EXC)], mask

@@ -1,0 +1,86 @@
+"""The lead-lag PSS family: Kundur's stabiliser (case table ``[pss_leadlag]``; one device per machine that has
+one). IEEEST, the IEEE 421.5 PSS1A-type stabiliser with input filters, is a family of its own (:mod:`.ieeest`).
+
+Vs = clamp( KSTAB * sTW/(1 + sTW) * (1 + sT1)/(1 + sT2) * (1 + sT3)/(1 + sT4) * (omega - 1), VS_MIN, VS_MAX )
+(Kundur (1994) Example 12.6, Fig. 12.13). Input: its machine's speed; output: Vs into its machine's exciter.
+Parameters in the machine-indexed rows ``pp`` (NPP columns of :mod:`.layout`), code ``PT_LEADLAG`` in ``ptype``;
+states (``NS_PSS``): the washout's and the two lead-lags' low-pass states, zero at the steady state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jit import njit
+from .layout import (
+    NS_PSS,
+    PP_IT2,
+    PP_IT4,
+    PP_ITW,
+    PP_K,
+    PP_MAX,
+    PP_MIN,
+    PP_R12,
+    PP_R34,
+    PP_T1,
+    PP_T2,
+    PP_T3,
+    PP_T4,
+    PP_TW,
+    PS_L1,
+    PS_L2,
+    PS_W,
+    PT_LEADLAG,
+    S_OMEGA,
+)
+from .schema import FLOAT, INT, REQUIRED
+
+#: [pss_leadlag] (time constants in s, KSTAB in pu of the exciter input per pu speed, the limits in pu)
+TABLE_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "KSTAB": (FLOAT, REQUIRED, "any"),
+    "TW": (FLOAT, REQUIRED, "pos"),
+    "T1": (FLOAT, REQUIRED, "nonneg"),
+    "T2": (FLOAT, REQUIRED, "pos"),
+    "T3": (FLOAT, REQUIRED, "nonneg"),
+    "T4": (FLOAT, REQUIRED, "pos"),
+    "VS_MAX": (FLOAT, REQUIRED, "any"),
+    "VS_MIN": (FLOAT, REQUIRED, "any"),
+}
+STATE_NAMES = ("pss_w", "pss_ll1", "pss_ll2")
+
+
+@njit
+def pss_output(x, om, op, k, pp):
+    """Output Vs of machine ``k``'s PSS (its machine's states at ``om``, its own at ``op``)."""
+    u = pp[k, PP_K] * (x[om + S_OMEGA] - 1.0)
+    y1 = u - x[op + PS_W]
+    y2 = pp[k, PP_R12] * (y1 - x[op + PS_L1]) + x[op + PS_L1]
+    y3 = pp[k, PP_R34] * (y2 - x[op + PS_L2]) + x[op + PS_L2]
+    return min(max(y3, pp[k, PP_MIN]), pp[k, PP_MAX])
+
+
+@njit
+def pss_eval(x, om, op, k, pp, dx):
+    """Derivatives of machine ``k``'s PSS; returns its output Vs."""
+    u = pp[k, PP_K] * (x[om + S_OMEGA] - 1.0)
+    y1 = u - x[op + PS_W]
+    y2 = pp[k, PP_R12] * (y1 - x[op + PS_L1]) + x[op + PS_L1]
+    dx[op + PS_W] = y1 * pp[k, PP_ITW]
+    dx[op + PS_L1] = (y1 - x[op + PS_L1]) * pp[k, PP_IT2]
+    dx[op + PS_L2] = (y2 - x[op + PS_L2]) * pp[k, PP_IT4]
+    return pss_output(x, om, op, k, pp)
+
+
+def pss_row(r: dict, k: int, ptype: np.ndarray, pp: np.ndarray) -> None:
+    """Machine ``k``'s PSS from its ``[pss_leadlag]`` row ``r`` into its code and parameter row."""
+    ptype[k] = PT_LEADLAG
+    for col, idx in (("KSTAB", PP_K), ("TW", PP_TW), ("T1", PP_T1), ("T2", PP_T2), ("T3", PP_T3), ("T4", PP_T4),
+                     ("VS_MAX", PP_MAX), ("VS_MIN", PP_MIN)):  # fmt: skip
+        pp[k, idx] = r[col]
+
+
+def pss_state_names(mid: int) -> tuple[list[str], np.ndarray]:
+    """Names (``<state>_G<machine>``) and linearisation mask of one PSS's states."""
+    return [f"{n}_G{mid}" for n in STATE_NAMES], np.ones(NS_PSS, bool)
