@@ -138,3 +138,93 @@ def test_independent_grhdp_learners_run_the_episode_and_report_the_wide_area_met
     assert res["steps_before"] == 525  # trial 1's steps
     again = run_job(Job("grhdp", "ieee39", 0), tmp_path / "again")
     assert again["metrics"]["cost"] == m["cost"]  # deterministic for a seed
+
+
+# -- the optional STATCOM (issue 16 item 5: case variant wind_statcom, statcom=True) ----------------------------------
+def test_the_optional_statcom_adds_a_last_action_that_moves_its_reactive_power():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(ID, statcom=True)
+    check_env(env.unwrapped, skip_render_check=True)
+    assert env.action_space.shape == (4,) and env.observation_space.shape == (24,)  # observation unchanged
+    base = _episode(env, lambda k: np.zeros(4, np.float32), steps=10)
+    push = _episode(env, lambda k: np.array([0.0, 0.0, 0.0, 1.0], np.float32), steps=10)
+    assert abs(base[0][2]["q_statcom_mvar"]) < 0.01  # Vs0 is bus 16's power-flow voltage: it starts at Q = 0
+    assert base[0][2]["v_statcom_pu"] == pytest.approx(1.047328, abs=1e-5)
+    info0, info1 = base[-1][2], push[-1][2]
+    assert info1["dv_ref_pu"] == pytest.approx(0.02) and info1["dq_ref_w1_pu"] == 0.0
+    # +0.02 pu on V_ref of a 200 MVA STATCOM with a 0.03 droop at a 11 GVA bus: about 77 MVAr (measured)
+    assert info1["q_statcom_mvar"] - info0["q_statcom_mvar"] > 50.0
+    assert abs(info1["q_w1_mvar"] - info0["q_w1_mvar"]) < 5.0
+
+
+def test_the_statcom_env_rides_through_every_test_fault_under_pi_control():
+    env = gym.make(RANDOM_ID, statcom=True, split="test")
+    for i in range(len(IEEE39_WIND_RANDOM.test)):
+        env.reset(seed=0, options={"scenario_index": i})
+        q = []
+        while True:
+            _, _, term, trunc, info = env.step(np.zeros(4, np.float32))
+            q.append(info["q_statcom_mvar"])
+            if term or trunc:
+                break
+        assert trunc and not term, (i, info.get("reason"))
+        assert np.ptp(q) > 20.0  # the STATCOM takes part in every fault
+
+
+def test_statcom_option_is_refused_where_there_is_no_such_variant():
+    with pytest.raises(ValueError, match="statcom=True applies to the IEEE 39-bus"):
+        gym.make("WindGrid/TwoArea-v0", statcom=True)
+    with pytest.raises(ValueError, match="statcom must be True or False"):
+        gym.make(ID, statcom=1)
+    from wind_grid_envs import marl
+
+    with pytest.raises(ValueError, match="one agent per farm"):
+        marl.ieee39_parallel_env(statcom=True)
+
+
+def test_a_moved_fault_keeps_the_wind_variant():
+    env = gym.make(ID, fault_bus=15, fault_duration_s=0.08)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (24,) and "bus 15, 0.08 s" in info["scenario"]
+    assert env.unwrapped.scenario.events()[0].bus == 15
+
+
+def test_a_statcom_small_for_its_bus_initialises_with_secant_steps():
+    """At bus 16 (Thevenin reactance 0.0089 pu on 100 MVA) a 100 MVA STATCOM's droop (0.03 pu on its rating) is 3.4
+    times the bus's reactance on its base: the plain fixed point of its voltage set-point diverges (measured: the
+    residual grew 2.2-fold per iteration); the secant steps find it."""
+    from wind_grid_envs.sim.case import load_case
+    from wind_grid_envs.sim.system import build_system
+
+    case = load_case("ieee39", variant="wind_statcom")
+    case["statcom"].columns["s_mva"][:] = 100.0
+    case["statcom"].columns["c_uf"][:] = 33330.0
+    s = build_system(case)  # checks that x0 is an equilibrium
+    p = s.bus_pos[16]
+    assert abs(s.pf.s_gen[p].imag) < 1e-4  # holds its bus at Vs0 with (nearly) no reactive power
+    assert abs(abs(s.pf.v[p]) - 1.047328) < 1e-5
+
+
+def test_a_variant_extends_another_and_a_cycle_is_refused():
+    import tomllib
+
+    from wind_grid_envs.sim.case import CASES_DIR, CaseError, load_case, parse_case
+
+    wind, ws = load_case("ieee39", variant="wind"), load_case("ieee39", variant="wind_statcom")
+    for t in ("bus", "line", "dfig", "generator"):
+        assert len(ws[t]) == len(wind[t])
+    assert ws.has("statcom") and not wind.has("statcom")
+    raw = tomllib.loads((CASES_DIR / "ieee39.toml").read_text())
+    raw |= tomllib.loads((CASES_DIR / "_dfig_1p5mw.toml").read_text())
+    raw["variants"]["wind"]["extends"] = "wind_statcom"
+    with pytest.raises(CaseError, match="extends itself"):
+        parse_case(raw, variant="wind_statcom")
+
+
+def test_the_statcom_placement_study_puts_the_largest_residue_at_the_case_files_bus():
+    from benchmarks import ieee39_statcom_placement as study
+
+    rows = {r["bus"]: r for r in study.main(["--buses", "16,26"])}
+    assert rows[16]["residue"] > rows[26]["residue"]  # measured 5.5e-4 and 4.1e-4 pu speed / s
+    assert all(0.6 < r["f_hz"] < 0.7 and r["zeta"] > 0.1 for r in rows.values())

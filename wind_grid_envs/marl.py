@@ -104,6 +104,9 @@ class IEEE39ParallelEnv(WindGridParallelEnv):
     metadata = {"name": "wind_grid_ieee39_v0", "render_modes": ["human", "rgb_array"], "is_parallelizable": True}
 
     def __init__(self, scenario: str = "ieee39_wind", render_mode: str | None = None, **kwargs: Any) -> None:
+        if kwargs.get("statcom"):
+            raise ValueError("the 39-bus multi-agent env has one agent per farm; statcom=True is for the single-agent "
+                             "env (gym.make('WindGrid/IEEE39Wind-v0', statcom=True))")  # fmt: skip
         self.env = WindGridEnv(scenario=scenario, render_mode=render_mode, **kwargs)
         if self.env.kind != "ieee39_wind":
             raise ValueError(f"the 39-bus multi-agent env needs an ieee39_wind scenario, got {scenario!r}")

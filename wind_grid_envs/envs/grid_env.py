@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -22,6 +24,8 @@ RESET_OPTIONS = ("scenario_index",)
 DISTRIBUTIONS = {"two_area_random": TWO_AREA_RANDOM, "zhangdong_random": ZHANGDONG_RANDOM,
                  "ieee39_wind_random": IEEE39_WIND_RANDOM}  # fmt: skip
 RANDOM_SCENARIOS = tuple(DISTRIBUTIONS)
+#: the IEEE 39-bus case's variant with the optional STATCOM (``statcom=True``)
+STATCOM_VARIANT = "wind_statcom"
 
 
 def episode_steps(scenario: str, control_dt: float = DEFAULT_CONTROL_DT) -> int:
@@ -112,7 +116,7 @@ class WindGridEnv(gym.Env):
     | ``q_wind_mvar`` | farm reactive power (two-area) | Mvar |
     | ``p12_pu``, ``p12_mw`` | tie power, area 1 -> 2 (two-area) | pu of one unit's rating, MW |
     | ``delta12_rad`` | G1-G3 rotor-angle difference (two-area) | rad |
-    | ``q_statcom_mvar`` | STATCOM reactive power (two-area) | Mvar |
+    | ``q_statcom_mvar`` | STATCOM reactive power (two-area; IEEE 39-bus with ``statcom=True``) | Mvar |
     | ``v_pcc_pu`` | voltage of the STATCOM's bus, the PCC (two-area) | pu |
     | ``v_b15_pu`` | bus-15 voltage (Zhangdong) | pu |
     | ``p_b15_pu``, ``p_b15_mw`` | farm active power into bus 15 (Zhangdong) | pu of the farm rating, MW |
@@ -137,6 +141,8 @@ class WindGridEnv(gym.Env):
     | ``dv_ref_pu`` | Delta V_ref applied in the interval (two-area ``step`` only) | pu |
     | ``dq_ref_w1_pu``, ``dq_ref_w2_pu``, ``dq_ref_w3_pu`` | each farm's Delta Q_ref applied in the interval (IEEE
       39-bus ``step`` only) | pu of the farm rating |
+    | ``v_statcom_pu`` | the STATCOM's bus voltage (IEEE 39-bus with ``statcom=True``; ``dv_ref_pu`` is then its
+      applied Delta V_ref) | pu |
     | ``reason`` | why the engine stopped (only when ``terminated``) | text |
     | ``oracle_state`` | the full state deviation from the pre-fault operating point, float64, in the order of
       ``linear_model().state_names`` (only with ``oracle_state=True``; an oracle, not a measurement) | engine units
@@ -167,7 +173,7 @@ class WindGridEnv(gym.Env):
     ## Arguments
     ``gym.make("WindGrid/TwoArea-v0", control_dt=0.02, h=None, delay_steps=0, noise_std=0.0, dq_max_pu=0.1,
     dv_max_pu=0.02, fault_bus=None, fault_duration_s=None, render_mode=None, oracle_state=False,
-    coarse_step_multiple=None, event_window_s=None)``; the random
+    coarse_step_multiple=None, event_window_s=None, statcom=False)``; the random
     envs also take ``split="train"`` or ``"test"`` (a fixed held-out list, never sampled in training).
 
     * ``control_dt``: control interval, s (a multiple of the integration step ``h``; default 20 ms).
@@ -178,6 +184,9 @@ class WindGridEnv(gym.Env):
     * ``delay_steps``: communication delay of the action, in control steps (the paper's practical concern).
     * ``noise_std``: Gaussian measurement noise on the observed signals, pu (seeded by ``reset(seed=...)``).
     * ``fault_bus``, ``fault_duration_s``: move the paper's fault or change its duration (checked at make).
+    * ``statcom``: the IEEE 39-bus envs only: add the optional STATCOM (200 MVA at bus 16, case variant
+      ``wind_statcom``) and a last action element, its Delta V_ref (scaled by ``dv_max_pu``); the observation
+      and the reward are unchanged, ``info`` gains ``q_statcom_mvar`` and ``v_statcom_pu``.
     * ``oracle_state``: put the full state deviation in ``info["oracle_state"]`` and the network in force in
       ``info["oracle_network"]`` (at ``reset`` and every ``step``), for full-state oracles such as ``agents.LQR``;
       a deployable controller sees the observation only.
@@ -232,6 +241,7 @@ class WindGridEnv(gym.Env):
         oracle_state: bool = False,
         coarse_step_multiple: int | None = None,
         event_window_s: float | None = None,
+        statcom: bool = False,
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
@@ -243,6 +253,8 @@ class WindGridEnv(gym.Env):
             raise ValueError(f"delay_steps must be a non-negative integer, got {delay_steps!r}")
         if not isinstance(oracle_state, bool):
             raise ValueError(f"oracle_state must be True or False, got {oracle_state!r}")
+        if not isinstance(statcom, bool):
+            raise ValueError(f"statcom must be True or False, got {statcom!r}")
         self.oracle_state = oracle_state
         self.render_mode = render_mode
         self.distribution: Distribution | None = None
@@ -259,6 +271,12 @@ class WindGridEnv(gym.Env):
             window = WINDOW["paper"]
         else:
             raise ValueError(f"unknown scenario {scenario!r}")
+        if statcom:  # the 39-bus system's optional STATCOM (case variant wind_statcom)
+            if first.case != "ieee39" or first.variant != "wind":
+                raise ValueError(f"statcom=True applies to the IEEE 39-bus wind envs only, got scenario {scenario!r}")
+            first = dataclasses.replace(first, variant=STATCOM_VARIANT)
+            if self.distribution is not None:
+                self.distribution = dataclasses.replace(self.distribution, variant=STATCOM_VARIANT)
         if fault_bus is not None or fault_duration_s is not None:
             first = _override_fault(first, fault_bus, fault_duration_s)
         self.scenario = first
@@ -395,7 +413,9 @@ def _override_fault(scen: Scenario, bus, duration) -> Scenario:
         raise ValueError(f"fault_duration_s must be a positive number, got {duration!r}")
     return Scenario(scen.case, scen.wind_ms, scen.load_level, int(bus) if bus is not None else int(first.bus),
                     first.kind, first.t_on_s, float(duration) if duration is not None else first.t_off_s - first.t_on_s,
-                    "", 0.01, name=f"{scen.name} (fault moved)")  # fmt: skip
+                    "", 0.01, name=f"{scen.name} (fault moved: bus {int(bus) if bus is not None else int(first.bus)}, "
+                    f"{float(duration) if duration is not None else first.t_off_s - first.t_on_s:g} s)",
+                    variant=scen.variant)  # fmt: skip
 
 
 __all__ = [

@@ -240,7 +240,8 @@ class IEEE39WindTask:
     two tie powers in pu of one unit's rating (G1's 1040 MVA, as the two-area task's dP12): area 1 -> 2 (the five
     circuits between the case's areas) and G10's export (bus 39 into Line_2 and Line_15, the 0.64 Hz inter-area
     mode's path); the reward's angle term is G5 - G10 (the machines swinging most against each other in that
-    mode, the case's ``angle_pair``). One action per farm, its Delta Q_ref."""
+    mode, the case's ``angle_pair``). One action per farm, its Delta Q_ref; with the optional STATCOM (variant
+    ``wind_statcom``, ``statcom=True``) a last action, its Delta V_ref (the observation and reward unchanged)."""
 
     name = "ieee39_wind"
     n_farms = 3
@@ -251,34 +252,38 @@ class IEEE39WindTask:
     trace_keys = ("p_tie_mw", "v_w1_pu")
     trace_labels = ("P tie area 1 -> 2 (MW)", "V farm 1 (pu)")
     second_action_label = "dQref W3"
-    action_keys = ("dq_ref_w1_pu", "dq_ref_w2_pu", "dq_ref_w3_pu")
+    action_keys = ("dq_ref_w1_pu", "dq_ref_w2_pu", "dq_ref_w3_pu", "dv_ref_pu")
     current_key = "i_rotor_w1_pu"
     #: the tie into the equivalent machine G10 (bus 39): measured at bus 39
     g10_lines = ("Line_2", "Line_15")
 
     @classmethod
     def n_act(cls, has_statcom: bool) -> int:
-        return cls.n_farms
+        return cls.n_farms + int(has_statcom)
 
     @classmethod
     def action_targets(cls, n_act: int) -> list[tuple[int, int, int]]:
-        """(arena block, row, column): farm j's Delta Q_ref."""
-        return [(B_DP, j, DP_DQREF) for j in range(n_act)]
+        """(arena block, row, column): farm j's Delta Q_ref, then the STATCOM's Delta V_ref."""
+        farms = [(B_DP, j, DP_DQREF) for j in range(min(n_act, cls.n_farms))]
+        return farms + [(B_SP, 0, SP_DVREF)] * (n_act - cls.n_farms)
 
-    @staticmethod
-    def action_scales(n_act: int, dq_max: float, dv_max: float) -> list[float]:
-        return [dq_max] * n_act
+    @classmethod
+    def action_scales(cls, n_act: int, dq_max: float, dv_max: float) -> list[float]:
+        return [dq_max] * min(n_act, cls.n_farms) + [dv_max] * (n_act - cls.n_farms)
 
-    @staticmethod
-    def linear_inputs(system, n_act: int) -> tuple[list[int], list[str]]:
-        return list(range(n_act)), [f"dq_ref_w{j + 1}" for j in range(n_act)]
+    @classmethod
+    def linear_inputs(cls, system, n_act: int) -> tuple[list[int], list[str]]:
+        n_f = min(n_act, cls.n_farms)
+        cols = list(range(n_f)) + [len(system.dfig_ids) + len(system.wecc_ids)] * (n_act - n_f)
+        return cols, [f"dq_ref_w{j + 1}" for j in range(n_f)] + ["dv_ref"] * (n_act - n_f)
 
     farm_mva = staticmethod(TwoAreaTask.farm_mva)  # the farms share one rating
 
     @classmethod
     def measurement_plan(cls, s0, has_statcom: bool) -> list[list[int]]:
         """Columns: 2j farm j's V, 2j + 1 its P (j = 0, 1, 2), 6 the area 1 -> 2 tie power, 7 G10's export,
-        8 the G5 - G10 angle difference, 9-11 the farms' Q, 12-14 their rotor currents."""
+        8 the G5 - G10 angle difference, 9-11 the farms' Q, 12-14 their rotor currents; with the STATCOM, 15 its Q
+        (pu of its rating) and 16 its bus voltage."""
         if len(s0.dfig_ids) != cls.n_farms:
             raise ValueError(f"the IEEE 39-bus wind task needs {cls.n_farms} DFIG farms, the case has "
                              f"{len(s0.dfig_ids)}")  # fmt: skip
@@ -301,6 +306,9 @@ class IEEE39WindTask:
             spec.append([K.M_FARM, j, DS_QE, 9 + j])
         for j in range(cls.n_farms):
             spec.append([K.M_FARM, j, DS_IR, 12 + j])
+        if has_statcom:
+            spec.append([K.M_STATCOM, 0, SS_Q, 15])
+            spec.append([K.M_VBUS, s0.stat_bus[0], 0, 16])
         return spec
 
     @staticmethod
@@ -327,6 +335,9 @@ class IEEE39WindTask:
         info["p_g10_pu"] = m[7] * core.p12_to_unit
         info["p_g10_mw"] = m[7] * base
         info["delta_5_10_rad"] = m[8]
+        if core.has_statcom:
+            info["q_statcom_mvar"] = m[15] * float(core.sim.sp[0, 0, 0] * base)
+            info["v_statcom_pu"] = m[16]
         info["ref"] = {k: (ref[i] * (core.p12_to_unit if i in (6, 7) else 1.0))
                        for i, k in enumerate(cls.reward_keys)} | {"delta_5_10_rad": ref[8]}  # fmt: skip
         return info
@@ -346,6 +357,9 @@ class IEEE39WindTask:
         out["p_g10_pu"] = m[:, 7] * core.p12_to_unit
         out["p_g10_mw"] = m[:, 7] * base
         out["delta_5_10_rad"] = m[:, 8].copy()
+        if core.has_statcom:
+            out["q_statcom_mvar"] = m[:, 15] * core.sim.sp[:, 0, 0] * base
+            out["v_statcom_pu"] = m[:, 16].copy()
         return out
 
 

@@ -533,48 +533,7 @@ def parse_case(raw: dict, variant: str | None = None, path: Path | None = None) 
         if t not in tables or len(tables[t]) == 0:
             raise _err(name, f"the case has no [{t}] rows")
     if variant is not None:
-        variants = raw.get("variants", {})
-        if variant not in variants:
-            raise _err(name, f"unknown variant {variant!r}; available: {sorted(variants)}")
-        for t in variants[variant].get("remove", []):
-            tables.pop(t, None)
-        added = variants[variant].get("add", {})
-        if not isinstance(added, dict):
-            raise _err(name, f"variant {variant!r}: 'add' must hold tables, got {added!r}")
-        for t, val in added.items():
-            if t in tables:
-                raise _err(name, f"variant {variant!r}: adds table [{t}], which the case already has")
-            if not isinstance(val, dict):
-                raise _err(name, f"variant {variant!r}: added item {t!r} is not a table")
-            tables[t] = _parse_table(name, t, val)
-        appended = variants[variant].get("append", {})
-        if not isinstance(appended, dict):
-            raise _err(name, f"variant {variant!r}: 'append' must hold tables, got {appended!r}")
-        for t, val in appended.items():
-            if t not in tables:
-                raise _err(name, f"variant {variant!r}: appends rows to table [{t}], which the case does not have")
-            base = raw.get(t, {})
-            if not isinstance(val, dict) or val.get("columns", base.get("columns")) != base.get("columns"):
-                raise _err(name, f"variant {variant!r}: rows appended to [{t}] must have its columns "
-                                 f"{base.get('columns')}")  # fmt: skip
-            merged = dict(base)
-            merged["rows"] = list(base.get("rows", [])) + list(val.get("rows", []))
-            merged["sources"] = dict(base.get("sources", {})) | dict(val.get("sources", {}))
-            if "source" in val:
-                merged["source"] = f"{base.get('source', '')}; appended rows: {val['source']}"
-            tables[t] = _parse_table(name, t, merged)
-        for item in variants[variant].get("set", []):
-            if not (isinstance(item, list) and len(item) == 4):
-                raise _err(name, f"variant {variant!r}: 'set' items are [table, id, column, value], got {item!r}")
-            t, ident, col, value = item
-            if t not in tables or col not in tables[t].columns:
-                raise _err(name, f"variant {variant!r}: no column {col!r} in table [{t}]")
-            try:
-                i = tables[t].index_of(ident)
-            except KeyError:
-                raise _err(name, f"variant {variant!r}: no row {ident!r} in table [{t}]") from None
-            typ, _, check = SCHEMA[t][col]
-            tables[t].columns[col][i] = _coerce(name, t, col, typ, check, value, i)
+        _apply_variant(raw, name, tables, variant, (), {})
     case = Case(
         name=name,
         title=str(head.get("title", name)),
@@ -590,3 +549,61 @@ def parse_case(raw: dict, variant: str | None = None, path: Path | None = None) 
     )
     _check_refs(case)
     return case
+
+
+def _apply_variant(raw: dict, name: str, tables: dict, variant: str, chain: tuple, raw_now: dict) -> None:
+    """Apply variant ``variant`` of case ``name`` to its parsed ``tables`` in place: first the variant it
+    ``extends`` (if any, recursively), then its ``remove``, ``add``, ``append`` and ``set`` items. ``raw_now``:
+    the raw form of the tables the variants applied so far have added or appended to."""
+    variants = raw.get("variants", {})
+    if variant not in variants:
+        raise _err(name, f"unknown variant {variant!r}; available: {sorted(variants)}")
+    if variant in chain:
+        raise _err(name, f"variant {variant!r} extends itself (through {' -> '.join(chain)})")
+    parent = variants[variant].get("extends")
+    if parent is not None:
+        if not isinstance(parent, str):
+            raise _err(name, f"variant {variant!r}: 'extends' must name a variant, got {parent!r}")
+        _apply_variant(raw, name, tables, parent, (*chain, variant), raw_now)
+    for t in variants[variant].get("remove", []):
+        tables.pop(t, None)
+        raw_now.pop(t, None)
+    added = variants[variant].get("add", {})
+    if not isinstance(added, dict):
+        raise _err(name, f"variant {variant!r}: 'add' must hold tables, got {added!r}")
+    for t, val in added.items():
+        if t in tables:
+            raise _err(name, f"variant {variant!r}: adds table [{t}], which the case already has")
+        if not isinstance(val, dict):
+            raise _err(name, f"variant {variant!r}: added item {t!r} is not a table")
+        tables[t] = _parse_table(name, t, val)
+        raw_now[t] = val
+    appended = variants[variant].get("append", {})
+    if not isinstance(appended, dict):
+        raise _err(name, f"variant {variant!r}: 'append' must hold tables, got {appended!r}")
+    for t, val in appended.items():
+        if t not in tables:
+            raise _err(name, f"variant {variant!r}: appends rows to table [{t}], which the case does not have")
+        base = raw_now.get(t, raw.get(t, {}))
+        if not isinstance(val, dict) or val.get("columns", base.get("columns")) != base.get("columns"):
+            raise _err(name, f"variant {variant!r}: rows appended to [{t}] must have its columns "
+                             f"{base.get('columns')}")  # fmt: skip
+        merged = dict(base)
+        merged["rows"] = list(base.get("rows", [])) + list(val.get("rows", []))
+        merged["sources"] = dict(base.get("sources", {})) | dict(val.get("sources", {}))
+        if "source" in val:
+            merged["source"] = f"{base.get('source', '')}; appended rows: {val['source']}"
+        tables[t] = _parse_table(name, t, merged)
+        raw_now[t] = merged
+    for item in variants[variant].get("set", []):
+        if not (isinstance(item, list) and len(item) == 4):
+            raise _err(name, f"variant {variant!r}: 'set' items are [table, id, column, value], got {item!r}")
+        t, ident, col, value = item
+        if t not in tables or col not in tables[t].columns:
+            raise _err(name, f"variant {variant!r}: no column {col!r} in table [{t}]")
+        try:
+            i = tables[t].index_of(ident)
+        except KeyError:
+            raise _err(name, f"variant {variant!r}: no row {ident!r} in table [{t}]") from None
+        typ, _, check = SCHEMA[t][col]
+        tables[t].columns[col][i] = _coerce(name, t, col, typ, check, value, i)

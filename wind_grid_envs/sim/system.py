@@ -592,7 +592,9 @@ def _device_power_flow(case, bus_pos, farms, stats, dp, sp):
 
     A farm injects the P_e and Q_e of its MPPT steady state at the power-flow voltage; a STATCOM bus is voltage
     controlled at V = Vs0 - X_droop i_q (its droop characteristic with the reference at Vs0). Iterates the power
-    flow and the device steady states to a fixed point.
+    flow and the device steady states to a fixed point; a STATCOM whose plain iteration contracts slowly or
+    diverges (X_droop near or above the bus's Thevenin reactance on the STATCOM's base) takes secant steps on its
+    voltage instead.
     """
     if not farms and not stats:
         return solve_power_flow(case), [], []
@@ -606,6 +608,7 @@ def _device_power_flow(case, bus_pos, farms, stats, dp, sp):
     vset = [sp[j, SP_VREF0] for j in range(len(stats))]
     x_farm, x_stat = [], []
     farm_q_sys = [0.0] * len(stats)  # farm reactive injection sharing each STATCOM's bus
+    v_hist = [None] * len(stats)  # each STATCOM's previous voltage set-point and its fixed-point residual
     for _ in range(50):
         extra_pq: dict[int, complex] = {}
         for j, b in enumerate(dfig_bus):
@@ -632,7 +635,14 @@ def _device_power_flow(case, bus_pos, farms, stats, dp, sp):
             q_own = q_sys / sp[j, SP_SRATIO]
             vm = abs(pf.v[b])
             new_v = sp[j, SP_VREF0] - sp[j, SP_DROOP] * q_own / vm
-            change = max(change, abs(new_v - vset[j]))
+            res = new_v - vset[j]
+            change = max(change, abs(res))
+            prev, v_hist[j] = v_hist[j], (vset[j], res)
+            if prev is not None and abs(res) > 0.5 * abs(prev[1]) and res != prev[1]:
+                # the plain step contracts slowly or diverges: the droop over the grid's Thevenin reactance (STATCOM
+                # base) is near or above 1, a STATCOM small for its bus's short-circuit power; a secant step on
+                # V - (Vs0 - X_droop i_q(V)) instead
+                new_v = vset[j] - res * (vset[j] - prev[0]) / (res - prev[1])
             vset[j] = new_v
             x_stat.append(
                 statcom_steady_state(
