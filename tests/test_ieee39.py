@@ -161,11 +161,18 @@ def test_ieeest_bad_rows_are_refused_with_the_offending_field(column, value, mes
 
 def test_generator_trip_takes_the_machine_off_and_the_system_frequency_falls(ieee39):
     sim = Simulation(ieee39, events=[GenTrip("GENROU_9", 1.0)], h=0.002)
-    cols = sim.run(tf=6.0, t_eval=np.arange(0.0, 6.0, 0.01)).columns()
+    tr = sim.run(tf=6.0, t_eval=np.arange(0.0, 6.0, 0.01))
+    cols = tr.columns()
     assert sim.stable[0], sim.status_text()
     after = cols["t"] > 1.0 + 1e-9
     assert np.all(np.abs(cols["Pe_G9"][after]) < 1e-9)  # no current from the tripped machine
     assert np.ptp(cols["omega_G9"][after]) == 0.0  # its states frozen, as ANDES's u = 0
+    # and its controls' (the exciter, governor and IEEEST families' devices of G9), while G8's still move
+    own = [i for i, n in enumerate(ieee39.state_names) if n.endswith(("_G9", "_PSS9"))]
+    assert len(own) == 6 + 5 + 2 + 7
+    assert np.all(np.ptp(tr.x[0][after][:, own], axis=0) == 0.0)
+    g8_exc = ieee39.state_names.index("ieeex1_vp_G8")
+    assert np.ptp(tr.x[0][after][:, g8_exc]) > 1e-4
     assert cols["omega_G1"][-1] < 1.0 - 1e-3  # the lost 765 MW: the remaining machines slow down
     assert parse_gen_trip_spec("GENROU_9:1.0") == GenTrip("GENROU_9", 1.0)
     with pytest.raises(EventError, match="GENROU_11"):

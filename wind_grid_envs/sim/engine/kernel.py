@@ -154,8 +154,12 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     ieeest_a, ieeestp, y_pss, gen_on, mctl = conv[12], conv[13], conv[14], conv[17], conv[18]
     o0 = fam[F_IEEEST, FT_STATE0]
     for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
-        _, y_pss[ieeest_a[j, IA_MACHINE]] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype,
-                                                           mp, gp, gen_a, va, trig, buf, dx, fam, mctl)  # fmt: skip
+        k = ieeest_a[j, IA_MACHINE]
+        _, y_pss[k] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig,
+                                    buf, dx, fam, mctl)  # fmt: skip
+        if gen_on[k] == 0.0:  # frozen with its tripped machine, as the machine's other controls
+            for s in range(NS_IEEEST):
+                dx[o0 + j * NS_IEEEST + s] = 0.0
     # the machines' controls, each a family whose devices are numbered in machine order (mctl: a machine's
     # device in each); a tripped machine's controls are frozen with it (ANDES u = 0)
     o0 = fam[F_PSS, FT_STATE0]
