@@ -22,6 +22,7 @@ from numba import njit
 from benchmarks.step_schedule import CHOSEN
 from wind_grid_envs.sim import Simulation, build_system
 from wind_grid_envs.sim.engine import kernel
+from wind_grid_envs.sim.models.layout import DeviceArrays
 from wind_grid_envs.sim.models.machines import fill_trig
 from wind_grid_envs.sim.models.wecc import NWP
 from wind_grid_envs.sim.network.netsolve import solve_network
@@ -41,9 +42,9 @@ def _loop(n, network_only, x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a,
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     ng = gen_a.shape[0]
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), np.zeros((0, NWP)),
-            np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 24)), np.zeros(ng),
-            np.zeros(0, np.int64), np.zeros((0, 4)), np.ones(ng), mctl)  # fmt: skip
+    conv = DeviceArrays(dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), np.zeros((0, NWP)),
+                        np.zeros((0, 3), np.int64), np.zeros((0, 3), np.int64), np.zeros((0, 24)), np.zeros(ng),
+                        np.zeros(0, np.int64), np.zeros((0, 4)), np.ones(ng), mctl)  # fmt: skip
     acc = 0.0
     for _ in range(n):
         if network_only:

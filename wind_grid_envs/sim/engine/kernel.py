@@ -86,6 +86,7 @@ from ..models.layout import (
     ST_NONFINITE,
     ST_OK,
     ST_WIND,
+    DeviceArrays,
     control_state,
     first_state,
 )
@@ -139,19 +140,19 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
 
     Then every device, one pass per family, a controller before the devices it feeds: the PSSs (IEEEST, lead-lag),
     the exciters and governors, the machines, the PODs, the converters, the WECC plants, BusFreq (the machines'
-    controls map to their devices through ``conv[18]``, :data:`..models.layout.MC_EXC`). A device's states start
+    controls map to their devices through ``conv.mctl``, :data:`..models.layout.MC_EXC`). A device's states start
     at its family's first state plus its index times the family's width, the first state from the family table
-    ``conv[6]`` (:func:`..models.layout.family_table`), the width the family's constant (the table's width column
+    ``conv.fam`` (:func:`..models.layout.family_table`), the width the family's constant (the table's width column
     equals it; read from the table it cost 4.5 % per evaluation on Kundur). A new family is one row of that table
     and one pass here. (A single loop over the table with a branch per family measured 15 % slower per evaluation
     on Scenario I, so the passes are written out.)"""
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
     ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv)
-    dp, sp, dfig_a, stat_a, fam = conv[0], conv[1], conv[2], conv[3], conv[6]
-    pod_a, podp, y_pod = conv[7], conv[8], conv[9]
+    dp, sp, dfig_a, stat_a, fam = conv.dp, conv.sp, conv.dfig_a, conv.stat_a, conv.fam
+    pod_a, podp, y_pod = conv.pod_a, conv.podp, conv.y_pod
     o_dfig = fam[F_DFIG, FT_STATE0]
-    ieeest_a, ieeestp, y_pss, gen_on, mctl = conv[12], conv[13], conv[14], conv[17], conv[18]
+    ieeest_a, ieeestp, y_pss, gen_on, mctl = conv.ieeest_a, conv.ieeestp, conv.y_pss, conv.gen_on, conv.mctl
     o0 = fam[F_IEEEST, FT_STATE0]
     for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
         k = ieeest_a[j, IA_MACHINE]
@@ -212,7 +213,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
                 dx[o + s] = 0.0
     o0 = fam[F_POD, FT_STATE0]
     for j in range(pod_a.shape[0]):  # before the converters: its output feeds their references
-        u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv[4][:0]) - podp[j, PD_U0]
+        u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv.ws[:0]) - podp[j, PD_U0]
         y_pod[j] = pod_eval(x, o0 + j * NS_POD, j, podp, u, dx)
     o0 = fam[F_DFIG, FT_STATE0]
     for j in range(dfig_a.shape[0]):
@@ -220,12 +221,12 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     o0 = fam[F_STATCOM, FT_STATE0]
     for j in range(stat_a.shape[0]):
         statcom_eval(x, o0 + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
-    wp, wecc_a = conv[10], conv[11]
+    wp, wecc_a = conv.wp, conv.wecc_a
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
         wecc_eval(x, o0 + j * NS_WECC, wp[j], vm, vcomp, pline, qline, 1.0, dx, buf)
-    busfreq_a, bfp = conv[15], conv[16]
+    busfreq_a, bfp = conv.busfreq_a, conv.bfp
     o0 = fam[F_BUSFREQ, FT_STATE0]
     for j in range(busfreq_a.shape[0]):  # a measurement: it feeds no device
         busfreq_eval(x, o0 + j * NS_BUSFREQ, bfp[j], va[busfreq_a[j]], dx)
@@ -237,7 +238,7 @@ def _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, conv):
     """After an accepted step: the WECC plants' non-windup clamps and discrete memory (hold timers, held values,
     :func:`..models.wecc.wecc_update`), from the network solved at the step's end. Returns success."""
     mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
-    wp, wecc_a, fam = conv[10], conv[11], conv[6]
+    wp, wecc_a, fam = conv.wp, conv.wecc_a, conv.fam
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         wecc_clamp(xout, o0 + j * NS_WECC, wp[j])
@@ -306,7 +307,8 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had.
 
     ``sysv``: the system's model codes, parameters and index maps, ``work``: its work arrays (both as
-    :func:`_advance_one` packs them); ``conv``: the converters' and PODs' arrays with the network in force."""
+    :func:`_advance_one` packs them); ``conv``: the device families' arrays with the network in force
+    (:data:`..models.layout.DeviceArrays`)."""
     mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
     buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt = work
     n = x.shape[0]
@@ -338,7 +340,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     else:
         for i in range(n):
             xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    dp, fam, mctl = conv[0], conv[6], conv[18]
+    dp, fam, mctl = conv.dp, conv.fam, conv.mctl
     for k in range(gen_a.shape[0]):  # the anti-windup states of the exciters and governors
         oe = control_state(fam, mctl, k, MC_EXC)
         if oe >= 0:
@@ -493,8 +495,8 @@ def _advance_one(
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
     y_pss = np.zeros(gen_a.shape[0])
-    conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a, ieeestpb,
-            y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
+    conv = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
+                        ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
@@ -519,8 +521,9 @@ def _advance_one(
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
-        conv = (dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
-                ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # the network in force  # fmt: skip
+        # the network in force
+        conv = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a,
+                            ieeest_a, ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
         _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
         ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
@@ -691,8 +694,8 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     nnl = n_nonlinear(nl_a, wecc_a)
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = (dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a, ieeest_a,
-            ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0], mctl)  # fmt: skip
+    conv = DeviceArrays(dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a,
+                        ieeest_a, ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0], mctl)  # fmt: skip
     ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
     return dx, ok
 
@@ -785,12 +788,12 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     buf = np.empty(BUF_LEN)
     trig = np.empty(2 * ng)
     ia = np.empty(va.shape[1], dtype=np.complex128)
-    # conv as _advance_one packs it; slots 7-9, 12-16 and 18 (the PODs', IEEESTs' and BusFreqs' arrays, the control
-    # map) are placeholders: solve_network reads 0-6, 10, 11 and 17
+    # the device arrays as _advance_one packs them; the PODs', IEEESTs' and BusFreqs' arrays and the control map
+    # are placeholders of their types: solve_network reads neither
     tp = topo[bb]
-    conv = (dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
-            np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a, nl_a, nlpb, nodx, nl_a,
-            nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp], fam)  # fmt: skip
+    conv = DeviceArrays(dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
+                        np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a, nl_a, nlpb,
+                        nodx, nl_a, nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp], fam)  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     fill_trig(x[bb], ng, trig)

@@ -5,9 +5,22 @@ Every device owns its family's width of consecutive state slots (a machine ``NS_
 Model type codes are shared by every system of a batch (the batch varies parameters and events, not structure). The
 family table (end of the module) places every device family's states."""
 
+from collections import namedtuple
+
 import numpy as np
 
 from ..jit import njit
+
+#: the device families' arrays one system's compiled passes read (the kernel builds it once per network in force,
+#: :func:`..engine.kernel._advance_one`): the DFIG and STATCOM parameters and active-bus indices, the network
+#: solution's float and complex work arrays, the family table, the PODs' (index map, parameters of the network in
+#: force, output scratch), the WECC plants' parameters and index map, the IEEESTs' index map and parameters, the
+#: per-machine PSS output scratch, the BusFreqs' index map and parameters, each machine's connection (1.0, 0.0 when
+#: tripped) and the per-machine control map. A field a pass does not read may hold a placeholder of its type.
+DeviceArrays = namedtuple(
+    "DeviceArrays",
+    "dp sp dfig_a stat_a ws wsc fam pod_a podp y_pod wp wecc_a ieeest_a ieeestp y_pss busfreq_a bfp gen_on mctl",
+)
 
 # --- model type codes -------------------------------------------------------------------------------------------
 MT_GENROU, MT_GENCLS = 0, 1

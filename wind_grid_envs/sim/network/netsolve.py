@@ -183,9 +183,9 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     Machines inject Norton currents; their admittances and the impedance loads are inside ``zaa``. With
     voltage-dependent loads, their bus voltages V_l solve V_l = Z_la I_dev + Z_ll I_load(V_l) by damped Newton
     (:func:`solve_loads`). Returns False if that does not converge. ``trig`` holds sin/cos of the rotor angles
-    (:func:`fill_trig`); ``conv`` = (dfig params, STATCOM params, their active-bus indices, float and complex
-    work arrays, the family table, POD arrays, then the WECC plants' parameters and active buses at conv[10],
-    conv[11], and at conv[17] each machine's connection, 1.0 or 0.0 when tripped): converters are current sources
+    (:func:`fill_trig`); ``conv``: the device families' arrays (:data:`..models.layout.DeviceArrays`; read here:
+    the converters', the WECC plants', the work arrays, the family table, the machines' connection, 1.0 or 0.0 when
+    tripped): converters are current sources
     given their states (PLL-oriented); a WECC plant's current source is oriented on its terminal voltage and
     depends on its magnitude, so it joins the loads' Newton iteration.
     """
@@ -193,16 +193,16 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     ng = gen_a.shape[0]
     for i in range(na):
         ia[i] = 0j
-    gen_on = conv[17]
+    gen_on = conv.gen_on
     for k in range(ng):
         if gen_on[k] != 0.0:  # a tripped machine injects nothing (its admittance is out of zaa too)
             ia[gen_a[k]] += machine_norton(x, k * NS_MACH, k, mtype[k], mp, trig[k], trig[ng + k])
-    dp, sp, dfig_a, stat_a, ws, wsc, fam = conv[0], conv[1], conv[2], conv[3], conv[4], conv[5], conv[6]
+    dp, sp, dfig_a, stat_a, ws, wsc, fam = conv.dp, conv.sp, conv.dfig_a, conv.stat_a, conv.ws, conv.wsc, conv.fam
     for j in range(fam[F_DFIG, FT_COUNT]):
         ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)
     for j in range(fam[F_STATCOM, FT_COUNT]):
         ia[stat_a[j]] += statcom_injection(x, first_state(fam, F_STATCOM, j), j, sp)
-    wp, wecc_a = conv[10], conv[11]
+    wp, wecc_a = conv.wp, conv.wecc_a
     if n_nonlinear(nl_a, wecc_a) > 0:
         if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
             return False
