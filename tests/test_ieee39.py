@@ -146,9 +146,65 @@ def test_ieeest_and_busfreq_eigenvalues_match_andes_on_kundur(kundur_ieeest):
         assert np.min(np.abs(lam_ref - lam)) <= 1e-3 * max(1.0, abs(lam))
 
 
+def _kundur_ieeest_raw(mode: int, busfreq: bool = True) -> dict:
+    """The kundur_andes case text with variant ieeest's IEEEST at ``mode``, with or without its [busfreq] row."""
+    raw = tomllib.loads((Path(cases_pkg.__file__).parent / "kundur_andes.toml").read_text())
+    add = raw["variants"]["ieeest"]["add"]
+    add["ieeest"]["rows"][0][add["ieeest"]["columns"].index("MODE")] = mode
+    if not busfreq:
+        del add["busfreq"]
+    return raw
+
+
+@pytest.fixture(scope="module")
+def kundur_ieeest_mode2():
+    return build_system(parse_case(_kundur_ieeest_raw(2), variant="ieeest"))
+
+
+def test_ieeest_bus_frequency_input_mode2_matches_andes_on_kundur(kundur_ieeest_mode2):
+    """kundur_ieeest with MODE 2: the PSS reads f - 1 of the BusFreq at bus 1 (Tf = 0.02 s, Tw = 0.1 s); ANDES 2.0
+    reference from tools/andes_ieeest_mode2_reference.py, the bus-8 fault at h = 2 ms, 10 s."""
+    ref = read_csv("traj_kundur_ieeest_mode2_fault8_h0.002.csv")
+    sim = Simulation(kundur_ieeest_mode2, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002)
+    cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    assert max(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])) for i in range(1, 5)) < SPEED_TOL_PU
+    assert max(np.max(np.abs(cols[f"V_B{i}"] - ref[f"V_B{i}"])) for i in range(1, 11)) < VOLTAGE_TOL_PU
+    # its input is the measured frequency's deviation, as ANDES's sig
+    assert np.max(np.abs(cols["f_BusFreq_B1"] - ref["f_BusFreq_B1"])) < 1e-4
+    assert np.max(np.abs(cols["sig_IEEEST1"] - ref["sig_IEEEST1"])) < 1e-4
+    assert np.max(np.abs(cols["sig_IEEEST1"] - (cols["f_BusFreq_B1"] - 1.0))) < 1e-12
+    assert np.max(np.abs(cols["vsout_IEEEST1"] - ref["vsout_IEEEST1"])) < 0.03 * np.ptp(ref["vsout_IEEEST1"])
+
+
+def test_ieeest_mode2_eigenvalues_match_andes_on_kundur(kundur_ieeest_mode2):
+    ref = read_csv("kundur_ieeest_mode2_eigenvalues.csv")
+    lam_ref = ref["real"] + 1j * ref["imag"]
+    ours = modal_analysis(kundur_ieeest_mode2).eigenvalues
+    assert len(ours) == len(lam_ref) == 61
+    for lam in ours:
+        assert np.min(np.abs(lam_ref - lam)) <= 1e-3 * max(1.0, abs(lam))
+
+
+def test_ieeest_mode2_without_a_busfreq_gets_one_on_its_bus_as_andes_adds(kundur_ieeest_mode2):
+    auto = build_system(parse_case(_kundur_ieeest_raw(2, busfreq=False), variant="ieeest"))
+    assert auto.busfreq_ids == [1] and auto.state_names == kundur_ieeest_mode2.state_names
+    assert np.array_equal(auto.bfp, kundur_ieeest_mode2.bfp)  # the table's defaults = ANDES's (0.02 s, 0.1 s)
+    runs = [Simulation(s, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002).run(tf=2.0) for s in
+            (auto, kundur_ieeest_mode2)]  # fmt: skip
+    assert np.array_equal(runs[0].x, runs[1].x)
+    # a MODE-1 stabiliser adds none; a MODE-2 one naming a missing BusFreq is refused by name
+    assert build_system(parse_case(_kundur_ieeest_raw(1, busfreq=False), variant="ieeest")).busfreq_ids == []
+    raw = _kundur_ieeest_raw(2)
+    add = raw["variants"]["ieeest"]["add"]["ieeest"]
+    add["columns"].append("busf")
+    add["rows"][0].append(7)
+    with pytest.raises(CaseError, match="ieeest 1: busf 7 is not a \\[busfreq\\] id"):
+        build_system(parse_case(raw, variant="ieeest"))
+
+
 @pytest.mark.parametrize(
     "column, value, message",
-    [("MODE", 2, "MODE 2 is not supported"), ("T2", 0.0, "lead-lag 1 has T1 > 0 with T2 = 0"),
+    [("MODE", 6, "MODE 6 is not supported"), ("T2", 0.0, "lead-lag 1 has T1 > 0 with T2 = 0"),
      ("machine", 7, "refers to machine 7")],
 )  # fmt: skip
 def test_ieeest_bad_rows_are_refused_with_the_offending_field(column, value, message):

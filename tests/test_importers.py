@@ -150,6 +150,32 @@ def test_unsupported_records_are_reported_with_their_lines(tmp_path):
     imp.case()  # the rest is a valid case
 
 
+def test_ieeest_bus_frequency_input_reads_a_busfreq_the_case_gets_on_its_bus(tmp_path):
+    def ics2(lines):  # bus 30's stabiliser (machine 1) takes the bus frequency (ICS 2) instead of its power (3)
+        return [t.replace("30 'IEEEST' 1 3 ", "30 'IEEEST' 1 2 ") for t in lines]
+
+    imp = import_case(_psse_variant(tmp_path, "ieee39f", dyr_edit=ics2))
+    case = imp.case()
+    assert list(case["ieeest"]["MODE"]) == [2] + [3] * 9 and not case.has("busfreq")
+    assert any("ICS 2" in a and "BusFreq" in a for a in imp.report.assumptions)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the published xl > xd2
+        system = build_system(case)
+    assert system.busfreq_ids == [1] and system.active_bus[system.busfreq_a[0]] == system.bus_ids.index(30)
+    assert system.state_names[-2:] == ["busfreq_lag_F1", "busfreq_wo_F1"]
+    sim = Simulation(system, events=[BusFault(16, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002)
+    cols = sim.run(tf=3.0, t_eval=np.arange(0.0, 3.0, 0.01)).columns()
+    assert sim.stable[0], sim.status_text()
+    assert np.ptp(cols["sig_IEEEST1"]) > 1e-4  # the frequency deviation at bus 30 moves its PSS
+
+    # ICS 6 (dV/dt) is still skipped, with its line
+    def ics6(lines):
+        return [t.replace("30 'IEEEST' 1 3 ", "30 'IEEEST' 1 6 ") for t in lines]
+
+    imp = import_case(_psse_variant(tmp_path, "ieee39g", dyr_edit=ics6))
+    assert any("ieee39g.dyr line" in x and "ICS 6" in x for x in imp.report.skipped_lines())
+
+
 def test_machine_without_dyr_record_gets_default_gencls(tmp_path):
     def drop_g3(lines):
         return [t for t in lines if not t.startswith("32 ")]  # all of machine 3's DYR records (two GENROU lines)

@@ -140,7 +140,8 @@ class System:
     wecc_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
     wp: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
     wecc_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    #: IEEEST stabilisers (:mod:`.models.ieeest`): case ids, integer maps (n, NIA: machine, MODE, active bus),
+    #: IEEEST stabilisers (:mod:`.models.ieeest`): case ids, integer maps (n, NIA: machine, MODE, active bus,
+    #: the BusFreq of MODE 2),
     #: parameters (n, NIP)
     ieeest_ids: list[int] = field(default_factory=list)
     ieeest_a: np.ndarray = field(default_factory=lambda: np.zeros((0, ieeest_model.NIA), np.int64))
@@ -324,11 +325,15 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     plants = wecc_model.plant_tables(case)
     wecc_bus, wecc_line, wecc_z = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
     sn_mva = {int(r[0]): float(r[2]["sn_mva"]) for r in ms.rows}
-    ieeest_ids, ieeest_a, ieeestp = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva, bus_pos)
-    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bus_pos, pf.v)
+    ieeest_ids, ieeest_a, ieeestp, bf_added = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva,
+                                                                         bus_pos)  # fmt: skip
+    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bus_pos, pf.v, bf_added)
+    for j in range(len(ieeest_ids)):  # a MODE-2 stabiliser's BusFreq: its id -> its index in the family
+        if ieeest_a[j, ieeest_model.IA_MODE] == ieeest_model.MODE_FREQ:
+            ieeest_a[j, ieeest_model.IA_BUSF] = busfreq_ids.index(int(ieeest_a[j, ieeest_model.IA_BUSF]))
+    pss_bus = [int(b) for b in ieeest_a[:, ieeest_model.IA_BUS]]
     active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
-                           [b for ends in wecc_line for b in ends] + [int(b) for b in ieeest_a[:, 2]] +
-                           busfreq_bus)  # fmt: skip
+                           [b for ends in wecc_line for b in ends] + pss_bus + busfreq_bus)  # fmt: skip
     active_bus = np.array(active, np.int64)
     gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
                                    for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
@@ -553,7 +558,8 @@ def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids
     BusFreq measurements' (zero). A PSS whose steady-state output is not zero (a lag in place of the washout)
     has it taken off its exciter's reference, so the machine's operating point holds."""
     for j, pid in enumerate(ieeest_ids):
-        k, mode, ab = (int(v) for v in ieeest_a[j])
+        k, mode, ab = (int(ieeest_a[j, c]) for c in (ieeest_model.IA_MACHINE, ieeest_model.IA_MODE,
+                                                     ieeest_model.IA_BUS))  # fmt: skip
         ipj = ieeestp[j]
         ipj[ieeest_model.IP_TM0] = ms.mp[k, MP_TM0]
         if mode == ieeest_model.MODE_TE:

@@ -56,7 +56,7 @@ BLOCKS = (
     ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
     ("wecc_a", "i", "shared", 2),  # each WECC plant's active buses: terminal, measured branch's two ends (n, 3)
     ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc/indices.py NWP), plant base
-    ("ieeest_a", "i", "shared", 2),  # each IEEEST's machine, MODE and active bus (n, models/ieeest.py NIA)
+    ("ieeest_a", "i", "shared", 2),  # each IEEEST's machine, MODE, active bus, BusFreq (n, ieeest.py NIA)
     ("ieeestp", "f", "system", 2),  # IEEEST parameters (n, models/ieeest.py NIP)
     ("busfreq_a", "i", "shared", 1),  # each BusFreq's active-bus position
     ("bfp", "f", "system", 2),  # BusFreq parameters (n, models/busfreq.py NBP)

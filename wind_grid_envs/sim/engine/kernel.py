@@ -154,10 +154,11 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     o_dfig = fam[F_DFIG, FT_STATE0]
     ieeest_a, ieeestp, y_pss, gen_on, mctl = conv.ieeest_a, conv.ieeestp, conv.y_pss, conv.gen_on, conv.mctl
     o0 = fam[F_IEEEST, FT_STATE0]
+    busfreq_a, bfp = conv.busfreq_a, conv.bfp
     for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
         k = ieeest_a[j, IA_MACHINE]
         _, y_pss[k] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig,
-                                    buf, dx, fam, mctl)  # fmt: skip
+                                    buf, dx, fam, mctl, busfreq_a, bfp)  # fmt: skip
         if gen_on[k] == 0.0:  # frozen with its tripped machine, as the machine's other controls
             for s in range(NS_IEEEST):
                 dx[o0 + j * NS_IEEEST + s] = 0.0
@@ -226,7 +227,6 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     for j in range(wecc_a.shape[0]):
         vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
         wecc_eval(x, o0 + j * NS_WECC, wp[j], vm, vcomp, pline, qline, 1.0, dx, buf)
-    busfreq_a, bfp = conv.busfreq_a, conv.bfp
     o0 = fam[F_BUSFREQ, FT_STATE0]
     for j in range(busfreq_a.shape[0]):  # a measurement: it feeds no device
         busfreq_eval(x, o0 + j * NS_BUSFREQ, bfp[j], va[busfreq_a[j]], dx)
@@ -737,7 +737,8 @@ def pss_busfreq_signals(x, mtype, gtype, mp, gp, gen_a, fam, va, ieeest_a, ieees
     nodx = np.empty(0)
     for j in range(ieeest_a.shape[0]):
         out_p[j, 0], out_p[j, 1] = ieeest_device(x, first_state(fam, F_IEEEST, j), j, ieeest_a, ieeestp, mtype, gtype,
-                                                 mp, gp, gen_a, va, trig, buf, nodx, fam, mctl)  # fmt: skip
+                                                 mp, gp, gen_a, va, trig, buf, nodx, fam, mctl, busfreq_a,
+                                                 bfp)  # fmt: skip
     for j in range(busfreq_a.shape[0]):
         out_f[j] = 1.0 + busfreq_eval(x, first_state(fam, F_BUSFREQ, j), bfp[j], va[busfreq_a[j]], nodx)
     return out_p, out_f

@@ -17,10 +17,11 @@ IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU V
 =======  ============================================================================  ===========
 
 M = 2H; GENROU has x''q = x''d and takes ra = ZR from the generator's ZSORCE (PSS/E's armature resistance),
-GENCLS takes x'd = ZX and ra = ZR. IEEEST ICS is the engine's MODE (1 speed, 3 electrical power, 4
-accelerating power, 5 bus voltage; 2 and 6 are not implemented and skipped with a report) and IB its remote
-bus (0: its own). Any other model is skipped and reported with its bus and line, as is a control whose machine
-has no machine model. A RAW machine without a DYR machine model gets the default dynamics (:mod:`.defaults`).
+GENCLS takes x'd = ZX and ra = ZR. IEEEST ICS is the engine's MODE (1 speed, 2 bus frequency, measured by a
+BusFreq the case gets on the sensed bus with its default filters, 3 electrical power, 4 accelerating power, 5 bus
+voltage; 6, dV/dt, is not implemented and skipped with a report) and IB its remote bus (0: its own). Any other
+model is skipped and reported with its bus and line, as is a control whose machine has no machine model.
+A RAW machine without a DYR machine model gets the default dynamics (:mod:`.defaults`).
 A record without its ``/``, with a wrong number of parameters or a non-number is a CaseError naming the line.
 """
 
@@ -61,14 +62,15 @@ TGOV_UNITS = {
     "T3": "s",
     "Dt": "pu (machine base)",
 }
-PSS_COLUMNS = list(ieeest_family.TABLE_SCHEMA)
+PSS_COLUMNS = [c for c in ieeest_family.TABLE_SCHEMA if c != "busf"]  # ICS 2 reads the BusFreq on its bus
 PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
     "KS": "pu",
     "LSMAX": "pu",
     "LSMIN": "pu",
     "VCU": "pu (0: off)",
     "VCL": "pu (0: off)",
-    "MODE": "PSS/E ICS: 1 speed, 3 electrical power (machine base), 4 accelerating power, 5 bus voltage",
+    "MODE": "PSS/E ICS: 1 speed, 2 bus frequency, 3 electrical power (machine base), 4 accelerating power, 5 bus "
+    "voltage",
 }
 
 
@@ -217,9 +219,11 @@ def read_dyr(
             tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in TGOV_COLUMNS[2:]})
         else:
             ics, ib = p["ICS"], p["IB"]
-            if ics not in (1.0, 3.0, 4.0, 5.0):
-                rep.skip(fname, line, what, f"IEEEST ICS {ics:g} (bus frequency / dV/dt input) is not implemented")
+            if ics not in (1.0, 2.0, 3.0, 4.0, 5.0):
+                rep.skip(fname, line, what, f"IEEEST ICS {ics:g} (6: dV/dt input) is not implemented")
                 continue
+            if ics == 2.0:
+                rep.assume(f"IEEEST ICS 2 reads a BusFreq on its bus with Tf = 0.02 s, Tw = 0.1 s (ANDES's): {what}")
             tabs[model].add(
                 origin, id=m.mid, machine=m.mid, MODE=int(ics), bus=abs(int(ib)), **{c: p[c] for c in PSS_COLUMNS[4:]}
             )

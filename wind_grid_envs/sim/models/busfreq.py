@@ -58,21 +58,28 @@ TABLE_SCHEMA = {
 }
 
 
-def busfreq_arrays(case, bus_pos: dict, pf_v: np.ndarray):
-    """The [busfreq] rows in id order: (ids, bus positions, parameters (n, NBP)) at the power flow's angles."""
-    if not case.has("busfreq"):
-        return [], [], np.zeros((0, NBP))
-    tb = case["busfreq"]
-    order = np.argsort(np.asarray(tb["id"]), kind="stable")
-    ids, buses, bp = [], [], np.zeros((len(tb), NBP))
-    for n, i in enumerate(order):
-        r = tb.row(int(i))
-        if int(r["bus"]) not in bus_pos:
-            raise CaseError(f"case {case.name!r}: busfreq {int(r['id'])}: bus {int(r['bus'])} does not exist")
-        b = bus_pos[int(r["bus"])]
-        ids.append(int(r["id"]))
-        buses.append(b)
-        bp[n] = (r["Tf"], r["Tw"], 1.0 / (2.0 * math.pi * case.freq_hz), float(np.angle(pf_v[b])))
+def busfreq_arrays(case, bus_pos: dict, pf_v: np.ndarray, added=()):
+    """The [busfreq] rows in id order, then the devices ``added`` ((id, bus position) pairs, with the table's
+    default Tf and Tw: those a MODE-2 IEEEST needs, :func:`.ieeest.ieeest_arrays`): (ids, bus positions,
+    parameters (n, NBP)) at the power flow's angles."""
+    iwn = 1.0 / (2.0 * math.pi * case.freq_hz)
+    ids, buses, rows = [], [], []
+    if case.has("busfreq"):
+        tb = case["busfreq"]
+        for i in np.argsort(np.asarray(tb["id"]), kind="stable"):
+            r = tb.row(int(i))
+            if int(r["bus"]) not in bus_pos:
+                raise CaseError(f"case {case.name!r}: busfreq {int(r['id'])}: bus {int(r['bus'])} does not exist")
+            ids.append(int(r["id"]))
+            buses.append(bus_pos[int(r["bus"])])
+            rows.append((r["Tf"], r["Tw"]))
+    for fid, b in added:
+        ids.append(int(fid))
+        buses.append(int(b))
+        rows.append((TABLE_SCHEMA["Tf"][1], TABLE_SCHEMA["Tw"][1]))
+    bp = np.zeros((len(ids), NBP))
+    for n, (b, (tf, tw)) in enumerate(zip(buses, rows, strict=True)):
+        bp[n] = (tf, tw, iwn, float(np.angle(pf_v[b])))
     return ids, buses, bp
 
 

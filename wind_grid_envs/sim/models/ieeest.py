@@ -10,9 +10,11 @@ reading of zero time constants this follows):
     Vss = clip( KS * T5 s / (1 + T6 s) * LL * F2 * F1 * u, LSMIN, LSMAX )
     Vs  = Vss if VCL < Vt < VCU else 0                 (VCU = 0 / VCL = 0: that bound is off)
 
-MODE: 1 rotor speed deviation w - 1 (pu); 3 the machine's electrical torque on its own base (te Sb/Sn, pu);
-4 its accelerating power tm - tm0 (system base, as ANDES); 5 the bus voltage magnitude (pu). MODE 2 (bus
-frequency deviation) and 6 (dV/dt) are not implemented and are refused with a clear error.
+MODE: 1 rotor speed deviation w - 1 (pu); 2 the bus frequency deviation f - 1 (pu) of a BusFreq device
+(:mod:`.busfreq`; ``busf``, or the one on the sensed bus, which the case gets with the BusFreq defaults if it has
+none, as ANDES adds one); 3 the machine's electrical torque on its own base (te Sb/Sn, pu); 4 its accelerating
+power tm - tm0 (system base, as ANDES); 5 the bus voltage magnitude (pu). MODE 6 (dV/dt, which ANDES takes as a
+finite difference over its step) is not implemented and is refused with a clear error.
 
 A stage whose denominator time constants are all zero is a pass-through (ANDES ``zero_out``): F1 with A1 = A2 = 0,
 F2 with A3 = A4 = 0, a lead-lag with T2 = 0 (resp. T4 = 0); with only its s^2 term zero a second-order stage is
@@ -31,8 +33,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
+from .busfreq import busfreq_eval
 from .governors import mech_torque
-from .layout import MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state
+from .layout import F_BUSFREQ, MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state, first_state
 from .machines import genrou_eval
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
@@ -47,19 +50,23 @@ STATE_NAMES = ("ieeest_f1", "ieeest_f1_dot", "ieeest_f2_x1", "ieeest_f2_x2", "ie
 IP_F1K, IP_F2K, IP_LL1K, IP_LL2K, IP_WOK = range(19, 24)
 NIP = 24
 
-# integer map per device: machine index, MODE, active-bus index of the voltage it sees
-IA_MACHINE, IA_MODE, IA_BUS = range(3)
-NIA = 3
-MODES = (1, 3, 4, 5)
-MODE_SPEED, MODE_TE, MODE_PACC, MODE_V = 1, 3, 4, 5
+# integer map per device: machine index, MODE, active-bus index of the voltage it sees, and for MODE 2 the index
+# of its BusFreq device in that family (-1 otherwise)
+IA_MACHINE, IA_MODE, IA_BUS, IA_BUSF = range(4)
+NIA = 4
+MODES = (1, 2, 3, 4, 5)
+MODE_SPEED, MODE_FREQ, MODE_TE, MODE_PACC, MODE_V = 1, 2, 3, 4, 5
 
 
 @njit
-def ieeest_input(x, om, mode, te_sys, tm_sys, vmag, ipj):
+def ieeest_input(x, om, mode, te_sys, tm_sys, vmag, df, ipj):
     """The MODE input of one IEEEST (``om``: its machine's first state; ``te_sys``, ``tm_sys``: its machine's
-    electrical and mechanical torque, system base; ``vmag``: the bus voltage magnitude)."""
+    electrical and mechanical torque, system base; ``vmag``: the bus voltage magnitude; ``df``: its BusFreq's
+    frequency deviation f - 1, pu)."""
     if mode == MODE_SPEED:
         return x[om + S_OMEGA] - 1.0
+    if mode == MODE_FREQ:
+        return df
     if mode == MODE_TE:
         return te_sys * ipj[IP_SNSB]
     if mode == MODE_PACC:
@@ -134,25 +141,32 @@ def ieeest_eval(x, o, ipj, u, vmag, dx):
 
 
 @njit
-def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig, buf, dx, fam, mctl):
+def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig, buf, dx, fam, mctl, busfreq_a,
+                  bfp):  # fmt: skip
     """Input u and output Vs of IEEEST ``j`` (its states at ``x[o:o + 7]``; ``ieeest_a``, ``ieeestp``: the
     family's maps and parameters) with the network solved (``va``, the machines' ``trig``); its derivatives into
-    ``dx`` if ``dx`` has entries. MODE 3's electrical torque is its machine's (:func:`.machines.genrou_eval`,
-    which ``buf`` receives; it does not depend on the field voltage), MODE 4's mechanical torque its governor's
-    (``fam``, ``mctl``: the family table and the machines' control map)."""
+    ``dx`` if ``dx`` has entries. MODE 2's frequency is its BusFreq's output (``busfreq_a``, ``bfp``: that
+    family's buses and parameters; :func:`.busfreq.busfreq_eval`, which writes no derivative here: the BusFreq
+    pass does), MODE 3's electrical torque its machine's (:func:`.machines.genrou_eval`, which ``buf`` receives;
+    it does not depend on the field voltage), MODE 4's mechanical torque its governor's (``fam``, ``mctl``: the
+    family table and the machines' control map)."""
     k = ieeest_a[j, IA_MACHINE]
     om = k * NS_MACH
     mode = ieeest_a[j, IA_MODE]
     te = 0.0
     tm = 0.0
-    if mode == MODE_TE:
+    df = 0.0
+    if mode == MODE_FREQ:
+        jf = ieeest_a[j, IA_BUSF]
+        df = busfreq_eval(x, first_state(fam, F_BUSFREQ, jf), bfp[jf], va[busfreq_a[jf]], buf[:0])
+    elif mode == MODE_TE:
         ng = gen_a.shape[0]
         genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
         te = buf[4]
     elif mode == MODE_PACC:
         tm = mech_torque(x, om, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
     vmag = abs(va[ieeest_a[j, IA_BUS]])
-    u = ieeest_input(x, om, mode, te, tm, vmag, ieeestp[j])
+    u = ieeest_input(x, om, mode, te, tm, vmag, df, ieeestp[j])
     return u, ieeest_eval(x, o, ieeestp[j], u, vmag, dx)
 
 
@@ -180,11 +194,12 @@ TABLE_SCHEMA = {
     "LSMIN": (FLOAT, REQUIRED, "any"),
     "VCU": (FLOAT, 0.0, "nonneg"),
     "VCL": (FLOAT, 0.0, "nonneg"),
+    "busf": (INT, 0, "any"),  # MODE 2: the [busfreq] id it reads (0: the one on its bus, added if there is none)
 }
 
 
 #: a row's parameters in the PSS/E IEEEST order (its CONs; the table's own order after id, machine, MODE, bus)
-PSSE_PARAMS = tuple(c for c in TABLE_SCHEMA if c not in ("id", "machine", "MODE", "bus"))
+PSSE_PARAMS = tuple(c for c in TABLE_SCHEMA if c not in ("id", "machine", "MODE", "bus", "busf"))
 
 
 def _stage_kinds(r: dict, where: str) -> tuple[float, float, float, float, float]:
@@ -209,10 +224,21 @@ def _stage_kinds(r: dict, where: str) -> tuple[float, float, float, float, float
 
 
 def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_pos: dict):
-    """The [ieeest] rows in id order: (ids, integer maps (n, NIA) with the bus as a bus position until
-    :func:`map_buses`, parameters (n, NIP)). ``sn_mva``: each machine id's rating (for MODE 3's base)."""
+    """The [ieeest] rows in id order: (ids, integer maps (n, NIA), parameters (n, NIP), the BusFreq devices to
+    add). In the maps the bus is a bus position and a MODE-2 device's BusFreq its [busfreq] id (-1 for other
+    MODEs) until the system maps both. A MODE-2 device without ``busf`` reads the BusFreq on its sensed bus; if
+    the case has none there, one is added (ANDES does the same), listed as (id, bus position), ids after the
+    case's. ``sn_mva``: each machine id's rating (for MODE 3's base)."""
     if not case.has("ieeest"):
-        return [], np.zeros((0, NIA), np.int64), np.zeros((0, NIP))
+        return [], np.zeros((0, NIA), np.int64), np.zeros((0, NIP)), []
+    bf_ids, bf_pos = [], []  # the case's BusFreqs, in id order (their ids and bus positions)
+    if case.has("busfreq"):
+        bft = case["busfreq"]
+        for i in np.argsort(np.asarray(bft["id"]), kind="stable"):
+            r = bft.row(int(i))
+            bf_ids.append(int(r["id"]))
+            bf_pos.append(bus_pos.get(int(r["bus"]), -1))
+    added = []
     tb = case["ieeest"]
     order = np.argsort(np.asarray(tb["id"]), kind="stable")
     ids, ia, ip = [], np.zeros((len(tb), NIA), np.int64), np.zeros((len(tb), NIP))
@@ -223,14 +249,28 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
         mid = int(r["machine"])  # an existing machine: synchronous.machine_parameters checked every control's
         mode = int(r["MODE"])
         if mode not in MODES:
-            raise CaseError(f"{where}: MODE {mode} is not supported (1 speed, 3 electrical torque, 4 accelerating "
-                            "power, 5 bus voltage; 2 and 6 are not implemented)")  # fmt: skip
+            raise CaseError(f"{where}: MODE {mode} is not supported (1 speed, 2 bus frequency, 3 electrical torque, "
+                            "4 accelerating power, 5 bus voltage; 6, dV/dt, is not implemented)")  # fmt: skip
         k = machine_ids.index(mid)
         bus = int(r["bus"])
         if bus and bus not in bus_pos:
             raise CaseError(f"{where}: bus {bus} does not exist")
         ids.append(int(r["id"]))
-        ia[n] = (k, mode, bus_pos[bus] if bus else machine_bus[k])
+        sensed = bus_pos[bus] if bus else machine_bus[k]
+        busf = -1
+        if mode == MODE_FREQ:
+            busf = int(r["busf"])
+            if busf and busf not in bf_ids:
+                raise CaseError(f"{where}: busf {busf} is not a [busfreq] id")
+            if not busf:
+                known = list(zip(bf_ids, bf_pos, strict=True)) + added  # (id, bus position)
+                there = [f for f, b in known if b == sensed]
+                if there:
+                    busf = there[0]
+                else:
+                    busf = max(bf_ids + [f for f, _ in added] + [0]) + 1
+                    added.append((busf, sensed))
+        ia[n] = (k, mode, sensed, busf)
         for col, c in (("A1", IP_A1), ("A2", IP_A2), ("A3", IP_A3), ("A4", IP_A4), ("A5", IP_A5), ("A6", IP_A6),
                        ("T1", IP_T1), ("T2", IP_T2), ("T3", IP_T3), ("T4", IP_T4), ("T5", IP_T5), ("T6", IP_T6),
                        ("KS", IP_KS), ("LSMAX", IP_LSMAX), ("LSMIN", IP_LSMIN)):  # fmt: skip
@@ -242,7 +282,7 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
         if k in seen:
             raise CaseError(f"{where}: machine {mid} has two IEEEST stabilisers")
         seen.add(k)
-    return ids, ia, ip
+    return ids, ia, ip, added
 
 
 def ieeest_steady_state(ipj: np.ndarray, u0: float) -> tuple[np.ndarray, np.ndarray]:
