@@ -217,6 +217,10 @@ BAD_KWARGS = [
     ({"nonsense": 1}, TypeError),
     ({"fault_bus": 99}, ValueError),
     ({"fault_duration_s": -0.1}, ValueError),
+    ({"fault_bus": 9.7}, ValueError),  # not truncated to bus 9
+    ({"fault_bus": True}, ValueError),
+    ({"fault_duration_s": True}, ValueError),
+    ({"fault_duration_s": "0.1"}, ValueError),
     ({"control_dt": 0.0}, ValueError),
     ({"control_dt": 0.021}, ValueError),
     ({"render_mode": "ansi"}, ValueError),
@@ -227,6 +231,21 @@ BAD_KWARGS = [
 def test_bad_kwargs_raise_at_make_time(kwargs, err):
     with pytest.raises(err):
         gym.make("WindGrid/TwoArea-v0", **kwargs)
+
+
+def test_a_changed_fault_duration_keeps_the_fault_resistance_and_its_line_trip():
+    from wind_grid_envs.sim.network.events import BusFault, LineTrip
+
+    env = gym.make("WindGrid/Zhangdong-v0", fault_duration_s=0.12)
+    fault, trip = env.unwrapped.scenario.events()
+    assert fault == BusFault(13, 30.0, 30.12, 0.0, 0.0, "ohm", "1phg") and trip == LineTrip("L12-13a", 30.12)
+    moved = gym.make("WindGrid/Zhangdong-v0", fault_bus=12).unwrapped.scenario
+    assert [type(e) for e in moved.events()] == [BusFault]  # the tripped line was bus 13's
+    assert moved.name.endswith("(fault moved: bus 12, 0.15 s)")
+    ev = gym.make("WindGrid/TwoArea-v0", fault_duration_s=0.2).unwrapped.scenario.events()
+    assert ev == [BusFault(9, 5.0, 5.2, 0.01, 0.0, "ohm", "3ph")]
+    with pytest.raises(ValueError, match="not to 'two_area_random'"):  # each reset draws its own fault
+        gym.make("WindGrid/TwoAreaRandom-v0", fault_bus=9)
 
 
 def test_a_divergence_terminates_with_a_reason_and_finite_observations():

@@ -7,6 +7,7 @@ import pytest
 import wind_grid_envs  # noqa: F401  (registers the ids)
 from wind_grid_envs.envs.core import reward_from_info
 from wind_grid_envs.envs.scenarios import IEEE39_WIND_RANDOM
+from wind_grid_envs.sim.models.layout import SP_SRATIO
 
 ID, RANDOM_ID = "WindGrid/IEEE39Wind-v0", "WindGrid/IEEE39WindRandom-v0"
 
@@ -183,6 +184,13 @@ def test_statcom_option_is_refused_where_there_is_no_such_variant():
         marl.ieee39_parallel_env(statcom=True)
 
 
+def test_the_render_trace_draws_farm_3s_action_beside_a_statcom():
+    env = gym.make(ID, statcom=True, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.array([0.25, 0.0, 0.5, -1.0]))
+    assert env.unwrapped._trace[-1][3:] == (0.25, 0.5)  # "dQref W3", not the STATCOM's Delta V_ref
+
+
 def test_a_moved_fault_keeps_the_wind_variant():
     env = gym.make(ID, fault_bus=15, fault_duration_s=0.08)
     obs, info = env.reset(seed=0)
@@ -206,6 +214,24 @@ def test_a_statcom_small_for_its_bus_initialises_with_secant_steps():
     assert abs(abs(s.pf.v[p]) - 1.047328) < 1e-5
 
 
+def test_a_statcom_set_above_its_bus_voltage_initialises_within_its_current_limit():
+    """The joint iteration's first iterate holds the bus at Vs0 (all the reactive power that needs); only the
+    converged point, on the droop line, is held to the current limit."""
+    from wind_grid_envs.sim.case import load_case
+    from wind_grid_envs.sim.models.statcom import DeviceInitError
+    from wind_grid_envs.sim.system import build_system
+
+    case = load_case("ieee39", variant="wind_statcom")
+    case["statcom"].columns["vs0_pu"][:] = 1.08
+    s = build_system(case)
+    p = s.bus_pos[16]
+    iq = s.pf.s_gen[p].imag / s.sp[0, SP_SRATIO] / abs(s.pf.v[p])
+    assert 0.6 < iq < 0.995 and abs(abs(s.pf.v[p]) - (1.08 - 0.03 * iq)) < 1e-9  # measured 0.681 pu, V 1.0596
+    case["statcom"].columns["vs0_pu"][:] = 1.2  # beyond what it can hold
+    with pytest.raises(DeviceInitError, match="steady reactive current"):
+        build_system(case)
+
+
 def test_a_variant_extends_another_and_a_cycle_is_refused():
     import tomllib
 
@@ -220,6 +246,32 @@ def test_a_variant_extends_another_and_a_cycle_is_refused():
     raw["variants"]["wind"]["extends"] = "wind_statcom"
     with pytest.raises(CaseError, match="extends itself"):
         parse_case(raw, variant="wind_statcom")
+
+
+def test_a_variant_appending_to_a_table_keeps_what_the_variant_it_extends_set_there():
+    import copy
+    import tomllib
+
+    from wind_grid_envs.sim.case import CASES_DIR, CaseError, parse_case
+
+    raw = tomllib.loads((CASES_DIR / "ieee39.toml").read_text())
+    raw |= tomllib.loads((CASES_DIR / "_dfig_1p5mw.toml").read_text())
+    twin = list(next(r for r in raw["line"]["rows"] if r[0] == "Line_2"))
+    twin[0] = "Line_2b"  # a parallel circuit
+    raw["variants"]["stiff"] = {"set": [["line", "Line_2", "x_pu", 0.5]]}
+    raw["variants"]["stiff_twin"] = {"extends": "stiff", "append": {"line": {"rows": [twin]}}}
+    line = parse_case(copy.deepcopy(raw), variant="stiff_twin")["line"]
+    assert line["x_pu"][line.index_of("Line_2")] == 0.5 and len(line) == 47
+    assert line["x_pu"][line.index_of("Line_2b")] == twin[raw["line"]["columns"].index("x_pu")]
+    # an appended row repeating an id, a misspelt key and a 'remove' that is not a list are refused by name
+    line_2 = next(r for r in raw["line"]["rows"] if r[0] == "Line_2")
+    raw["variants"]["again"] = {"append": {"line": {"rows": [line_2]}}}
+    raw["variants"]["typo"] = {"extend": "stiff"}
+    raw["variants"]["rm"] = {"remove": "dfig"}
+    for variant, message in (("again", "repeat id"), ("typo", "unknown key\\(s\\) \\['extend'\\]"),
+                             ("rm", "'remove' must be a list")):  # fmt: skip
+        with pytest.raises(CaseError, match=message):
+            parse_case(copy.deepcopy(raw), variant=variant)
 
 
 def test_the_statcom_placement_study_puts_the_largest_residue_at_the_case_files_bus():

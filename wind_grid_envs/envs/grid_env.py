@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import ArrayLike
 
+from ..sim.network.events import LineTrip
 from ..sim.studies.modal import LinearModel, network_count
 from .core import OBS_LIMIT, EnvCore, NonFiniteActionError
 from .scenarios import IEEE39_WIND_RANDOM, PAPER_SCENARIOS, TWO_AREA_RANDOM, ZHANGDONG_RANDOM, Distribution, Scenario
@@ -74,6 +75,8 @@ class WindGridEnv(gym.Env):
     | 0 | Delta Q_ref of the farm (added to Qs0 = 0) | +-``dq_max_pu`` (default 0.1) pu of the farm rating |
     | 1 | Delta V_ref of the STATCOM (added to Vs0 = 1), two-area envs only | +-``dv_max_pu`` (default 0.02) pu |
     | 0, 1, 2 | IEEE 39-bus: Delta Q_ref of farm 1, 2, 3 | +-``dq_max_pu`` pu of each farm's rating |
+    | 3 | IEEE 39-bus with ``statcom=True``: Delta V_ref of the STATCOM at bus 16 (added to its Vs0 = 1.047328, the
+      bus's power-flow voltage) | +-``dv_max_pu`` pu |
 
     The defaults bound the supplementary signals as a stabiliser's output is bounded (PSS output limits are
     typically 0.05-0.1 pu): a supplementary controller trims the PI set-points, it does not replace them. The
@@ -138,7 +141,7 @@ class WindGridEnv(gym.Env):
     | ``scenario`` | the scenario's name (``reset`` only) | text |
     | ``clipped`` | how many action elements were clipped to [-1, 1] (``step`` only) | count |
     | ``dq_ref_pu`` | Delta Q_ref applied in the interval, after the delay (``step`` only) | pu of the farm rating |
-    | ``dv_ref_pu`` | Delta V_ref applied in the interval (two-area ``step`` only) | pu |
+    | ``dv_ref_pu`` | Delta V_ref applied in the interval (two-area ``step``; IEEE 39-bus with ``statcom=True``) | pu |
     | ``dq_ref_w1_pu``, ``dq_ref_w2_pu``, ``dq_ref_w3_pu`` | each farm's Delta Q_ref applied in the interval (IEEE
       39-bus ``step`` only) | pu of the farm rating |
     | ``v_statcom_pu`` | the STATCOM's bus voltage (IEEE 39-bus with ``statcom=True``; ``dv_ref_pu`` is then its
@@ -278,6 +281,9 @@ class WindGridEnv(gym.Env):
             if self.distribution is not None:
                 self.distribution = dataclasses.replace(self.distribution, variant=STATCOM_VARIANT)
         if fault_bus is not None or fault_duration_s is not None:
+            if self.distribution is not None:  # each reset draws its fault from the distribution
+                raise ValueError(f"fault_bus / fault_duration_s apply to the paper scenarios, not to {scenario!r}, "
+                                 "whose every reset draws a fault from its distribution (see split)")  # fmt: skip
             first = _override_fault(first, fault_bus, fault_duration_s)
         self.scenario = first
         system = first.system()
@@ -352,7 +358,7 @@ class WindGridEnv(gym.Env):
             info["oracle_network"] = self.core.network_in_force(0)
         p_key, v_key = self.core.task.trace_keys
         act = [min(max(v, -1.0), 1.0) for v in a.reshape(-1).tolist()]  # as applied before any delay
-        self._trace.append((t, info[p_key], info[v_key], act[0], act[-1]))
+        self._trace.append((t, info[p_key], info[v_key], act[0], act[self.core.task.second_action_index]))
         if self.render_mode == "human":
             self._draw_window()
         return obs[0].copy(), float(reward[0]), bool(term[0]), bool(trunc[0]), info
@@ -402,6 +408,14 @@ class WindGridEnv(gym.Env):
 
 
 def _override_fault(scen: Scenario, bus, duration) -> Scenario:
+    """``scen`` with its fault moved to ``bus`` and/or lasting ``duration`` s (None: as it was). The fault keeps
+    its kind, time and resistance; a line trip at its clearing stays (at the new clearing time) while the fault
+    stays at its bus, and is dropped when the fault moves (the tripped line was the faulted bus's)."""
+    if bus is not None and (isinstance(bus, bool) or not isinstance(bus, (int, np.integer))):
+        raise ValueError(f"fault_bus must be a bus id (an integer), got {bus!r}")
+    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float, np.number))
+                                 or not np.isfinite(duration) or duration <= 0):  # fmt: skip
+        raise ValueError(f"fault_duration_s must be a finite number > 0, got {duration!r}")
     system = scen.system()
     ev = system.scenario_events if scen.fault_bus is None else scen.events()
     first = ev[0]
@@ -409,13 +423,15 @@ def _override_fault(scen: Scenario, bus, duration) -> Scenario:
         raise ValueError(
             f"fault_bus {bus} does not exist in case {system.case.name!r}; buses: {sorted(system.bus_pos)}"
         )
-    if duration is not None and (not np.isfinite(duration) or duration <= 0):
-        raise ValueError(f"fault_duration_s must be a positive number, got {duration!r}")
-    return Scenario(scen.case, scen.wind_ms, scen.load_level, int(bus) if bus is not None else int(first.bus),
-                    first.kind, first.t_on_s, float(duration) if duration is not None else first.t_off_s - first.t_on_s,
-                    "", 0.01, name=f"{scen.name} (fault moved: bus {int(bus) if bus is not None else int(first.bus)}, "
-                    f"{float(duration) if duration is not None else first.t_off_s - first.t_on_s:g} s)",
-                    variant=scen.variant)  # fmt: skip
+    if first.unit != "ohm" or first.x != 0.0:  # a Scenario's fault is a resistance in ohm (every shipped one is)
+        raise ValueError(f"fault_bus / fault_duration_s: scenario {scen.name!r}'s fault is not a resistance in ohm")
+    new_bus = int(first.bus) if bus is None else int(bus)
+    dur = first.t_off_s - first.t_on_s if duration is None else float(duration)
+    trips = [e.line for e in ev[1:] if isinstance(e, LineTrip) and abs(e.t_s - first.t_off_s) < 1e-9]
+    trip = trips[0] if trips and new_bus == int(first.bus) else ""
+    name = f"{scen.name} (fault moved: bus {new_bus}, {dur:g} s" + (f", trip {trip})" if trip else ")")
+    return Scenario(scen.case, scen.wind_ms, scen.load_level, new_bus, first.kind, float(first.t_on_s), dur, trip,
+                    float(first.r), name=name, variant=scen.variant)  # fmt: skip
 
 
 __all__ = [

@@ -470,8 +470,10 @@ def load_case(name_or_path: str | Path, variant: str | None = None) -> Case:
         case or a PSS/E ``.raw`` file (with the ``.dyr`` file of the same stem next to it, if there is one),
         imported by :mod:`wind_grid_envs.sim.importers` with its default dynamics for machines without data.
     :param variant: optional variant declared in the file's ``[variants]`` table (e.g. ``"manual_excitation"``):
-        ``remove`` lists tables to drop, ``add`` holds tables to add (each in the form of a top-level table, e.g.
-        ``[variants.pod.add.pod_leadlag]``), ``set`` items ``[table, id, column, value]`` change single values.
+        ``extends`` names a variant applied first, ``remove`` lists tables to drop, ``add`` holds tables to add
+        (each in the form of a top-level table, e.g. ``[variants.pod.add.pod_leadlag]``), ``append`` rows to add to
+        an existing table (with its columns), ``set`` items ``[table, id, column, value]`` change single values;
+        applied in that order. Any other key is refused.
     :raises CaseError: on any malformed, missing or inconsistent item, naming it (an imported file: its line).
     """
     p = Path(name_or_path)
@@ -551,21 +553,34 @@ def parse_case(raw: dict, variant: str | None = None, path: Path | None = None) 
     return case
 
 
+#: the keys a variant may have (README "Bringing your own system")
+VARIANT_KEYS = frozenset({"description", "extends", "remove", "add", "append", "set"})
+
+
 def _apply_variant(raw: dict, name: str, tables: dict, variant: str, chain: tuple, raw_now: dict) -> None:
     """Apply variant ``variant`` of case ``name`` to its parsed ``tables`` in place: first the variant it
     ``extends`` (if any, recursively), then its ``remove``, ``add``, ``append`` and ``set`` items. ``raw_now``:
-    the raw form of the tables the variants applied so far have added or appended to."""
+    the raw form of the tables the variants applied so far have added (rows appended to one must have its
+    columns)."""
     variants = raw.get("variants", {})
     if variant not in variants:
         raise _err(name, f"unknown variant {variant!r}; available: {sorted(variants)}")
     if variant in chain:
         raise _err(name, f"variant {variant!r} extends itself (through {' -> '.join(chain)})")
+    if not isinstance(variants[variant], dict):
+        raise _err(name, f"variant {variant!r} is not a table")
+    unknown = sorted(set(variants[variant]) - VARIANT_KEYS)
+    if unknown:
+        raise _err(name, f"variant {variant!r}: unknown key(s) {unknown}; allowed: {sorted(VARIANT_KEYS)}")
+    removed = variants[variant].get("remove", [])
+    if not (isinstance(removed, list) and all(isinstance(t, str) for t in removed)):
+        raise _err(name, f"variant {variant!r}: 'remove' must be a list of table names, got {removed!r}")
     parent = variants[variant].get("extends")
     if parent is not None:
         if not isinstance(parent, str):
             raise _err(name, f"variant {variant!r}: 'extends' must name a variant, got {parent!r}")
         _apply_variant(raw, name, tables, parent, (*chain, variant), raw_now)
-    for t in variants[variant].get("remove", []):
+    for t in removed:
         tables.pop(t, None)
         raw_now.pop(t, None)
     added = variants[variant].get("add", {})
@@ -588,13 +603,17 @@ def _apply_variant(raw: dict, name: str, tables: dict, variant: str, chain: tupl
         if not isinstance(val, dict) or val.get("columns", base.get("columns")) != base.get("columns"):
             raise _err(name, f"variant {variant!r}: rows appended to [{t}] must have its columns "
                              f"{base.get('columns')}")  # fmt: skip
-        merged = dict(base)
-        merged["rows"] = list(base.get("rows", [])) + list(val.get("rows", []))
-        merged["sources"] = dict(base.get("sources", {})) | dict(val.get("sources", {}))
-        if "source" in val:
-            merged["source"] = f"{base.get('source', '')}; appended rows: {val['source']}"
-        tables[t] = _parse_table(name, t, merged)
-        raw_now[t] = merged
+        # the appended rows are parsed on their own and joined to the table as it stands, so the values an
+        # extended variant has set in it stay
+        now = tables[t]
+        extra = _parse_table(name, t, {**base, "rows": list(val.get("rows", [])), "sources": {}})
+        ids = list(now.columns["id"]) + list(extra.columns["id"])
+        if len(set(ids)) != len(ids):
+            dup = sorted({x for x in ids if ids.count(x) > 1}, key=str)
+            raise _err(name, f"variant {variant!r}: rows appended to [{t}] repeat id(s) {dup}")
+        source = now.source + (f"; appended rows: {val['source']}" if "source" in val else "")
+        tables[t] = Table(t, {c: np.concatenate([now.columns[c], extra.columns[c]]) for c in now.columns},
+                          now.units, source, now.sources | dict(val.get("sources", {})))  # fmt: skip
     for item in variants[variant].get("set", []):
         if not (isinstance(item, list) and len(item) == 4):
             raise _err(name, f"variant {variant!r}: 'set' items are [table, id, column, value], got {item!r}")

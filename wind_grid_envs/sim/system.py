@@ -644,7 +644,7 @@ def _device_power_flow(case, bus_pos, farms, stats, dp, sp):
             res = new_v - vset[j]
             change = max(change, abs(res))
             prev, v_hist[j] = v_hist[j], (vset[j], res)
-            if prev is not None and abs(res) > 0.5 * abs(prev[1]) and res != prev[1]:
+            if prev is not None and abs(res) > 0.5 * abs(prev[1]) and res != prev[1] and vset[j] != prev[0]:
                 # the plain step contracts slowly or diverges: the droop over the grid's Thevenin reactance (STATCOM
                 # base) is near or above 1, a STATCOM small for its bus's short-circuit power; a secant step on
                 # V - (Vs0 - X_droop i_q(V)) instead

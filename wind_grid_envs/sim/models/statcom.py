@@ -153,10 +153,12 @@ def statcom_parameters(row: dict, t: ParamSet, base_mva: float, freq_hz: float) 
 
 
 def statcom_steady_state(sp: np.ndarray, v: complex, q_pu: float, where: str, check: bool = True) -> np.ndarray:
-    """Steady state of one STATCOM injecting reactive power ``q_pu`` (own base) at terminal voltage ``v``."""
+    """Steady state of one STATCOM injecting reactive power ``q_pu`` (own base) at terminal voltage ``v``. With
+    ``check`` False (an iterate of the joint power flow, which may pass through currents the converged point does
+    not need) neither its current limit nor the derivatives are checked."""
     vm = abs(v)
     iq = q_pu / vm
-    if abs(iq) > sp[SP_IMAX] * ID_RESERVE_Q:
+    if check and abs(iq) > sp[SP_IMAX] * ID_RESERVE_Q:
         raise DeviceInitError(
             f"{where}: steady reactive current {iq:.3f} pu exceeds the regulator's limit "
             f"{sp[SP_IMAX] * ID_RESERVE_Q:.3f} pu (imax_pu with the 10 % active reserve)"
