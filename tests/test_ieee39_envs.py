@@ -102,6 +102,29 @@ def test_pettingzoo_env_has_one_agent_per_farm_and_passes_the_api_tests():
     assert isinstance(marl.ieee39_raw_env(), object)
 
 
+def test_pettingzoo_env_refuses_malformed_actions_and_seeds_each_agents_space_on_its_own():
+    from wind_grid_envs import marl
+
+    env = marl.ieee39_parallel_env()
+    env.reset(seed=0)
+    ok = {a: np.zeros(1, np.float32) for a in env.agents}
+    with pytest.raises(ValueError, match="agent 'farm_1': an action is one value"):
+        env.step(ok | {"farm_1": np.array([0.5, -7.0, 3.0])})
+    with pytest.raises(ValueError, match="one action per agent"):
+        env.step(ok | {"farm_4": np.ones(1)})
+    with pytest.raises(ValueError, match="one action per agent"):
+        env.step({"farm_1": np.zeros(1)})
+    with pytest.raises(KeyError, match="no agent 'nobody'"):
+        env.observation_space("nobody")
+    a1, a2 = env.action_space("farm_1"), env.action_space("farm_2")
+    assert a1 is not a2 and a1 is env.action_space("farm_1")
+    a1.seed(1)
+    a2.seed(2)
+    first = a1.sample()
+    a1.seed(1)
+    assert np.array_equal(a1.sample(), first)  # farm_2's seed did not reseed farm_1's space
+
+
 def test_pod_design_for_the_three_farms_reproduces_the_settings_and_damps_the_inter_area_mode():
     """benchmarks/tune_pod.py's three channels (dP_G10 -> each farm's Delta Q_ref, one at a time with the others
     in place) equal agents/pod_settings.toml [ieee39], and the sampled closed loop takes the 0.649 Hz mode from

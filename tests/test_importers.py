@@ -176,6 +176,56 @@ def test_ieeest_bus_frequency_input_reads_a_busfreq_the_case_gets_on_its_bus(tmp
     assert any("ieee39g.dyr line" in x and "ICS 6" in x for x in imp.report.skipped_lines())
 
 
+def test_psse_fields_read_as_the_manual_defines_them(tmp_path):
+    """YQ is capacitive positive (b = +YQ/SBASE, as the fixed shunt's BL); v33's COD1 is winding line 1's 7th
+    field; two generators on one bus without DYR records are one default machine; a 'NON-TRANSFORMER BRANCH'
+    heading is the branch section; a number with an underscore and a negative VS are refused with their lines."""
+
+    def edit(old, new):
+        return lambda lines: [new if t == old else t for t in lines]
+
+    load4 = "4, '1', 1, 1, 1, 450.0, 184.0, 0.0, 0.0, 0.0, 0.0, 1, 1, 0"
+    yq = edit(load4, load4.replace("0.0, 0.0, 1, 1", "0.0, 50.0, 1, 1"))
+    sh = import_case(_psse_variant(tmp_path, "yq", yq)).case()["shunt"]
+    assert sh["b_pu"][list(sh["id"]).index("Y_4_1")] == 0.5  # +50 MVAr capacitive at 1 pu
+    raw = RAW.read_text().splitlines()
+    k = next(i for i, t in enumerate(raw) if "BEGIN TRANSFORMER DATA" in t) + 3  # the first's winding line 1
+    f = [x.strip() for x in raw[k].split(",")]
+    for cod, cont, reported in ((1, 0, True), (0, 5, False)):
+        g = list(f)
+        g[6], g[7] = str(cod), str(cont)
+        imp = import_case(_psse_variant(tmp_path, f"cod{cod}", edit(raw[k], ", ".join(g))))
+        assert any("COD1" in a for a in imp.report.assumptions) == reported
+    gen30 = next(t for t in raw if t.startswith("30, '1', "))
+    twin = gen30.replace("30, '1', 436.086385", "30, '2', 100.0")
+    two = _psse_variant(tmp_path, "two30", lambda ls: [x for t in ls for x in ((t, twin) if t == gen30 else (t,))],
+                        dyr=False)  # fmt: skip
+    imp = import_case(two)
+    assert sorted(imp.case()["gencls"]["id"]) == list(range(1, 11))
+    assert any("bus 30" in a and "summed" in a for a in imp.report.assumptions)
+    heading = "0 / END OF GENERATOR DATA, BEGIN BRANCH DATA"
+    ntb = edit(heading, heading.replace("BRANCH", "NON-TRANSFORMER BRANCH"))
+    imp = import_case(_psse_variant(tmp_path, "ntb", ntb))
+    assert len(imp.case()["line"]) == 34
+    with pytest.raises(CaseError, match=r"us\.raw line 45: load record: field 6 \(PL\) must be a number"):
+        import_case(_psse_variant(tmp_path, "us", edit(load4, load4.replace("450.0", "4_50.0"))))
+    with pytest.raises(CaseError, match="generator at bus 30: VS must be > 0"):
+        import_case(_psse_variant(tmp_path, "vs", edit(gen30, gen30.replace("1.035534", "-1.035534"))))
+
+
+def test_matpower_block_comments_are_comments_and_a_negative_vg_is_refused(tmp_path):
+    text = CASE9.read_text()
+    p = tmp_path / "block.m"
+    p.write_text(text.replace("mpc.baseMVA = 100;", "mpc.baseMVA = 100;\n%{\nmpc.baseMVA = 1000;\n%}"))
+    assert import_case(p).case().base_mva == 100.0
+    p.write_text(text.replace("mpc.baseMVA = 100;", "mpc.baseMVA = 100;\n%{\nmpc.baseMVA = 1000;"))
+    with pytest.raises(CaseError, match="block comment %{ is not closed"):
+        import_case(p)
+    p.write_text(text.replace("2\t163\t0\t300\t-300\t1\t100", "2\t163\t0\t300\t-300\t-1.04\t100"))
+    with pytest.raises(CaseError, match=r"block\.m line 41: generator at bus 2: VG must be > 0"):
+        import_case(p)
+
+
 def test_machine_without_dyr_record_gets_default_gencls(tmp_path):
     def drop_g3(lines):
         return [t for t in lines if not t.startswith("32 ")]  # all of machine 3's DYR records (two GENROU lines)

@@ -11,7 +11,6 @@ as ``"parallel"`` and ``"aec"`` envs, once per process. Needs the ``marl`` extra
 
 from __future__ import annotations
 
-import functools
 import warnings
 from typing import Any
 
@@ -42,16 +41,23 @@ class WindGridParallelEnv(ParallelEnv):
         self.possible_agents = list(AGENTS)
         self.agents: list[str] = []
         self.render_mode = render_mode
-        self._obs_space = self.env.observation_space
-        self._act_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self._spaces(self.env.observation_space)
 
-    @functools.cache  # noqa: B019  (PettingZoo's documented pattern)
+    def _spaces(self, obs_space: spaces.Box) -> None:
+        """One observation and one action space object per agent (each seeds and samples on its own)."""
+        self._obs = {a: spaces.Box(obs_space.low, obs_space.high, obs_space.shape, obs_space.dtype)
+                     for a in self.possible_agents}  # fmt: skip
+        self._act = {a: spaces.Box(-1.0, 1.0, (1,), np.float32) for a in self.possible_agents}
+
     def observation_space(self, agent: str) -> spaces.Box:
-        return self._obs_space
+        if agent not in self._obs:
+            raise KeyError(f"no agent {agent!r}; agents: {self.possible_agents}")
+        return self._obs[agent]
 
-    @functools.cache  # noqa: B019
     def action_space(self, agent: str) -> spaces.Box:
-        return self._act_space
+        if agent not in self._act:
+            raise KeyError(f"no agent {agent!r}; agents: {self.possible_agents}")
+        return self._act[agent]
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> tuple[dict, dict]:
         """Reset; ``options`` as the single env's (``scenario_index``). PettingZoo's API test passes an arbitrary
@@ -74,7 +80,14 @@ class WindGridParallelEnv(ParallelEnv):
     def step(self, actions: dict) -> tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset()")
-        act = np.array([np.asarray(actions[a], dtype=np.float64).reshape(-1)[0] for a in self.possible_agents])
+        if set(actions) != set(self.agents):
+            raise ValueError(f"step() needs one action per agent {self.agents}, got {sorted(actions, key=str)}")
+        act = np.empty(len(self.possible_agents))
+        for i, a in enumerate(self.possible_agents):
+            v = np.asarray(actions[a], dtype=np.float64)
+            if v.size != 1:
+                raise ValueError(f"agent {a!r}: an action is one value (Box(-1, 1, (1,))), got shape {v.shape}")
+            act[i] = v.reshape(-1)[0]
         obs, r, term, trunc, info = self.env.step(act)
         out = (
             self._split(obs),
@@ -119,8 +132,7 @@ class IEEE39ParallelEnv(WindGridParallelEnv):
         #: each agent's observation: the single env's entries of its farm's V and P, then the tie powers
         self.obs_index = {a: np.array([3 * s + lag for s in (2 * j, 2 * j + 1, *wide) for lag in range(3)])
                           for j, a in enumerate(self.possible_agents)}  # fmt: skip
-        self._obs_space = spaces.Box(-OBS_LIMIT, OBS_LIMIT, (12,), np.float32)
-        self._act_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self._spaces(spaces.Box(-OBS_LIMIT, OBS_LIMIT, (12,), np.float32))
 
     def _split(self, obs: np.ndarray) -> dict:
         return {a: obs[self.obs_index[a]].copy() for a in self.agents}

@@ -95,7 +95,7 @@ def records(path: Path, text: str) -> list[tuple[int, list[Tok]]]:
 
 def _num(path, line, model, name, tok) -> float:
     try:
-        if tok.quoted:
+        if tok.quoted or "_" in str(tok):  # Python's float() reads 4_50.0 as 450.0; PSS/E does not
             raise ValueError
         return float(tok)
     except ValueError:

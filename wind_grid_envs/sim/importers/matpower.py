@@ -23,9 +23,10 @@ Reading (each stated in the import report and the case notes):
   the machine above 1/1.2 of it (PMAX is an OPF limit, often a 9999 placeholder, and is not used);
 * the system frequency is not in the format: 60 Hz unless given.
 
-The file is tokenised, not executed: ``%`` comments, ``;`` and ``,`` separators and ``...`` continuations are
-understood; any other MATLAB statement is reported as not interpreted. A malformed row (a non-number, a wrong
-column count) is a :class:`~wind_grid_envs.sim.case.CaseError` naming the file and the line.
+The file is tokenised, not executed: ``%`` and ``%{ ... %}`` block comments, ``;`` and ``,`` separators and
+``...`` continuations are understood; any other MATLAB statement is reported as not interpreted. A malformed
+row (a non-number, a wrong column count) is a :class:`~wind_grid_envs.sim.case.CaseError` naming the file and the
+line.
 """
 
 from __future__ import annotations
@@ -114,7 +115,15 @@ class _Reader:
 
     def _parse(self, lines: list[str]) -> None:
         pending, pending_line = "", 0  # a statement continued over lines
+        block = 0  # the line of an open MATLAB block comment (%{ ... %}, each alone on its line), 0 outside one
         for n, full in enumerate(lines, start=1):
+            if full.strip() == "%{" and not block:
+                block = n
+                continue
+            if block:
+                if full.strip() == "%}":
+                    block = 0
+                continue
             if self.title is None and self.function_name is not None and full.lstrip().startswith("%"):
                 self.title = full.lstrip()[1:].strip() or None
             text, cont = _strip_comment(full)
@@ -157,6 +166,8 @@ class _Reader:
                         self._cell_text(rest)
                     break
                 self.scalars[fld] = (val, first)
+        if block:
+            raise file_error(self.path, block, "the block comment %{ is not closed by a %} line")
         if self._mode == "matrix":
             raise file_error(self.path, self.field_line[self._name], f"the mpc.{self._name} matrix is not closed")
 
@@ -278,6 +289,10 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
         if not vn > 0:
             rep.assume(f"buses with BASE_KV 0 are given 1 kV (only per-unit data are used): bus {b}")
             vn = 1.0
+        if r[7] < 0:
+            raise file_error(path, line, f"bus {b}: VM must be > 0, got {r[7]:g}")
+        if r[7] == 0:
+            rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {b}")
         vm = r[7] if r[7] > 0 else 1.0
         bus_vn[b], bus_va[b] = vn, math.radians(r[8])
         bus_t.add(
@@ -349,6 +364,10 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
         origin = f"{fname} line{'s' if len(lines) > 1 else ''} {', '.join(map(str, lines))}"
         pg, qg = sum(r[1] for _, r in rows), sum(r[2] for _, r in rows)
         vg = rows[0][1][5]
+        if vg < 0:
+            raise file_error(path, lines[0], f"generator at bus {b}: VG must be > 0, got {vg:g}")
+        if vg == 0:
+            rep.assume(f"generators with VG 0 hold 1 pu: bus {b}")
         if len(rows) > 1:
             rep.assume(
                 f"generators on one bus are summed into one generator and one machine: bus {b} (lines "

@@ -12,7 +12,8 @@ Records read (powers in MW/MVAr, impedances in pu on SBASE unless stated, angles
 * bus ``I, 'NAME', BASKV, IDE, AREA, ZONE, OWNER, VM, VA``: IDE 3 slack, 2 PV, 1 PQ, 4 isolated (skipped,
   with everything attached); BASKV -> vn_kv; VM, VA -> the power-flow starting point (and the slack angle);
 * load ``I, ID, STATUS, AREA, ZONE, PL, QL, IP, IQ, YP, YQ``: status 0 skipped; YP, YQ (MW/MVAr at 1 pu) ->
-  a shunt g = YP/SBASE, b = -YQ/SBASE (constant admittance in the power flow too, as PSS/E); PL + IP*VM (the
+  a shunt g = YP/SBASE, b = YQ/SBASE (PSS/E: YQ is negative for an inductive load, capacitive positive as the
+  fixed shunt's BL; constant admittance in the power flow too, as PSS/E); PL + IP*VM (the
   constant-current part at the file's VM) -> the load's power-flow value, with the fractions p_i = IP*VM/P and
   p_z (or p_p) = PL/P in the dynamics: PL becomes constant impedance in the dynamics by default (as PSS/E CONL
   with 100 % admittance, and ANDES), constant power with ``constant_power_load="p"``;
@@ -122,6 +123,8 @@ class Record:
         if v.quoted:
             raise file_error(self.path, ln, f"{self.kind} record: field {k + 1} ({name}) must be a number, got '{v}'")
         try:
+            if "_" in str(v):  # Python's float() reads 4_50.0 as 450.0; PSS/E does not
+                raise ValueError
             x = float(v)
         except ValueError:
             raise file_error(
@@ -175,6 +178,7 @@ _MATCH = [
     ("fixed shunt", "fixed shunt"),
     ("switched shunt", "switched shunt"),
     ("induction", "induction machine"),
+    ("non-transformer branch", "branch"),  # (written by some tools) before "transformer"
     ("transformer", "transformer"),
     ("branch", "branch"),
     ("generator", "generator"),
@@ -320,9 +324,12 @@ def read_raw(
         rep.assume("no DYR file: every machine gets the default dynamics")
     dtext = GENCLS_TEXT if dynamics == "gencls" else GENROU_TEXT
     have = {int(r[0]) for r in genrou_t.rows} | {int(r[0]) for r in gencls_t.rows}
-    for m in b.machines.values():
+    machines = list({m.mid: m for m in b.machines.values()}.values())  # a lumped machine is listed once per id
+    n_from_dyr = len(have)
+    for m in machines:
         if m.mid in have:
             continue
+        have.add(m.mid)
         zx = m.zx if dynamics == "gencls" and m.zx > 0 else None
         ra = m.zr if dynamics == "gencls" and zx is not None else None
         add_default_machine(
@@ -339,7 +346,7 @@ def read_raw(
         )
         if dyr is not None:
             rep.skip(Path(dyr).name, None, f"machine {m.label}", f"no DYR machine model: default {dtext} given")
-    if len(have) < len(b.machines):
+    if n_from_dyr < len(machines):
         extra = "; x'd = ZX and ra = ZR of the RAW generator (ZSORCE) where ZX > 0" if dynamics == "gencls" else ""
         rep.assume(f"machines without a DYR machine model get the default dynamics: {dtext}{extra}, on MBASE")
     rep.read = [f"{fname}: PSS/E RAW revision {rev}, SBASE {sbase:g} MVA, {freq:g} Hz"] + b.counts()
@@ -347,7 +354,7 @@ def read_raw(
         rep.read.append(
             f"{Path(dyr).name}: "
             + ", ".join(f"{len(t)} {t.name.upper()}" for t in ctrl if len(t))
-            + f"; machines: {len(have)} from the DYR file, {len(b.machines) - len(have)} default"
+            + f"; machines: {n_from_dyr} from the DYR file, {len(machines) - n_from_dyr} default"
         )
     load_dyn = "constant impedance" if constant_power_load == "z" else "constant power"
     rep.assume(f"constant-power load parts (PL, QL) are {load_dyn} in the dynamics (constant power in the power flow)")
@@ -493,6 +500,10 @@ class _Builder:
             if not baskv > 0:
                 self.rep.assume(f"buses with BASKV 0 are given 1 kV (only per-unit data are used): bus {i}")
                 baskv = 1.0
+            if vm < 0:
+                raise file_error(self.path, line, f"bus {i}: VM must be > 0, got {vm:g}")
+            if vm == 0:
+                self.rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {i}")
             self.vn[i], self.vm[i], self.va[i] = baskv, vm if vm > 0 else 1.0, va
             self.bus_t.add(
                 f"{self.fname} line {line}",
@@ -532,7 +543,7 @@ class _Builder:
                 continue
             origin = f"{self.fname} line {line}"
             if yp or yq:
-                self._shunt(origin, f"Y_{bus}_{lid}", bus, yp / self.sbase, -yq / self.sbase)
+                self._shunt(origin, f"Y_{bus}_{lid}", bus, yp / self.sbase, yq / self.sbase)
             if not (pl or ql or ip or iq):
                 continue
             vm = self.vm[bus]
@@ -640,6 +651,10 @@ class _Builder:
             pg = sum(v["PG"] for _, v in group)
             qg = sum(v["QG"] for _, v in group)
             vs = group[0][1]["VS"]
+            if vs < 0:
+                raise file_error(self.path, group[0][0].line, f"generator at bus {bus}: VS must be > 0, got {vs:g}")
+            if vs == 0:
+                self.rep.assume(f"generators with VS 0 hold 1 pu: bus {bus} ({origin})")
             if kind == "pq":
                 self.rep.assume(f"a generator on a PQ bus (IDE 1) is a fixed P, Q injection: bus {bus} ({origin})")
             if len(group) > 1:
@@ -790,7 +805,7 @@ class _Builder:
             nomv2 = r.get(1, "NOMV2", 0.0, part=3) or bj
             w1 = r.get(0, "WINDV1", 1.0 if cw != 2 else bi, part=2)
             ang = r.get(2, "ANG1", 0.0, part=2)
-            cod = r.get(7 if self.rev == 33 else 15, "COD1", 0, int, part=2)
+            cod = r.get(6 if self.rev == 33 else 15, "COD1", 0, int, part=2)  # after v33's RATA1-C1, v34's 12
             w2 = r.get(0, "WINDV2", 1.0 if cw != 2 else bj, part=3)
             if cw not in (1, 2, 3) or cz not in (1, 2, 3) or cm not in (1, 2):
                 self.rep.skip(self.fname, line, what, f"CW {cw}, CZ {cz}, CM {cm}: unknown codes")
