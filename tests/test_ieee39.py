@@ -136,11 +136,15 @@ def test_ieeest_with_every_filter_stage_matches_andes_on_kundur(kundur_ieeest):
     assert np.max(np.abs(cols["f_BusFreq_B1"] - ref["f_BusFreq_B1"])) < 1e-4
 
 
-def test_ieeest_and_busfreq_eigenvalues_match_andes_on_kundur(kundur_ieeest):
-    """All 61 eigenvalues, the IEEEST filter's (F1 -0.4249 +- j0.9121; F2 -0.5 +- j0.866) and BusFreq's included."""
-    ref = read_csv("kundur_ieeest_eigenvalues.csv")
+@pytest.mark.parametrize("mode, reference", [(1, "kundur_ieeest_eigenvalues.csv"),
+                                             (2, "kundur_ieeest_mode2_eigenvalues.csv")])  # fmt: skip
+def test_ieeest_and_busfreq_eigenvalues_match_andes_on_kundur(mode, reference, request):
+    """All 61 eigenvalues, the IEEEST filter's (F1 -0.4249 +- j0.9121; F2 -0.5 +- j0.866) and BusFreq's included;
+    MODE 1 (speed input) and MODE 2 (the BusFreq's frequency)."""
+    system = request.getfixturevalue("kundur_ieeest" if mode == 1 else "kundur_ieeest_mode2")
+    ref = read_csv(reference)
     lam_ref = ref["real"] + 1j * ref["imag"]
-    ours = modal_analysis(kundur_ieeest).eigenvalues
+    ours = modal_analysis(system).eigenvalues
     assert len(ours) == len(lam_ref) == 61
     for lam in ours:
         assert np.min(np.abs(lam_ref - lam)) <= 1e-3 * max(1.0, abs(lam))
@@ -174,15 +178,6 @@ def test_ieeest_bus_frequency_input_mode2_matches_andes_on_kundur(kundur_ieeest_
     assert np.max(np.abs(cols["sig_IEEEST1"] - ref["sig_IEEEST1"])) < 1e-4
     assert np.max(np.abs(cols["sig_IEEEST1"] - (cols["f_BusFreq_B1"] - 1.0))) < 1e-12
     assert np.max(np.abs(cols["vsout_IEEEST1"] - ref["vsout_IEEEST1"])) < 0.03 * np.ptp(ref["vsout_IEEEST1"])
-
-
-def test_ieeest_mode2_eigenvalues_match_andes_on_kundur(kundur_ieeest_mode2):
-    ref = read_csv("kundur_ieeest_mode2_eigenvalues.csv")
-    lam_ref = ref["real"] + 1j * ref["imag"]
-    ours = modal_analysis(kundur_ieeest_mode2).eigenvalues
-    assert len(ours) == len(lam_ref) == 61
-    for lam in ours:
-        assert np.min(np.abs(lam_ref - lam)) <= 1e-3 * max(1.0, abs(lam))
 
 
 def test_ieeest_mode2_without_a_busfreq_gets_one_on_its_bus_as_andes_adds(kundur_ieeest_mode2):
