@@ -19,6 +19,7 @@ import os
 import sys
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
+from dataclasses import asdict
 from pathlib import Path
 
 from wind_grid_envs.optional import require
@@ -31,13 +32,16 @@ class FolderLockedError(RuntimeError):
 
 
 def done_result(out: Path, job: Job) -> dict | None:
-    """The stored result of ``job`` if it is complete and of this version, else None."""
+    """The stored result of ``job`` if it is complete, of this version and of this very job (its settings too:
+    a ``--quick`` run's result, with fewer test scenarios and a smaller training budget, shares the key), else
+    None."""
     p = out / "results" / f"{job.key}.json"
     try:
         res = json.loads(p.read_text())
     except (OSError, ValueError):
         return None
-    return res if res.get("version") == RESULT_VERSION and res.get("key") == job.key else None
+    ok = res.get("version") == RESULT_VERSION and res.get("key") == job.key and res.get("job") == asdict(job)
+    return res if ok else None
 
 
 class _Lock:

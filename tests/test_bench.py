@@ -172,6 +172,20 @@ def test_a_killed_compare_resumes_without_recomputing_or_losing_finished_jobs(tm
     assert f"0 jobs run, {n_jobs} skipped" in again.stdout
 
 
+def test_a_result_of_other_settings_under_the_same_key_is_not_reused(tmp_path):
+    """A --quick run (2 test scenarios) and a full one write results under the same key into the same folder: the
+    full run recomputes, it does not report the quick numbers."""
+    from benchmarks.jobs import Job
+    from benchmarks.runner import done_result, run_jobs
+
+    quick, full = Job("pi", "random-test", 0, None, 1), Job("pi", "random-test", 0, None, 2)
+    assert quick.key == full.key
+    assert run_jobs([quick], tmp_path, workers=1)["ran"] == 1
+    assert done_result(tmp_path, quick) is not None and done_result(tmp_path, full) is None
+    assert run_jobs([full], tmp_path, workers=1)["ran"] == 1
+    assert json.loads((tmp_path / "results" / f"{full.key}.json").read_text())["n_episodes"] == 2
+
+
 def test_two_jobs_run_through_a_local_ray_instance(tmp_path):
     import ray  # in the dev extra
 

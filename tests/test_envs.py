@@ -112,6 +112,46 @@ def test_vector_env_autoresets_in_next_step_and_same_step_modes():
             assert np.all(o == 0.0) and np.all(r == 0.0) and not trunc.any()
 
 
+def test_vector_env_after_an_autoreset_equals_a_single_env_reset_then():
+    """NEXT_STEP: the reset step's info is the reset state's, and the next episode (measurement noise included)
+    is the single env's after its reset; SAME_STEP's final_info is Gymnasium's dict of masked arrays."""
+    from wind_grid_envs.envs.grid_env import WindGridEnv
+    from wind_grid_envs.envs.vector import WindGridVectorEnv
+
+    n_ep = 4
+    acts = np.random.default_rng(0).uniform(-1, 1, (2 * n_ep + 2, 1, 2))
+    venv = WindGridVectorEnv(num_envs=1, max_episode_steps=n_ep, scenario="two_area_1", noise_std=0.01)
+    _, info0 = venv.reset(seed=3)
+    for k in range(n_ep):
+        venv.step(acts[k])
+    o_reset, _, _, _, info = venv.step(acts[n_ep])  # the reset step
+    single = gym.wrappers.TimeLimit(WindGridEnv(scenario="two_area_1", noise_std=0.01), n_ep)
+    single.reset(seed=3)
+    for k in range(n_ep):
+        single.step(acts[k, 0])
+    s_reset, s_info = single.reset()
+    assert np.array_equal(o_reset[0], s_reset) and info["p12_mw"][0] == s_info["p12_mw"] and info["clipped"][0] == 0
+    assert info["_p12_mw"].all() and info0["scenario"][0] == s_info["scenario"] and info0["_scenario"].all()
+    for k in range(n_ep + 1, 2 * n_ep + 1):
+        assert np.array_equal(venv.step(acts[k])[0][0], single.step(acts[k, 0])[0])
+    same = gym.wrappers.vector.DictInfoToList(WindGridVectorEnv(num_envs=2, max_episode_steps=2,
+                                                                autoreset_mode="SameStep"))  # fmt: skip
+    same.reset(seed=0)
+    same.step(np.zeros((2, 2)))
+    _, _, _, trunc, infos = same.step(np.zeros((2, 2)))
+    core = same.env.core
+    assert trunc.all() and infos[1]["final_info"]["t"] == pytest.approx(core.t_start + 2 * core.dt)  # its last t
+
+
+def test_vector_env_refuses_actions_not_shaped_as_its_action_space():
+    venv = gym.make_vec("WindGrid/TwoArea-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    for bad in (np.zeros((2, 3)), np.zeros(6), np.zeros((1, 6)), np.zeros((3, 2), complex), np.zeros((3, 2), bool)):
+        with pytest.raises(ValueError, match="actions must"):
+            venv.step(bad)
+    venv.step(np.zeros((3, 2), np.int64))  # integers are numbers
+
+
 def test_zero_action_reproduces_the_engines_pi_only_trajectory():
     env = gym.make("WindGrid/TwoArea-v0").unwrapped
     env.reset(seed=0)

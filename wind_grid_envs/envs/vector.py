@@ -16,9 +16,11 @@ from .grid_env import WindGridEnv, check_reset_options
 class WindGridVectorEnv(VectorEnv):
     """N copies of :class:`WindGridEnv` (same arguments) in one batched simulation.
 
-    Sub-env i behaves exactly as a single env reset with seed ``seed + i``: same scenario sampling, noise and
-    trajectory (tests/test_envs.py checks it). Autoreset modes NEXT_STEP (default) and SAME_STEP follow
-    Gymnasium's conventions (``info["final_obs"]`` / ``info["final_info"]`` in SAME_STEP).
+    Sub-env i behaves exactly as a single env reset with seed ``seed + i``, and after every autoreset as a single
+    env reset then: same scenario sampling, noise and trajectory (tests/test_envs.py checks it). Autoreset modes
+    NEXT_STEP (default) and SAME_STEP follow Gymnasium 1.x's conventions: ``info`` holds one array per key with
+    its ``_key`` mask; on a NEXT_STEP reset step a reset slot's entries describe its reset state; SAME_STEP adds
+    ``info["final_obs"]`` and ``info["final_info"]`` (a dict of arrays with masks, as SyncVectorEnv's).
     """
 
     def __init__(
@@ -103,26 +105,40 @@ class WindGridVectorEnv(VectorEnv):
             self.envs[0].draw_scenario(k)  # an indexed pick draws nothing at random
         self._reset_slots(np.arange(n), seeds, indices)
         self._autoreset[:] = False
-        return self.core.last_obs.copy(), {}
+        infos = self._infos(self.core.ref.copy(), np.zeros(n, bool), [""] * n, np.zeros(n, np.int64))
+        infos["scenario"] = np.array([e.scenario.name for e in self.envs], dtype=object)
+        return self.core.last_obs.copy(), _with_masks(infos, np.ones(n, bool))
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
-        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
+        raw = np.asarray(actions)
+        n, n_act = self.action_space.shape
+        if raw.dtype.kind not in "fiu":  # complex, bool, object, str
+            raise ValueError(f"actions must be real numbers, got dtype {raw.dtype}")
+        if raw.shape != (n, n_act) and not (n_act == 1 and raw.shape == (n,)):
+            raise ValueError(f"actions must have shape {(n, n_act)} (the action space's), got {raw.shape}")
+        a = raw.astype(np.float64).reshape(n, n_act)
         if not np.isfinite(a).all():  # before any slot is reset (the compiled step checks again)
             i, k = np.argwhere(~np.isfinite(a))[0]
             raise NonFiniteActionError(int(i), int(k), float(a[i, k]))
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
+        resetting = self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any()
+        if resetting:
             idx = np.nonzero(self._autoreset)[0]
             self._reset_slots(idx)
+            # the step below draws the reset slots' measurement noise too; the slots take no step, so their noise
+            # streams are put back afterwards (their next step then draws what a single env's first step would)
+            rng_states = [self._rngs[i].bit_generator.state for i in idx]
         obs, rew, term, trunc, meas, reasons, clipped = self.core.step(a, self._rngs)
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP and self._autoreset.any():
-            idx = np.nonzero(self._autoreset)[0]
-            obs[idx] = self.core.last_obs[idx]
+        if resetting:
             rew[idx] = 0.0
             term[idx] = False
             trunc[idx] = False
-            # the reset slots took no step: put them back to their reset state
+            # the reset slots took no step: put them back to their reset state, and report that state
             self.core.reset(idx)
             obs[idx] = self.core.last_obs[idx]
+            meas[idx] = self.core.ref[idx]
+            clipped[idx] = 0
+            for i, st in zip(idx, rng_states, strict=True):
+                self._rngs[i].bit_generator.state = st
         infos = self._infos(meas, term, reasons, clipped)
         done = term | trunc
         if self.autoreset_mode == AutoresetMode.SAME_STEP and done.any():
@@ -132,13 +148,14 @@ class WindGridVectorEnv(VectorEnv):
                 final_obs[i] = obs[i].copy()
             infos["final_obs"] = final_obs
             infos["_final_obs"] = done.copy()
-            infos["final_info"] = [{k: v[i] for k, v in infos.items() if not k.startswith("_") and k not in
-                                    ("final_obs",)} if done[i] else {} for i in range(self.num_envs)]  # fmt: skip
+            # the finished slots' last info, as SyncVectorEnv batches it: one array per key, masked by ``done``
+            infos["final_info"] = _with_masks({k: v.copy() for k, v in infos.items() if not k.startswith("_")
+                                               and k != "final_obs"}, done)  # fmt: skip
             infos["_final_info"] = done.copy()
             self._reset_slots(idx)
             obs[idx] = self.core.last_obs[idx]
         self._autoreset = done
-        return obs, rew, term, trunc, infos
+        return obs, rew, term, trunc, _with_masks(infos, np.ones(self.num_envs, bool))
 
     def _infos(self, meas, term, reasons, clipped) -> dict:
         """The single env's ``info`` keys as arrays over the batch (computed column-wise, same formulas)."""
@@ -152,6 +169,13 @@ class WindGridVectorEnv(VectorEnv):
             infos[key] = core.applied[:, i] * core.act_scale[i]
         infos["reason"] = np.array([reasons[i] if term[i] else "" for i in range(self.num_envs)], dtype=object)
         return infos
+
+
+def _with_masks(infos: dict, mask: np.ndarray) -> dict:
+    """``infos`` with Gymnasium's ``_key`` mask beside every key that has none (``mask``: the slots it holds)."""
+    for k in [k for k in infos if not k.startswith("_") and f"_{k}" not in infos]:
+        infos[f"_{k}"] = mask.copy()
+    return infos
 
 
 __all__ = ["WindGridVectorEnv"]
