@@ -110,7 +110,9 @@ class ADPAgent:
         if lr_clock not in ("disturbance", "trial"):
             raise ValueError(f"lr_clock must be 'disturbance' or 'trial', got {lr_clock!r}")
         hp["lr_clock"] = lr_clock
-        hp["seed"] = seed
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+            raise ValueError(f"seed must be an integer or None, got {seed!r}")
+        hp["seed"] = None if seed is None else int(seed)  # a plain int: the checkpoint's JSON header holds it
         self.hp = hp
         self.nx = int(np.prod(obs_space.shape))
         self.m = int(np.prod(act_space.shape))
@@ -126,7 +128,7 @@ class ADPAgent:
             return np.ascontiguousarray(self.rng.uniform(-r0, r0, shape))
 
         # no bias terms (He 2012 eqs. (9)-(12), (17)-(19)); the reference net exists (unused) in HDP too, so that
-        # both agents draw the same action and critic weights from one seed
+        # both agents draw the same action weights from one seed (the critics differ: GrHDP's also takes s)
         self.w = {
             "wa1": init((nh, self.nx)), "wa2": init((self.m, nh)),
             "wf1": init((nh, self.nx + self.m)), "wf2": init((1, nh)),
@@ -134,7 +136,9 @@ class ADPAgent:
         }  # fmt: skip
         self.num_timesteps = 0  # control steps over the agent's life
         self.trial_steps = 0  # adaptation steps in the current trial: the clock of the learning-rate schedule
-        self._disturbed = False  # the clock runs once the trial has left the zero state (``lr_clock``)
+        # the clock runs from the trial's first step (``lr_clock="trial"``), or once the trial has left the zero
+        # state (``"disturbance"``); as reset_trial sets it, so a first trial without reset_trial() runs it too
+        self._disturbed = hp["lr_clock"] == "trial"
         self.trial = 0
         self._j_prev = 0.0
         self._started = False
@@ -196,7 +200,9 @@ class ADPAgent:
 
         The first step of a trial only acts (there is no J(t-1) yet). Every later step runs the three updates
         of :func:`agents.adp_kernel.adapt`, the failure step (``terminated``) included: the papers adapt there
-        like anywhere else, and that is where r = -1 reaches the weights."""
+        like anywhere else, and that is where r = -1 reaches the weights. After a ``terminated`` step J(t-1) is
+        forgotten, so a next step (a reset env's first observation) only acts, even without :meth:`reset_trial`
+        (which also restarts the schedule; call it at every episode start)."""
         x = self._x(obs)
         if not np.isfinite(reward):
             raise ValueError(f"reward must be finite, got {reward!r}")
@@ -225,6 +231,8 @@ class ADPAgent:
         self._j_prev = float(j)
         if self._disturbed:
             self.trial_steps += 1
+        if terminated:  # no transition leads out of a terminal state
+            self._j_prev, self._started = 0.0, False
         return self._to_action(u)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
@@ -279,6 +287,7 @@ class ADPAgent:
             "action_low": np.asarray(self.action_space.low).tolist(),
             "action_high": np.asarray(self.action_space.high).tolist(),
             "obs_shape": list(self.observation_space.shape), "act_shape": list(self.action_space.shape),
+            "obs_dtype": str(self.observation_space.dtype), "act_dtype": str(self.action_space.dtype),
         }  # fmt: skip
 
     def save(self, path: str | os.PathLike) -> None:
@@ -306,9 +315,11 @@ class ADPAgent:
             raise CheckpointError(f"checkpoint {path} is corrupt (checksum mismatch)")
         with np.load(io.BytesIO(payload)) as z:
             w = {k: np.ascontiguousarray(z[k]) for k in z.files}
-        obs_space = spaces.Box(-np.inf, np.inf, tuple(meta["obs_shape"]), np.float32)
-        act_space = spaces.Box(np.array(meta["action_low"], np.float32), np.array(meta["action_high"], np.float32),
-                               tuple(meta["act_shape"]), np.float32)  # fmt: skip
+        # the spaces as saved (checkpoints from before the dtypes were stored: float32, the envs' Box)
+        obs_dt, act_dt = np.dtype(meta.get("obs_dtype", "float32")), np.dtype(meta.get("act_dtype", "float32"))
+        obs_space = spaces.Box(-np.inf, np.inf, tuple(meta["obs_shape"]), obs_dt)
+        act_space = spaces.Box(np.array(meta["action_low"], act_dt), np.array(meta["action_high"], act_dt),
+                               tuple(meta["act_shape"]), act_dt)  # fmt: skip
         if env is not None:
             _check_env_spaces(path, env, obs_space, act_space)
             obs_space, act_space = env.observation_space, env.action_space

@@ -28,8 +28,11 @@ Algorithm 1, writes the same order out; the action net as in Si & Wang): the ref
 then the action net. Each net repeats its update until its E falls below its threshold T or its internal-cycle
 cap N is reached (He Table 1: Nc, Na, Nr "internal cycle", Tc, Ta, Tr "internal training error threshold"),
 recomputing the forward pass after every update. ``cooperative=True`` interleaves the reference net's and the
-critic's cycles instead (one of each per cycle until both errors are below their thresholds), an alternative the
-papers do not describe (measured on the cart-pole: benchmarks/adp_cartpole.py). J(t-1) is the critic's output
+critic's cycles instead (one of each per cycle until both errors are below their thresholds): Tang et al.'s
+"cooperative learning strategy" (Sec. III-B, workflow step 4: "above two steps are performed alternately until the
+stop criterion is satisfied"; how many critic updates make one of its cycles it leaves open: here one), which He
+2012 does not describe; the power-system settings use it (agents.settings), the cart-pole default is He's
+sequential order (both measured: benchmarks/adp_cartpole.py). J(t-1) is the critic's output
 at the previous step, after that step's updates. ``s_path=False`` drops the u -> s -> J path from the action
 gradient (an ablation).
 """

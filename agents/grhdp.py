@@ -25,7 +25,9 @@ class GrHDP(ADPAgent):
     * **Order and stopping** (He Sec. 2.3; also He & Zhong 2018, "Learning without external reward", IEEE
       Comput. Intell. Mag., Algorithm 1): each step, the reference net, then the critic, then the action net,
       each repeating its update until E <= its threshold (Tr, Tc, Ta) or ``N`` internal cycles (Nr, Nc, Na),
-      recomputing the forward pass after every update.
+      recomputing the forward pass after every update (the cart-pole default). ``cooperative=True``, the
+      power-system setting (:data:`agents.settings.POWER_SYSTEM`), alternates the reference net's and the
+      critic's cycles, the paper's "cooperative learning strategy" (Tang et al. Sec. III-B, workflow step 4).
     * **Terminal step**: the failure step adapts like any other (He and Si & Wang apply the same errors there);
       that is where r = -1 enters the weights.
     * **Schedule**: every rate starts at 0.3 and is "decreased by 0.05 every five time steps until it reach
@@ -37,9 +39,10 @@ class GrHDP(ADPAgent):
       until the fault (the pre-fault steady state), so bias-free nets output u = s = J = 0 and nothing adapts
       before the fault: learning waits for the disturbance by itself, while the schedule runs from the trial's
       start as published (``lr_clock="disturbance"`` starts it at the fault instead; an ablation).
-    * **Initial weights**: He 2012 and Si & Wang do not state the range. ``init_range`` = 0.1 (uniform) is the
-      choice this project measured on the published cart-pole protocol (``benchmarks/adp_cartpole.py``; its
-      docstring lists what other ranges gave). Weights are not clipped (neither paper clips them).
+    * **Initial weights**: He 2012 and Si & Wang do not state the range. ``init_range`` = 1.5 (uniform; HDP
+      1.0) is the choice this project measured on the published cart-pole protocol
+      (``benchmarks/adp_cartpole.py``; its docstring lists what other ranges gave). Weights are not clipped
+      (neither paper clips them).
 
     Defaults are He 2012's cart-pole settings (Table 1): Nc/Na/Nr = 80/100/50, Tc/Ta/Tr = 0.05/0.005/0.05,
     alpha = 0.95. The paper's power-system settings differ and are collected, each difference stated, in
@@ -53,7 +56,7 @@ class GrHDP(ADPAgent):
     :param lr_decay: amount subtracted every ``lr_decay_every`` steps of a trial (0.05 every 5 steps).
     :param n_action_iters, n_critic_iters, n_reference_iters: internal cycles Na = 100, Nc = 80, Nr = 50.
     :param tol_action, tol_critic, tol_reference: thresholds on E = e^2 / 2: Ta = 0.005, Tc = 0.05, Tr = 0.05.
-    :param init_range: initial weights uniform in [-init_range, init_range] (trial 1; 0.1, see above).
+    :param init_range: initial weights uniform in [-init_range, init_range] (trial 1; 1.5, see above).
     :param reward_scale: factor on the reward before learning (1: the published setting; the thresholds are
         absolute, so they act on the scaled reward).
     :param obs_scale: factor on the observation before the networks (1: the published setting).

@@ -13,9 +13,9 @@ class HDP(ADPAgent):
     The critic (x, u) -> J has the error e_c = alpha J(t) - [J(t-1) - r(t)], E_c = e_c^2 / 2 (Si & Wang eq. (2))
     and the gradient alpha e_c dJ/dw_c; the action net e_a = J(t) - U_c through dJ/du (Si & Wang eqs. (7)-(8)).
     Per step the critic is trained, then the action net, each until E <= its threshold or its internal-cycle cap.
-    Networks, terminal step, per-trial schedule, trials and initial weights follow the same conventions as
-    :class:`~agents.grhdp.GrHDP` (see there). The reference arguments (``lr_reference``, ``n_reference_iters``,
-    ``tol_reference``) are accepted and unused.
+    Networks, terminal step, per-trial schedule, trials and the initial weights' distribution follow the same
+    conventions as :class:`~agents.grhdp.GrHDP` (see there); the measured range is 1.0 here (1.5 for GrHDP).
+    The reference arguments (``lr_reference``, ``n_reference_iters``, ``tol_reference``) are accepted and unused.
 
     Defaults are Si & Wang's cart-pole settings: lc(0) = la(0) = 0.3 decreasing by 0.05 every 5 steps to
     lc(f) = la(f) = 0.005, Nc = 50, Na = 100, Tc = 0.05, Ta = 0.005, alpha = 0.95, 6 hidden neurons. The

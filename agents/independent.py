@@ -8,7 +8,8 @@ t, t-1, t-2; 12 values), acts on its farm's Delta Q_ref alone, and every agent a
 agent sees another's weights or actions.
 
 The observation layout is the env's documented one (three values per signal, signals in the order v_w1, p_w1,
-v_w2, p_w2, v_w3, p_w3, p_tie, p_g10), so this reads nothing but the Gymnasium observation, reward and spaces.
+v_w2, p_w2, v_w3, p_w3, p_tie, p_g10), so this reads nothing but the Gymnasium observation, reward and spaces,
+and the env's documented ``kind`` (which layout applies).
 """
 
 from __future__ import annotations

@@ -41,8 +41,20 @@ OBS_LAYOUT = {
         "p_g10": (21, 0.5),
     },
 }
-#: the supplementary inputs: name -> action index (the 39-bus env: one Delta Q_ref per farm)
+#: the supplementary inputs: name -> action index (the two-area and Zhangdong envs)
 OUTPUTS = {"dq_ref": 0, "dv_ref": 1, "dq_ref_w1": 0, "dq_ref_w2": 1, "dq_ref_w3": 2}
+#: the 39-bus env's: one Delta Q_ref per farm, then (with ``statcom=True``) the STATCOM's Delta V_ref
+IEEE39_OUTPUTS = {"dq_ref_w1": 0, "dq_ref_w2": 1, "dq_ref_w3": 2, "dv_ref": 3}
+
+
+def output_index(kind: str, out: str) -> int:
+    """The action index of POD output ``out`` in an env of ``kind`` (``ieee39_wind`` or another WindGrid kind)."""
+    table = IEEE39_OUTPUTS if kind == "ieee39_wind" else OUTPUTS
+    if out not in table:
+        raise ValueError(f"POD output {out!r} does not exist in a {kind} env: {sorted(table)}")
+    return table[out]
+
+
 FORMAT = "wind_grid_envs.pod"
 
 
@@ -71,7 +83,7 @@ def action_unit_channels(case: str, output_names, action_limits_pu, settings_pat
     out = []
     for ch in load_settings(settings_path)[case]["channel"]:
         inp, o, p = channel_from_settings(ch)
-        j = OUTPUTS[o]
+        j = output_index("ieee39_wind" if case == "ieee39" else case, o)
         lim = action_limits_pu[j]
         pa = PODParams(p.gain / lim, p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit / lim)
         out.append((pa, j, list(output_names).index(inp), 1.0))
@@ -127,7 +139,7 @@ class POD:
                 raise ValueError(
                     f"POD input {inp!r} is not observed in a {self.kind} env: {sorted(OBS_LAYOUT[self.kind])}"
                 )
-            j = OUTPUTS[out]
+            j = output_index(self.kind, out)
             if j >= self.action_limits.shape[0]:
                 raise ValueError(f"POD output {out!r}: this env has {self.action_limits.shape[0]} action element(s)")
             obs_i, obs_scale = OBS_LAYOUT[self.kind][inp]

@@ -31,9 +31,10 @@ POWER_SYSTEM_REASONS: dict[str, tuple[object, str]] = {
     ),
     "cooperative": (
         True,
-        "the reference net's and the critic's cycles interleaved (DESIGN's 'cooperative "
-        "learning'): fewer Zhangdong lock-ups than the sequential order (ablation); the cart-pole "
-        "measures both the same and defaults to He 2012's sequential order",
+        "the paper's cooperative learning strategy (Sec. III-B, workflow step 4: the reference net's "
+        "and the critic's steps 'performed alternately until the stop criterion is satisfied'; one "
+        "update of each per cycle): also fewer Zhangdong lock-ups than the sequential order "
+        "(ablation); the cart-pole measures both the same and defaults to He 2012's sequential order",
     ),
 }
 

@@ -69,6 +69,33 @@ def test_save_load_reproduces_predict_step_and_schedule_state(cls, tmp_path):
     assert all(np.array_equal(other.w[k], ag.w[k]) for k in ag.w)
 
 
+@pytest.mark.parametrize("cls", [GrHDP, HDP])
+def test_a_checkpoint_keeps_a_numpy_seed_and_a_float64_action_box(cls, tmp_path):
+    act64 = spaces.Box(np.array([-0.1, -0.02]), np.array([0.1, 0.02]), (2,), np.float64)
+    ag = cls(observation_space=OBS, action_space=act64, seed=np.arange(3)[1])  # a numpy integer
+    _drive(ag, 7)
+    ag.save(tmp_path / "agent.ckpt")
+    other = cls.load(tmp_path / "agent.ckpt")
+    assert other.hp["seed"] == 1 and other.action_space.dtype == np.float64
+    assert np.array_equal(_drive(other, 10, seed=9), _drive(ag, 10, seed=9))  # float64 actions, bit for bit
+    with pytest.raises(ValueError, match="seed must be an integer"):
+        cls(observation_space=OBS, action_space=ACT, seed=1.5)
+
+
+def test_a_fresh_agent_runs_the_trial_clock_and_forgets_j_after_a_terminal_step():
+    """Without reset_trial(), the published per-trial clock still runs from the first step; after a terminated
+    transition the next step (a reset env's first observation) only acts: no J(t-1) crosses the boundary."""
+    ag = GrHDP(observation_space=OBS, action_space=ACT, seed=0)
+    rng = np.random.default_rng(0)
+    for _ in range(12):
+        ag.step(np.zeros(9), 0.0)
+    assert ag.trial_steps == 11 and ag.learning_rates()[0] < 0.3
+    ag.step(rng.normal(0, 0.5, 9), -1.0, True)
+    w = {k: v.copy() for k, v in ag.w.items()}
+    ag.step(rng.normal(0, 0.5, 9), 0.0)  # acts only
+    assert all(np.array_equal(w[k], ag.w[k]) for k in w)
+
+
 def test_corrupt_truncated_and_wrong_version_checkpoints_fail_loudly(tmp_path):
     ag = GrHDP(observation_space=OBS, action_space=ACT, seed=1)
     p = tmp_path / "a.ckpt"

@@ -214,6 +214,17 @@ def test_the_render_trace_draws_farm_3s_action_beside_a_statcom():
     assert env.unwrapped._trace[-1][3:] == (0.25, 0.5)  # "dQref W3", not the STATCOM's Delta V_ref
 
 
+def test_a_pod_channel_to_the_statcom_drives_its_action_not_farm_2s():
+    from agents.linear_control import PODParams
+    from agents.pod import POD
+
+    ch = [("p_g10", "dv_ref", PODParams(1.0, 10.0, 0.1, 0.1, 0.1, 0.1, 0.01))]
+    pod = POD(gym.make(ID, statcom=True), channels=ch)
+    assert pod._plan[0][2] == 3  # the STATCOM's Delta V_ref, after the three farms'
+    with pytest.raises(ValueError, match="'dv_ref': this env has 3 action element"):
+        POD(gym.make(ID), channels=ch)  # no STATCOM
+
+
 def test_a_moved_fault_keeps_the_wind_variant():
     env = gym.make(ID, fault_bus=15, fault_duration_s=0.08)
     obs, info = env.reset(seed=0)
