@@ -172,9 +172,12 @@ class WindGridVectorEnv(VectorEnv):
 
 
 def _with_masks(infos: dict, mask: np.ndarray) -> dict:
-    """``infos`` with Gymnasium's ``_key`` mask beside every key that has none (``mask``: the slots it holds)."""
+    """``infos`` with Gymnasium's ``_key`` mask beside every key that has none (``mask``: the slots it holds; one
+    read-only array shared by this call's keys, new at every call)."""
+    mask = mask.copy()
+    mask.flags.writeable = False
     for k in [k for k in infos if not k.startswith("_") and f"_{k}" not in infos]:
-        infos[f"_{k}"] = mask.copy()
+        infos[f"_{k}"] = mask
     return infos
 
 
