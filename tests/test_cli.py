@@ -216,3 +216,35 @@ def test_warmup_compiles_every_engine_entry_point(capsys):
     from wind_grid_envs.sim.models import pod
 
     assert pod.pod_inputs.signatures
+
+
+def test_run_refuses_events_past_tf_machines_by_other_names_and_an_unwritable_out(tmp_path, capsys):
+    base = ["run", "kundur_andes", "--tf", "0.5"]
+    for extra, message in ((["--fault", "8:3.0:3.1"], "at or after --tf 0.5"),
+                           (["--trip-gen", "WIND_2:0.2"], "'WIND_2' is not a machine id"),
+                           (["--trip", "Line_0:0.2", "--reclose", "Line_0:0.2"], "both tripped and closed"),
+                           (["--out", str(tmp_path)], "cannot write it")):  # fmt: skip
+        assert main(base + extra) == 2
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, err
+    assert not list(tmp_path.iterdir())  # no temporary file left behind
+
+
+def test_import_refuses_to_overwrite_its_inputs_and_writes_atomically(tmp_path, capsys):
+    import shutil
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    raw, dyr = tmp_path / "ieee39.raw", tmp_path / "ieee39.dyr"
+    shutil.copy(data / "ieee39.raw", raw)
+    shutil.copy(data / "ieee39.dyr", dyr)
+    before = dyr.read_bytes()
+    for out, message in ((dyr, "a case file ends in .toml"), (tmp_path, "a case file ends in .toml")):
+        assert main(["import", str(raw), "--dyr", str(dyr), "--out", str(out)]) == 2
+        assert message in capsys.readouterr().err
+    (tmp_path / "d.toml").mkdir()
+    assert main(["import", str(raw), "--out", str(tmp_path / "d.toml")]) == 2
+    assert "cannot write it" in capsys.readouterr().err
+    assert dyr.read_bytes() == before
+    assert main(["import", str(raw), "--out", str(tmp_path / "ok.toml")]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml", "ieee39.dyr", "ieee39.raw", "ok.toml"]

@@ -197,6 +197,43 @@ def test_ieeest_mode2_without_a_busfreq_gets_one_on_its_bus_as_andes_adds(kundur
         build_system(parse_case(raw, variant="ieeest"))
 
 
+def test_a_linearisation_after_a_generator_trip_takes_the_machine_out_and_freezes_it():
+    """linearise(events=[GenTrip], topology=1): f0 is dx/dt of the post-trip network with the machine's injection
+    gone and its states frozen, as the simulation's first step computes it."""
+    from wind_grid_envs.sim.studies.modal import linearise
+
+    s = build_system("kundur_andes")
+    ev = [GenTrip("GENROU_2", 0.0)]
+    lm = linearise(s, events=ev, topology=1)
+    sim = Simulation(s, events=ev, h=0.005)
+    sim.advance(1e-8)
+    slope = ((sim.x[0] - s.x0) / 1e-8)[lm.state_index]
+    own = [i for i, n in enumerate(lm.state_names) if n.endswith("_G2")]
+    assert np.all(lm.f0[own] == 0.0) and np.all(lm.a[own] == 0.0)
+    assert np.max(np.abs(lm.f0 - slope)) < 1e-4  # was 82 (the machine still injecting its current)
+
+
+def test_a_trajectory_and_a_measurement_plan_follow_set_events_as_they_should():
+    """A recorded trajectory keeps the networks it was recorded in; the measurement plan takes the new ones."""
+    from wind_grid_envs.sim.engine import kernel
+    from wind_grid_envs.sim.network.events import LineTrip
+
+    s = build_system("kundur_andes")
+    sim = Simulation(s, events=[BusFault(8, 1.0, 1.1)], h=0.005)
+    tr = sim.run(1.5, record_dt=0.05)
+    v8 = tr.column("V_B8").copy()
+    sim.set_events([BusFault(3, 1.0, 1.1), LineTrip("Line_4", 1.2)])
+    assert np.array_equal(tr.column("V_B8"), v8)
+    tie = s.tie_branches[0]
+    sim = Simulation(s)
+    sim.measurement_plan([[kernel.M_PBRANCH_FROM, tie, 0, 0]])
+    sim.set_events([LineTrip(s.branches.ids[tie], 0.0)])
+    sim.reset()
+    sim.advance(0.0)
+    assert sim._br_on.shape[1] == 2  # the plan's branch table has both networks (it kept the one: read past it)
+    assert sim.measure()[0, 0] == 0.0  # the tripped tie carries nothing
+
+
 @pytest.mark.parametrize(
     "column, value, message",
     [("MODE", 6, "MODE 6 is not supported"), ("T2", 0.0, "lead-lag 1 has T1 > 0 with T2 = 0"),

@@ -82,6 +82,10 @@ def _cmd_run(args) -> int:
     events += [parse_trip_spec(t) for t in args.trip]
     events += [parse_trip_spec(t, close=True) for t in args.reclose]
     events += [parse_gen_trip_spec(g) for g in args.trip_gen]
+    for ev in events:  # an event the run would never reach is a mistake in the command, not a quiet run
+        t_ev = getattr(ev, "t_on_s", getattr(ev, "t_s", None))
+        if t_ev is not None and t_ev >= args.tf:
+            raise SimulationError(f"event {ev} starts at {t_ev:g} s, at or after --tf {args.tf:g} s")
     system = build_system(args.case, variant=args.variant)
     if args.scenario:
         events = system.scenario_events + events
@@ -91,8 +95,11 @@ def _cmd_run(args) -> int:
     traj = sim.run(args.tf, record_dt=args.record_dt, inputs=inputs, event_samples=True)
     wall = time.perf_counter() - t0
     out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    traj.to_csv(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        traj.to_csv(out)
+    except OSError as exc:
+        raise SimulationError(f"--out {out}: cannot write it ({exc.strerror or exc})") from None
     cols = traj.columns()
     n = len(cols["t"])
     dw = max(float(np.max(np.abs(cols[f"omega_G{m}"] - 1.0))) for m in system.machine_ids)
@@ -145,10 +152,17 @@ def _cmd_import(args) -> int:
     imp = import_case(args.file, dyr=args.dyr, dynamics=args.dynamics)
     case = imp.case()  # validated before anything is written
     out = Path(args.out or f"{Path(args.file).stem}.toml")
-    if out.resolve() == Path(args.file).resolve():
-        raise CaseError(f"--out {out} is the input file")
-    write_toml(imp, out)
-    load_case(out)  # the written file reads back
+    if out.suffix != ".toml":
+        raise CaseError(f"--out {out}: a case file ends in .toml")
+    inputs = [Path(args.file)] + ([Path(args.dyr)] if args.dyr else [])
+    if Path(args.file).suffix.lower() == ".raw":  # the .dyr found beside the .raw
+        inputs.append(Path(args.file).with_suffix(".dyr"))
+    if any(out.resolve() == p.resolve() for p in inputs):
+        raise CaseError(f"--out {out} is an input file")
+    try:
+        write_toml(imp, out)  # atomically, and read back before it replaces anything
+    except OSError as exc:
+        raise CaseError(f"--out {out}: cannot write it ({exc.strerror or exc})") from None
     print(f"{case.title}: {case.source}")
     print(imp.report.format())
     print(f"wrote {out}")

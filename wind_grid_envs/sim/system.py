@@ -287,14 +287,15 @@ class System:
         return times, after, zaa, zba
 
     def derivs(self, x: np.ndarray, zaa: np.ndarray | None = None, podp: np.ndarray | None = None,
-               va: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
-        """dx/dt at state ``x`` in the pre-disturbance topology (or the given ``zaa`` and POD parameters ``podp``
-        of another one); ``va`` (active-bus voltages), if given, is the warm start and receives the solution."""
+               va: np.ndarray | None = None, gen_on: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+        """dx/dt at state ``x`` in the pre-disturbance topology (or the given ``zaa``, POD parameters ``podp`` and
+        machine connections ``gen_on`` of another one); ``va`` (active-bus voltages), if given, is the warm start
+        and receives the solution."""
         if zaa is None:
             zaa = self._zaa0
         if podp is None:
             podp = self.podp
-        a = pack_system(self, zaa, podp)
+        a = pack_system(self, zaa, podp, gen_on=gen_on)
         dx, ok = kernel.eval_derivs(x, a.tab, a.fpar, a.cpar, a.ipar, self.va0.copy() if va is None else va)
         if not ok:
             raise InitError("network solution failed")

@@ -176,11 +176,12 @@ def system_views(tab, fpar, cpar, ipar, b):
 
 
 def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None = None,
-                sp: np.ndarray | None = None, wp: np.ndarray | None = None) -> Arena:  # fmt: skip
+                sp: np.ndarray | None = None, wp: np.ndarray | None = None,
+                gen_on: np.ndarray | None = None) -> Arena:  # fmt: skip
     """A one-system arena of ``system`` (a :class:`..system.System`) in one network: its impedance matrix
-    ``zaa`` (n_active, n_active) and POD parameters ``podp`` (n_pod, NPODP); ``dp``/``sp``/``wp`` replace the
-    farms', STATCOMs' and WECC plants' rows (for perturbed inputs). For the study-time kernels
-    (:func:`.kernel.eval_derivs`)."""
+    ``zaa`` (n_active, n_active), POD parameters ``podp`` (n_pod, NPODP) and machine connections ``gen_on``
+    (n_machines; 0.0 tripped, default all 1.0); ``dp``/``sp``/``wp`` replace the farms', STATCOMs' and WECC
+    plants' rows (for perturbed inputs). For the study-time kernels (:func:`.kernel.eval_derivs`)."""
     one = {name: getattr(system, name) for name in SHARED_BLOCKS}
     one |= {name: getattr(system, name)[None] for name in SYSTEM_BLOCKS}
     if dp is not None:
@@ -192,5 +193,6 @@ def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None
     one["podp"] = np.asarray(podp)[None, None]
     one["zaa"] = np.asarray(zaa)[None, None]
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels
-    one["gen_on"] = np.ones((1, 1, len(system.machine_ids)))
+    n_m = len(system.machine_ids)
+    one["gen_on"] = (np.ones(n_m) if gen_on is None else np.asarray(gen_on, float).reshape(n_m))[None, None]
     return pack(one, 1)[0]

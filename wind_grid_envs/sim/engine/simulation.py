@@ -12,6 +12,7 @@ import math
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -93,6 +94,12 @@ def _check_step(h: float) -> float:
     return float(h)
 
 
+#: the :class:`Simulation` attributes a :class:`Trajectory` reads (copied at the end of each run)
+_TRAJECTORY_READS = ("systems", "zba", "gen_on", "branch_on", "dp", "sp", "wp", "mp", "ep", "pp", "gp", "bfp",
+                     "ieeestp", "fam", "gen_a", "mtype", "etype", "ptype", "gtype", "mctl", "dfig_a", "stat_a",
+                     "busfreq_a", "ieeest_a", "ng")  # fmt: skip
+
+
 @dataclass
 class Trajectory:
     """Recorded samples of a batch: ``t`` (n,), per-system states and network solutions.
@@ -100,7 +107,7 @@ class Trajectory:
     Use :meth:`column` / :meth:`columns` for named signals on the system base (ANDES column names).
     """
 
-    sim: Simulation
+    sim: SimpleNamespace  # the simulation's networks, systems and parameters at the end of the run
     t: np.ndarray
     x: np.ndarray  # (B, n, nx)
     va: np.ndarray  # (B, n, na) active-bus voltages
@@ -310,10 +317,14 @@ class Trajectory:
         names = list(cols)
         data = np.column_stack([cols[c] for c in names])
         tmp = f"{os.fspath(path)}.tmp{os.getpid()}"
-        with open(tmp, "w") as fh:
-            fh.write(",".join(names) + "\n")
-            np.savetxt(fh, data, delimiter=",", fmt="%.10g")
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "w") as fh:
+                fh.write(",".join(names) + "\n")
+                np.savetxt(fh, data, delimiter=",", fmt="%.10g")
+            os.replace(tmp, path)
+        finally:  # no temporary file left behind when the write or the rename fails
+            if os.path.exists(tmp):
+                os.unlink(tmp)
 
 
 #: the kernel's codes of the ways to step the fast first-order lags (:func:`.kernel.rk4_step`)
@@ -449,6 +460,8 @@ class Simulation:
             gon = np.array([t[2] for t in topos], float)
             self.gen_on[b] = np.vstack([gon, np.repeat(gon[-1:], nt - len(gon), axis=0)])
         self.events = per
+        if getattr(self, "_br_on", None) is not None:  # a measurement plan's branch table follows the networks
+            self._br_on = np.ascontiguousarray(np.stack(self.branch_on).astype(np.int64))
         self._pack()
 
     def __setstate__(self, state: dict) -> None:
@@ -687,7 +700,7 @@ class Simulation:
                 self.set_inputs(**values)
         rx, rv, ri, rt, rp = self.advance(tf, bufs=bufs)
         if not post:
-            return Trajectory(self, t_eval, rx, rv, ri, rt, rp)
+            return Trajectory(self._frozen(), t_eval, rx, rv, ri, rt, rp)
         # merge: each post-event sample right after the grid samples at or before its time
         t_all = np.concatenate([t_eval, post_t])
         order = np.lexsort((np.r_[np.zeros(len(t_eval)), np.ones(len(post_t))], t_all))
@@ -695,7 +708,7 @@ class Simulation:
                                axis=1)[:, order]  # fmt: skip
         n_valid = np.where(valid.all(axis=1), valid.shape[1], np.argmin(valid, axis=1))
         return Trajectory(
-            self,
+            self._frozen(),
             t_all[order],
             np.concatenate([rx] + [p[0] for p in post], axis=1)[:, order],
             np.concatenate([rv] + [p[1] for p in post], axis=1)[:, order],
@@ -703,6 +716,17 @@ class Simulation:
             np.concatenate([rt] + [p[3] for p in post], axis=1)[:, order],
             n_valid.astype(np.int64),
         )
+
+    def _frozen(self) -> SimpleNamespace:
+        """What a :class:`Trajectory` reads of its simulation, copied at the end of the run: the networks in force,
+        the systems and their parameters (a later ``set_events``, ``replace_system`` or input change leaves a
+        recorded trajectory's signals as they were)."""
+        snap = {}
+        for name in _TRAJECTORY_READS:
+            v = getattr(self, name)
+            snap[name] = v.copy() if isinstance(v, np.ndarray) else [np.copy(e) for e in v] if name == "branch_on" \
+                else list(v) if isinstance(v, list) else v  # fmt: skip
+        return SimpleNamespace(**snap)
 
     # -- measurements --------------------------------------------------------------------------------------
     def measurement_plan(self, spec: ArrayLike) -> None:

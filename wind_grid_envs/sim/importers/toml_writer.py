@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 
 from .common import Imported
@@ -58,8 +59,17 @@ def to_toml(imp: Imported) -> str:
 
 
 def write_toml(imp: Imported, out: str | Path) -> Path:
-    """Write :func:`to_toml` to ``out``; returns the path."""
+    """Write :func:`to_toml` to ``out`` atomically: a temporary file beside it, read back as a case, then renamed
+    over ``out`` (a failure leaves ``out`` as it was and no temporary file). Returns the path."""
+    from ..case import load_case
+
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(to_toml(imp))
+    tmp = out.with_name(f".{out.stem}.tmp{os.getpid()}.toml")
+    try:
+        tmp.write_text(to_toml(imp))
+        load_case(tmp)  # the written file reads back
+        os.replace(tmp, out)
+    finally:
+        tmp.unlink(missing_ok=True)
     return out

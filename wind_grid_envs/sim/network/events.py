@@ -117,12 +117,17 @@ class GenTrip:
 
     def machine_id(self) -> int:
         m = self.machine
+        bad = EventError(f"generator trip: {m!r} is not a machine id or GENROU_<id>/GENCLS_<id>")
         if isinstance(m, str):
             head, _, tail = m.rpartition("_")
+            if head not in ("", "GENROU", "GENCLS"):  # WIND_2 is not machine 2
+                raise bad
             try:
                 return int(tail if head else m)
             except ValueError:
-                raise EventError(f"generator trip: {m!r} is not a machine id or GENROU_<id>/GENCLS_<id>") from None
+                raise bad from None
+        if isinstance(m, bool) or not isinstance(m, (int, np.integer)):
+            raise bad
         return int(m)
 
 
@@ -158,6 +163,12 @@ def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branc
         else:
             raise EventError(f"unknown event {ev!r}")
     switches.sort(key=lambda s: (s[0], s[1]))
+    seen: dict = {}  # (time, line) -> the switching there: a line tripped and closed at one instant is ambiguous
+    for t, _, kind, ev in switches:
+        if kind in ("trip", "close"):
+            other = seen.setdefault((t, ev.line), kind)
+            if other != kind:
+                raise EventError(f"line {ev.line!r} is both tripped and closed at t = {t:g} s")
     faults: list = []
     on = branch_on0.copy()
     gen_on = np.ones(len(machine_ids), bool)

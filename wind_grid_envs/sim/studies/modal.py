@@ -133,10 +133,11 @@ def _for_linearisation(system: System) -> System:
     return lin
 
 
-def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
-                 podp: np.ndarray | None = None) -> tuple[np.ndarray, list[int]]:  # fmt: skip
+def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None, podp: np.ndarray | None = None,
+                 gen_on: np.ndarray | None = None) -> tuple[np.ndarray, list[int]]:  # fmt: skip
     """A = df/dx at ``system.x0`` over the used states, by central differences, in the network ``zaa`` (default:
-    the pre-disturbance one). Returns (A, used indices)."""
+    the pre-disturbance one; ``gen_on``: its machines' connections, a tripped machine's states frozen). Returns
+    (A, used indices)."""
     system = _for_linearisation(system)
     x0 = system.x0
     used = [int(i) for i in np.nonzero(system.state_mask)[0]]
@@ -148,7 +149,8 @@ def state_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = Non
         xm = x0.copy()
         xp[col] += step
         xm[col] -= step
-        a[:, j] = (system.derivs(xp, zaa, podp)[used] - system.derivs(xm, zaa, podp)[used]) / (2 * step)
+        a[:, j] = (system.derivs(xp, zaa, podp, gen_on=gen_on)[used]
+                   - system.derivs(xm, zaa, podp, gen_on=gen_on)[used]) / (2 * step)  # fmt: skip
     return a, used
 
 
@@ -213,10 +215,10 @@ def input_names(system: System) -> list[str]:
 
 
 def _derivs_with_inputs(system: System, x: np.ndarray, dp: np.ndarray, sp: np.ndarray, wp: np.ndarray, zaa=None,
-                        podp=None) -> np.ndarray:  # fmt: skip
+                        podp=None, gen_on=None) -> np.ndarray:  # fmt: skip
     zaa = system._zaa0 if zaa is None else zaa
     podp = system.podp if podp is None else podp
-    a = pack_system(system, zaa, podp, dp, sp, wp)
+    a = pack_system(system, zaa, podp, dp, sp, wp, gen_on)
     dx, ok = kernel.eval_derivs(x, a.tab, a.fpar, a.cpar, a.ipar, system.va0.copy())
     if not ok:
         raise InitError("network solution failed")
@@ -241,7 +243,7 @@ def _perturbed_inputs(system: System, k: int, value: float) -> tuple[np.ndarray,
 
 
 def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = None,
-                 podp: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+                 podp: np.ndarray | None = None, gen_on: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
     """B = df/du at the operating point over the used states (rows as :func:`state_matrix`), one column per
     supplementary input (:func:`input_names`), by central differences with step ``eps`` (pu); in the network
     ``zaa`` (default: the pre-disturbance one)."""
@@ -250,8 +252,8 @@ def input_matrix(system: System, eps: float = 1e-6, zaa: np.ndarray | None = Non
     names = input_names(system)
     b = np.empty((len(used), len(names)))
     for k in range(len(names)):
-        fp = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, eps), zaa, podp)
-        fm = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, -eps), zaa, podp)
+        fp = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, eps), zaa, podp, gen_on)
+        fm = _derivs_with_inputs(system, system.x0, *_perturbed_inputs(system, k, -eps), zaa, podp, gen_on)
         b[:, k] = (fp[used] - fm[used]) / (2 * eps)
     return b
 
@@ -311,7 +313,7 @@ def linearise(system: System, spec=(), output_names=None, eps: float = 1e-6, eve
     one in force after the k-th switching instant of ``events`` (a fault on, its clearing, a line trip), e.g. the
     post-fault network of a fault cleared by a trip; A, B, C, D are then taken at x0 in that network and ``f0``
     holds dx/dt there."""
-    zaa = podp = None
+    zaa = podp = gen_on = None
     if topology:
         zaas = system.topology_matrices(list(events))[2]
         if not 0 <= topology < len(zaas):
@@ -320,11 +322,12 @@ def linearise(system: System, spec=(), output_names=None, eps: float = 1e-6, eve
         from ..network.events import compile_events
 
         br = system.branches
-        podp = system.pod_params(compile_events(list(events), system.bus_pos, br.ids, br.in_service,
-                                                system.machine_ids)[2][topology][1])  # fmt: skip
-    a, used = state_matrix(system, eps, zaa, podp)
-    b = input_matrix(system, eps, zaa, podp)
-    f0 = system.derivs(system.x0, zaa, podp)[used]
+        net = compile_events(list(events), system.bus_pos, br.ids, br.in_service, system.machine_ids)[2][topology]
+        podp = system.pod_params(net[1])
+        gen_on = np.asarray(net[2], float)  # a tripped machine: out of the network and frozen, as in a run
+    a, used = state_matrix(system, eps, zaa, podp, gen_on)
+    b = input_matrix(system, eps, zaa, podp, gen_on)
+    f0 = system.derivs(system.x0, zaa, podp, gen_on=gen_on)[used]
     spec = np.asarray(spec, dtype=np.int64).reshape(-1, 4)
     if len(spec):
         y0, c, d = output_matrices(system, spec, eps, events, topology)
