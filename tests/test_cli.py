@@ -248,3 +248,14 @@ def test_import_refuses_to_overwrite_its_inputs_and_writes_atomically(tmp_path, 
     assert dyr.read_bytes() == before
     assert main(["import", str(raw), "--out", str(tmp_path / "ok.toml")]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml", "ieee39.dyr", "ieee39.raw", "ok.toml"]
+
+
+def test_a_continued_run_records_from_now_on_and_t_eval_outside_the_run_is_refused():
+    sim = Simulation(build_system("kundur_andes"), h=0.005)
+    sim.run(1.0, record_dt=0.1)
+    tr = sim.run(2.0, record_dt=0.1)
+    assert tr.t[0] == pytest.approx(1.0) and len(tr.t) == 11 and int(tr.n_valid[0]) == 11  # no rows before now
+    assert Simulation(build_system("kundur_andes")).run(0.03, record_dt=0.004).t[-1] <= 0.03  # none after tf
+    for bad in ([1.5, 2.6], [2.0, np.nan, 2.2], [2.0, 3.5]):  # before now, not finite, after tf
+        with pytest.raises(SimulationError, match="t_eval must"):
+            sim.run(3.0, t_eval=np.array(bad))

@@ -658,8 +658,9 @@ class Simulation:
             instants. A sample *at* an event time otherwise shows the state before the event (ANDES convention),
             so a signal that jumps at the event (a converter current, a bus voltage) has its post-event value
             in no sample, and its peak is missed.
-        :raises SimulationError: for a ``tf`` that is not after the current time, a non-positive ``record_dt``
-            or a decreasing ``t_eval``.
+        :raises SimulationError: for a ``tf`` that is not after the current time, a non-positive ``record_dt``,
+            or a ``t_eval`` that decreases, is not finite or leaves [current time, ``tf``]. The default grid of a
+            run continued from an earlier one starts at its first point at or after the current time.
 
         A system that loses stability stops; :attr:`status` and :attr:`t_fail` say why and when, and its
         trajectory ends there.
@@ -676,11 +677,17 @@ class Simulation:
                 raise SimulationError(f"record_dt must be a positive number of seconds, got {record_dt!r}")
             else:
                 dt = float(record_dt)
-            n = int(round((tf - self.t0) / dt))
-            t_eval = self.t0 + dt * np.arange(n + 1)
+            n = math.floor((tf - self.t0) / dt + 1e-9)  # the grid's last point at or before tf
+            k0 = max(0, math.ceil((t_now - self.t0) / dt - 1e-9))  # a continued run: its grid from now on
+            t_eval = self.t0 + dt * np.arange(k0, n + 1)
         t_eval = np.asarray(t_eval, dtype=float)
+        if not np.all(np.isfinite(t_eval)):
+            raise SimulationError("t_eval must hold finite times")
         if np.any(np.diff(t_eval) < 0):
             raise SimulationError("t_eval must be non-decreasing")
+        if len(t_eval) and (t_eval[0] < t_now - 1e-9 or t_eval[-1] > tf + 1e-9):
+            raise SimulationError(f"t_eval must lie in [{t_now:g}, {tf:g}] s (the current time to tf), got "
+                                  f"[{t_eval[0]:g}, {t_eval[-1]:g}]")  # fmt: skip
         # stops in time order: input changes (kind 1) and, when asked, event instants (kind 0, sampled first)
         stops = [(float(t_in), 1, values) for t_in, values in inputs]
         if event_samples:
