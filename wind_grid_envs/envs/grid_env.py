@@ -248,8 +248,11 @@ class WindGridEnv(gym.Env):
     ):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        for name, v, lo in (("control_dt", control_dt, 0.0), ("noise_std", noise_std, -1e-300),
-                            ("dq_max_pu", dq_max_pu, 0.0), ("dv_max_pu", dv_max_pu, 0.0)):  # fmt: skip
+        numbers = [("control_dt", control_dt, 0.0), ("noise_std", noise_std, -1e-300), ("dq_max_pu", dq_max_pu, 0.0),
+                   ("dv_max_pu", dv_max_pu, 0.0)]  # fmt: skip
+        if fault_duration_s is not None:
+            numbers.append(("fault_duration_s", fault_duration_s, 0.0))
+        for name, v, lo in numbers:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or not v > lo:
                 raise ValueError(f"{name} must be a finite number > {max(lo, 0)}, got {v!r}")
         if isinstance(delay_steps, bool) or not isinstance(delay_steps, (int, np.integer)) or delay_steps < 0:
@@ -408,14 +411,12 @@ class WindGridEnv(gym.Env):
 
 
 def _override_fault(scen: Scenario, bus, duration) -> Scenario:
-    """``scen`` with its fault moved to ``bus`` and/or lasting ``duration`` s (None: as it was). The fault keeps
+    """``scen`` with its fault moved to ``bus`` and/or lasting ``duration`` s (None: as it was; checked by the
+    env's constructor with its other numbers). The fault keeps
     its kind, time and resistance; a line trip at its clearing stays (at the new clearing time) while the fault
     stays at its bus, and is dropped when the fault moves (the tripped line was the faulted bus's)."""
     if bus is not None and (isinstance(bus, bool) or not isinstance(bus, (int, np.integer))):
         raise ValueError(f"fault_bus must be a bus id (an integer), got {bus!r}")
-    if duration is not None and (isinstance(duration, bool) or not isinstance(duration, (int, float, np.number))
-                                 or not np.isfinite(duration) or duration <= 0):  # fmt: skip
-        raise ValueError(f"fault_duration_s must be a finite number > 0, got {duration!r}")
     system = scen.system()
     ev = system.scenario_events if scen.fault_bus is None else scen.events()
     first = ev[0]

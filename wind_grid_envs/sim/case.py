@@ -287,6 +287,12 @@ def _coerce(case: str, table: str, col: str, typ: str, check: str, value, row: i
     return value
 
 
+def _repeated(ids) -> list:
+    """The ids that occur more than once, sorted (as text)."""
+    ids = list(ids)
+    return sorted({x for x in ids if ids.count(x) > 1}, key=str)
+
+
 def _parse_table(case: str, name: str, raw: dict) -> Table:
     if name not in SCHEMA:
         raise _err(case, f"unknown table [{name}]; known tables: {', '.join(sorted(SCHEMA))}")
@@ -328,9 +334,8 @@ def _parse_table(case: str, name: str, raw: dict) -> Table:
     for c, (typ, _, _) in spec.items():
         dtype = {_F: np.float64, _I: np.int64, _S: object}[typ]
         arrays[c] = np.array(data[c], dtype=dtype)
-    ids = list(arrays["id"])
-    if len(set(ids)) != len(ids):
-        dup = sorted({x for x in ids if ids.count(x) > 1}, key=str)
+    dup = _repeated(arrays["id"])
+    if dup:
         raise _err(case, f"table [{name}]: duplicate id(s) {dup}")
     return Table(name, arrays, dict(units), raw["source"], dict(raw.get("sources", {})))
 
@@ -607,9 +612,8 @@ def _apply_variant(raw: dict, name: str, tables: dict, variant: str, chain: tupl
         # extended variant has set in it stay
         now = tables[t]
         extra = _parse_table(name, t, {**base, "rows": list(val.get("rows", [])), "sources": {}})
-        ids = list(now.columns["id"]) + list(extra.columns["id"])
-        if len(set(ids)) != len(ids):
-            dup = sorted({x for x in ids if ids.count(x) > 1}, key=str)
+        dup = _repeated(np.concatenate([now.columns["id"], extra.columns["id"]]))
+        if dup:
             raise _err(name, f"variant {variant!r}: rows appended to [{t}] repeat id(s) {dup}")
         source = now.source + (f"; appended rows: {val['source']}" if "source" in val else "")
         tables[t] = Table(t, {c: np.concatenate([now.columns[c], extra.columns[c]]) for c in now.columns},

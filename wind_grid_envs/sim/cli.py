@@ -22,7 +22,7 @@ import numpy as np
 
 from .case import CaseError, available_cases, load_case
 from .engine.simulation import DEFAULT_STEP_S, Simulation, SimulationError
-from .network.events import EventError, parse_fault_spec, parse_gen_trip_spec, parse_trip_spec
+from .network.events import EventError, event_start, parse_fault_spec, parse_gen_trip_spec, parse_trip_spec
 from .network.powerflow import PowerFlowError
 from .studies.modal import modal_analysis
 from .system import InitError, build_system
@@ -83,9 +83,8 @@ def _cmd_run(args) -> int:
     events += [parse_trip_spec(t, close=True) for t in args.reclose]
     events += [parse_gen_trip_spec(g) for g in args.trip_gen]
     for ev in events:  # an event the run would never reach is a mistake in the command, not a quiet run
-        t_ev = getattr(ev, "t_on_s", getattr(ev, "t_s", None))
-        if t_ev is not None and t_ev >= args.tf:
-            raise SimulationError(f"event {ev} starts at {t_ev:g} s, at or after --tf {args.tf:g} s")
+        if event_start(ev) >= args.tf:
+            raise SimulationError(f"event {ev} starts at {event_start(ev):g} s, at or after --tf {args.tf:g} s")
     system = build_system(args.case, variant=args.variant)
     if args.scenario:
         events = system.scenario_events + events
@@ -116,7 +115,7 @@ def scenario_columns(system, tf: float | None = None, h: float | None = None) ->
     event to ``tf`` (default: 10 s after it), every integration step and both sides of every event instant
     (the samples the envs see, so peaks agree with the env ``info`` and the benchmark metrics)."""
     events = system.scenario_events
-    t_ev = min((getattr(e, "t_on_s", getattr(e, "t_s", 0.0)) for e in events), default=0.0)
+    t_ev = min((event_start(e) for e in events), default=0.0)
     t_start = max(0.0, t_ev - 1.0)
     tf = tf if tf is not None else t_ev + 10.0
     sim = Simulation(system, events=events, h=h)
@@ -154,11 +153,8 @@ def _cmd_import(args) -> int:
     out = Path(args.out or f"{Path(args.file).stem}.toml")
     if out.suffix != ".toml":
         raise CaseError(f"--out {out}: a case file ends in .toml")
-    inputs = [Path(args.file)] + ([Path(args.dyr)] if args.dyr else [])
-    if Path(args.file).suffix.lower() == ".raw":  # the .dyr found beside the .raw
-        inputs.append(Path(args.file).with_suffix(".dyr"))
-    if any(out.resolve() == p.resolve() for p in inputs):
-        raise CaseError(f"--out {out} is an input file")
+    if args.dyr and out.resolve() == Path(args.dyr).resolve():  # the other inputs end in .m, .raw or .dyr
+        raise CaseError(f"--out {out} is the --dyr input")
     try:
         write_toml(imp, out)  # atomically, and read back before it replaces anything
     except OSError as exc:

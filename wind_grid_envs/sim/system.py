@@ -326,12 +326,10 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     plants = wecc_model.plant_tables(case)
     wecc_bus, wecc_line, wecc_z = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
     sn_mva = {int(r[0]): float(r[2]["sn_mva"]) for r in ms.rows}
-    ieeest_ids, ieeest_a, ieeestp, bf_added = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva,
-                                                                         bus_pos)  # fmt: skip
-    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bus_pos, pf.v, bf_added)
-    for j in range(len(ieeest_ids)):  # a MODE-2 stabiliser's BusFreq: its id -> its index in the family
-        if ieeest_a[j, ieeest_model.IA_MODE] == ieeest_model.MODE_FREQ:
-            ieeest_a[j, ieeest_model.IA_BUSF] = busfreq_ids.index(int(ieeest_a[j, ieeest_model.IA_BUSF]))
+    bf_rows = busfreq_model.busfreq_rows(case, bus_pos)
+    ieeest_ids, ieeest_a, ieeestp, bf_rows = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva, bus_pos,
+                                                                        bf_rows)  # fmt: skip
+    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bf_rows, pf.v)
     pss_bus = [int(b) for b in ieeest_a[:, ieeest_model.IA_BUS]]
     active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
                            [b for ends in wecc_line for b in ends] + pss_bus + busfreq_bus)  # fmt: skip

@@ -728,11 +728,12 @@ class Simulation:
         """What a :class:`Trajectory` reads of its simulation, copied at the end of the run: the networks in force,
         the systems and their parameters (a later ``set_events``, ``replace_system`` or input change leaves a
         recorded trajectory's signals as they were)."""
-        snap = {}
-        for name in _TRAJECTORY_READS:
-            v = getattr(self, name)
-            snap[name] = v.copy() if isinstance(v, np.ndarray) else [np.copy(e) for e in v] if name == "branch_on" \
-                else list(v) if isinstance(v, list) else v  # fmt: skip
+        snap = {name: getattr(self, name) for name in _TRAJECTORY_READS}
+        for name, v in snap.items():
+            if isinstance(v, np.ndarray):
+                snap[name] = v.copy()
+            elif isinstance(v, list):  # the systems, and branch_on's array per system
+                snap[name] = [e.copy() if isinstance(e, np.ndarray) else e for e in v]
         return SimpleNamespace(**snap)
 
     # -- measurements --------------------------------------------------------------------------------------

@@ -58,29 +58,31 @@ TABLE_SCHEMA = {
 }
 
 
-def busfreq_arrays(case, bus_pos: dict, pf_v: np.ndarray, added=()):
-    """The [busfreq] rows in id order, then the devices ``added`` ((id, bus position) pairs, with the table's
-    default Tf and Tw: those a MODE-2 IEEEST needs, :func:`.ieeest.ieeest_arrays`): (ids, bus positions,
-    parameters (n, NBP)) at the power flow's angles."""
+def busfreq_rows(case, bus_pos: dict) -> list[tuple[int, int, float, float]]:
+    """The [busfreq] rows in id order: (id, bus position, Tf, Tw)."""
+    if not case.has("busfreq"):
+        return []
+    tb = case["busfreq"]
+    rows = []
+    for i in np.argsort(np.asarray(tb["id"]), kind="stable"):
+        r = tb.row(int(i))
+        if int(r["bus"]) not in bus_pos:
+            raise CaseError(f"case {case.name!r}: busfreq {int(r['id'])}: bus {int(r['bus'])} does not exist")
+        rows.append((int(r["id"]), bus_pos[int(r["bus"])], float(r["Tf"]), float(r["Tw"])))
+    return rows
+
+
+def default_busfreq(fid: int, pos: int) -> tuple[int, int, float, float]:
+    """A BusFreq row with the table's default filters (ANDES's), as :func:`busfreq_rows` gives them."""
+    return (int(fid), int(pos), TABLE_SCHEMA["Tf"][1], TABLE_SCHEMA["Tw"][1])
+
+
+def busfreq_arrays(case, rows, pf_v: np.ndarray):
+    """(ids, bus positions, parameters (n, NBP)) of the BusFreq ``rows`` (:func:`busfreq_rows`, plus the ones a
+    MODE-2 IEEEST adds: :func:`.ieeest.ieeest_arrays`) at the power flow's angles."""
     iwn = 1.0 / (2.0 * math.pi * case.freq_hz)
-    ids, buses, rows = [], [], []
-    if case.has("busfreq"):
-        tb = case["busfreq"]
-        for i in np.argsort(np.asarray(tb["id"]), kind="stable"):
-            r = tb.row(int(i))
-            if int(r["bus"]) not in bus_pos:
-                raise CaseError(f"case {case.name!r}: busfreq {int(r['id'])}: bus {int(r['bus'])} does not exist")
-            ids.append(int(r["id"]))
-            buses.append(bus_pos[int(r["bus"])])
-            rows.append((r["Tf"], r["Tw"]))
-    for fid, b in added:
-        ids.append(int(fid))
-        buses.append(int(b))
-        rows.append((TABLE_SCHEMA["Tf"][1], TABLE_SCHEMA["Tw"][1]))
-    bp = np.zeros((len(ids), NBP))
-    for n, (b, (tf, tw)) in enumerate(zip(buses, rows, strict=True)):
-        bp[n] = (tf, tw, iwn, float(np.angle(pf_v[b])))
-    return ids, buses, bp
+    bp = np.array([(tf, tw, iwn, float(np.angle(pf_v[b]))) for _, b, tf, tw in rows]).reshape(len(rows), NBP)
+    return [r[0] for r in rows], [r[1] for r in rows], bp
 
 
 def busfreq_state_mask(bpj: np.ndarray) -> np.ndarray:

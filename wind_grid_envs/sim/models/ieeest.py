@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .busfreq import busfreq_eval
+from .busfreq import busfreq_eval, default_busfreq
 from .governors import mech_torque
 from .layout import F_BUSFREQ, MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state, first_state
 from .machines import genrou_eval
@@ -223,22 +223,16 @@ def _stage_kinds(r: dict, where: str) -> tuple[float, float, float, float, float
     return f1, f2, float(r["T2"] > 0), float(r["T4"] > 0), float(r["T5"] > 0)
 
 
-def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_pos: dict):
-    """The [ieeest] rows in id order: (ids, integer maps (n, NIA), parameters (n, NIP), the BusFreq devices to
-    add). In the maps the bus is a bus position and a MODE-2 device's BusFreq its [busfreq] id (-1 for other
-    MODEs) until the system maps both. A MODE-2 device without ``busf`` reads the BusFreq on its sensed bus; if
-    the case has none there, one is added (ANDES does the same), listed as (id, bus position), ids after the
-    case's. ``sn_mva``: each machine id's rating (for MODE 3's base)."""
+def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_pos: dict, busfreqs: list):
+    """The [ieeest] rows in id order: (ids, integer maps (n, NIA), parameters (n, NIP), the BusFreq rows).
+    ``busfreqs``: the case's BusFreq rows (:func:`.busfreq.busfreq_rows`). In the maps the bus is a bus position
+    until the system maps it, and a MODE-2 device's BusFreq is its index in the returned rows (-1 for other MODEs):
+    ``busf``'s, or the one on its sensed bus; if there is none there, a row with the default filters is appended
+    (ANDES adds one too), its id after the others'. ``sn_mva``: each machine id's rating (for MODE 3's base)."""
+    busfreqs = list(busfreqs)
+    n_case = len(busfreqs)  # ``busf`` names one of the case's own
     if not case.has("ieeest"):
-        return [], np.zeros((0, NIA), np.int64), np.zeros((0, NIP)), []
-    bf_ids, bf_pos = [], []  # the case's BusFreqs, in id order (their ids and bus positions)
-    if case.has("busfreq"):
-        bft = case["busfreq"]
-        for i in np.argsort(np.asarray(bft["id"]), kind="stable"):
-            r = bft.row(int(i))
-            bf_ids.append(int(r["id"]))
-            bf_pos.append(bus_pos.get(int(r["bus"]), -1))
-    added = []
+        return [], np.zeros((0, NIA), np.int64), np.zeros((0, NIP)), busfreqs
     tb = case["ieeest"]
     order = np.argsort(np.asarray(tb["id"]), kind="stable")
     ids, ia, ip = [], np.zeros((len(tb), NIA), np.int64), np.zeros((len(tb), NIP))
@@ -257,20 +251,19 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
             raise CaseError(f"{where}: bus {bus} does not exist")
         ids.append(int(r["id"]))
         sensed = bus_pos[bus] if bus else machine_bus[k]
-        busf = -1
+        jf = -1
         if mode == MODE_FREQ:
             busf = int(r["busf"])
-            if busf and busf not in bf_ids:
-                raise CaseError(f"{where}: busf {busf} is not a [busfreq] id")
-            if not busf:
-                known = list(zip(bf_ids, bf_pos, strict=True)) + added  # (id, bus position)
-                there = [f for f, b in known if b == sensed]
-                if there:
-                    busf = there[0]
-                else:
-                    busf = max(bf_ids + [f for f, _ in added] + [0]) + 1
-                    added.append((busf, sensed))
-        ia[n] = (k, mode, sensed, busf)
+            if busf:
+                jf = next((q for q in range(n_case) if busfreqs[q][0] == busf), -1)
+                if jf < 0:
+                    raise CaseError(f"{where}: busf {busf} is not a [busfreq] id")
+            else:
+                jf = next((q for q, f in enumerate(busfreqs) if f[1] == sensed), -1)
+                if jf < 0:
+                    busfreqs.append(default_busfreq(max([f[0] for f in busfreqs] + [0]) + 1, sensed))
+                    jf = len(busfreqs) - 1
+        ia[n] = (k, mode, sensed, jf)
         for col, c in (("A1", IP_A1), ("A2", IP_A2), ("A3", IP_A3), ("A4", IP_A4), ("A5", IP_A5), ("A6", IP_A6),
                        ("T1", IP_T1), ("T2", IP_T2), ("T3", IP_T3), ("T4", IP_T4), ("T5", IP_T5), ("T6", IP_T6),
                        ("KS", IP_KS), ("LSMAX", IP_LSMAX), ("LSMIN", IP_LSMIN)):  # fmt: skip
@@ -282,7 +275,7 @@ def ieeest_arrays(case, machine_ids: list[int], machine_bus, sn_mva: dict, bus_p
         if k in seen:
             raise CaseError(f"{where}: machine {mid} has two IEEEST stabilisers")
         seen.add(k)
-    return ids, ia, ip, added
+    return ids, ia, ip, busfreqs
 
 
 def ieeest_steady_state(ipj: np.ndarray, u0: float) -> tuple[np.ndarray, np.ndarray]:

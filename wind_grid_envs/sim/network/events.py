@@ -134,6 +134,11 @@ class GenTrip:
 Event = BusFault | LineTrip | LineClose | GenTrip
 
 
+def event_start(ev) -> float:
+    """When event ``ev`` acts first, s: a fault's ``t_on_s``, a switching's ``t_s``."""
+    return float(ev.t_on_s if isinstance(ev, BusFault) else ev.t_s)
+
+
 def compile_events(events, bus_pos: dict[int, int], branch_ids: list[str], branch_on0: np.ndarray,
                    machine_ids: list[int] | None = None):  # fmt: skip
     """Turn events into switching instants and the topology in force after each.
