@@ -18,6 +18,7 @@ from gymnasium import spaces
 from . import adp_kernel as K
 from .adp_fused import adapt_fused, workspace_size
 from .atomic_write import write_atomic
+from .protocol import Protocol
 
 FORMAT = "wind_grid_envs.adp"
 FORMAT_VERSION = 2  # 2: networks without bias terms, per-trial schedule clock
@@ -44,6 +45,8 @@ class ADPAgent:
 
     algorithm = "adp"
     uses_reference = False
+    #: the paper's protocol (Sec. III-C): trial 1 from random weights, trial 2 carries them on and is reported
+    PROTOCOL = Protocol(trials=2, exploration="none", decision_dt_s=None)
     #: published defaults of the algorithm (the subclass's paper); ``None`` arguments take these
     PUBLISHED: dict = {}
 
