@@ -157,11 +157,11 @@ def run_once(spec: RunSpec, agent_kwargs: dict | None = None) -> dict:
     """One run of the protocol: trials until one lasts ``success_steps`` (success) or ``max_trials`` failed.
 
     Returns {"success", "trials" (the successful trial's number, or max_trials), "steps" (total), "last_len"}."""
-    from agents import HDP, GrHDP
+    from agents import HDP, GrHDP, ModelHDP
 
     act_noise, sens_noise = NOISE[spec.noise]
     env = SignForceCartPole(act_noise, sens_noise, spec.init, spec.normalise)
-    cls = {"grhdp": GrHDP, "hdp": HDP}[spec.agent]
+    cls = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP}[spec.agent]
     agent = cls(env, seed=spec.seed, **(agent_kwargs or {}))
     env.reset(seed=spec.seed)  # one stream of initial states and noise per run
     total = 0
@@ -217,7 +217,13 @@ def summarise(rows: list[dict]) -> dict:
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=100, help="runs per agent and noise condition (default 100)")
-    ap.add_argument("--agents", nargs="+", default=["grhdp", "hdp"], choices=["grhdp", "hdp"])
+    ap.add_argument(
+        "--agents",
+        nargs="+",
+        default=["grhdp", "hdp"],
+        choices=["grhdp", "hdp", "model-hdp"],
+        help="agents (default grhdp hdp; model-hdp: Model-HDP with its defaults, not a published agent)",
+    )
     ap.add_argument("--noise", nargs="+", default=["none", "actuator5", "sensor5"], choices=sorted(NOISE))
     ap.add_argument("--init", default="he2012", choices=["he2012", "gym"], help="initial-state distribution")
     ap.add_argument("--raw", action="store_true", help="feed the states in SI units (no sensor normalisation)")
@@ -243,7 +249,7 @@ def main(argv=None) -> dict:
             rows = run_many(specs, workers=args.workers)
             s = table[(agent, noise)] = summarise(rows)
             everything += rows
-            pub = PUBLISHED[agent].get(noise)
+            pub = PUBLISHED.get(agent, {}).get(noise)
             pub_s = f"{pub[0]:3d} % / {pub[1]}" if pub else "-"
             print(f"{agent:6s} {noise:11s} {s['success_pct']:7.0f}% {s['mean_trials']:9.1f} {s['median_trials']:7.1f}"
                   f"   {pub_s}", flush=True)  # fmt: skip

@@ -24,7 +24,17 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import AGENTS, DEFAULT_SCENARIOS, FAMILY_AGENTS, RLLIB_AGENTS, SCENARIOS, TRAINED_AGENTS, Job
+from .jobs import (
+    AGENTS,
+    DEFAULT_SCENARIOS,
+    FAMILY_AGENTS,
+    ONLINE_AGENTS,
+    PROTOCOLS,
+    RLLIB_AGENTS,
+    SCENARIOS,
+    TRAINED_AGENTS,
+    Job,
+)
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
@@ -55,9 +65,10 @@ def expand_train_modes(agents: list[str], modes: list[str]) -> list[str]:
     return out
 
 
-def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int | None, n_test: int | None):
+def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int | None, n_test: int | None,
+               protocol: str = "scenario"):  # fmt: skip
     """Every (agent, scenario, seed) job; a scenario-trained SB3 agent skips ``random-test`` (its training env
-    would be the held-out split)."""
+    would be the held-out split); the online agents run ``protocol`` (their training trials' source)."""
     jobs = []
     for scen in scenarios:
         for agent in agents:
@@ -65,7 +76,8 @@ def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int
                 continue
             trained = agent in TRAINED_AGENTS
             n = sb3_seeds if trained else seeds
-            jobs += [Job(agent, scen, s, sb3_timesteps if trained else None, n_test) for s in range(n)]
+            prot = protocol if agent in ONLINE_AGENTS else "scenario"
+            jobs += [Job(agent, scen, s, sb3_timesteps if trained else None, n_test, prot) for s in range(n)]
     return jobs
 
 
@@ -88,7 +100,11 @@ def compare_parser() -> argparse.ArgumentParser:
                     metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
                     "on it: agents ppo-scn, sac-scn, td3-scn) or both, comma-separated (default family)")  # fmt: skip
-    ap.add_argument("--seeds", type=int, default=5, help="seeds of pi/hdp/grhdp (default 5)")
+    ap.add_argument("--seeds", type=int, default=5, help="seeds of pi and the online agents (default 5)")
+    ap.add_argument("--protocol", choices=PROTOCOLS, default="scenario",
+                    help="the online agents' trials before the reported one: 'scenario' (each agent's own protocol, "
+                    "its PROTOCOL: K trials of the scenario's fault) or 'family' (K-1 trials drawn from the "
+                    "scenario's random training family, then the scenario; default scenario)")  # fmt: skip
     ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3/rllib-ppo (default 1)")
     ap.add_argument("--sb3-timesteps", type=int, default=None,
                     help="training budget of the SB3 and RLlib agents (default: their yaml's)")  # fmt: skip
@@ -122,7 +138,8 @@ def compare(argv: list[str] | None = None) -> int:
     from .runner import run_jobs
 
     agents = expand_train_modes(args.agents, args.train_on)
-    jobs = build_jobs(agents, args.scenarios, args.seeds, args.sb3_seeds, args.sb3_timesteps, args.n_test)
+    jobs = build_jobs(agents, args.scenarios, args.seeds, args.sb3_seeds, args.sb3_timesteps, args.n_test,
+                      args.protocol)  # fmt: skip
     t0 = time.perf_counter()
     stats = run_jobs(jobs, args.out, args.workers, args.ray_address)
     wall = time.perf_counter() - t0
@@ -273,7 +290,7 @@ def perf(argv: list[str] | None = None) -> int:
     ap.add_argument("--num-envs", type=int, default=256, help="sub-envs of the vector-env benchmark (default 256)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from . import lane_major_probe, perf_agents, perf_envs, perf_floor, perf_sim
+    from . import lane_major_probe, perf_agents, perf_envs, perf_floor, perf_learners, perf_sim
 
     num_envs = min(args.num_envs, 16) if args.quick else args.num_envs
     rows = []
@@ -283,6 +300,8 @@ def perf(argv: list[str] | None = None) -> int:
     rows += perf_envs.main(["--num-envs", str(num_envs), "--steps", "20" if args.quick else "300"])
     print("\n== agents (benchmarks/perf_agents.py) ==")
     rows += perf_agents.main(["--steps", "20" if args.quick else "200"])
+    print("\n== a seed study of an online learner (benchmarks/perf_learners.py) ==")
+    rows += perf_learners.main(["--seeds", "2", "--rounds", "1"] if args.quick else [])
     print("\n== the floors behind the targets (benchmarks/perf_floor.py) ==")
     rows += perf_floor.main([])
     print("\n== a lane-major batch layout, probed (benchmarks/lane_major_probe.py) ==")

@@ -39,6 +39,7 @@ STYLE = {
     "pi": {"color": "black", "linestyle": "--", "linewidth": 1.5, "zorder": 6, "label": "PI"},
     "hdp": {"color": "tab:orange", "linestyle": "-", "linewidth": 1.0, "zorder": 4, "label": "HDP"},
     "grhdp": {"color": "tab:red", "linestyle": "-", "linewidth": 1.3, "zorder": 5, "label": "GrHDP"},
+    "model-hdp": {"color": "tab:olive", "linestyle": "-", "linewidth": 1.8, "zorder": 5, "label": "Model-HDP"},
     "pod": {"color": "tab:brown", "linestyle": "--", "linewidth": 1.0, "zorder": 4, "label": "POD"},
     "lqr": {"color": "0.45", "linestyle": (0, (1, 1)), "linewidth": 1.2, "zorder": 4, "label": "LQR (oracle)"},
     "ppo": {"color": "tab:blue", "linestyle": "-.", "linewidth": 0.9, "zorder": 3, "label": "PPO"},

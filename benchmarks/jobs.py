@@ -16,11 +16,14 @@ Scenarios (``wind-grid-bench compare --scenarios``):
   family SB3 agents trained on ``WindGrid/IEEE39WindRandom-v0``.
 
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
-trial 2 carries the weights on, trial 2 is reported), the engineer's baselines ``pod`` (a power-oscillation damper
-tuned by the residue method on the linearisation, :class:`agents.POD`; the random family uses Scenario I's
-settings, its network) and ``lqr`` (the discrete LQR on the linearised plant with the reward's weights, an ORACLE:
-it reads the full state, :class:`agents.LQR`), and the SB3 agents, trained two ways and then evaluated as
-fixed, deterministic policies:
+trial 2 carries the weights on, trial 2 is reported), ``model-hdp`` (HDP with a model network and least-squares
+networks, :class:`agents.ModelHDP`: 40 exploring trials, the 41st reported; its seeds run batched, see
+:func:`run_batch`), each online agent under its class's ``PROTOCOL`` (:mod:`agents.protocol`; ``--protocol
+family`` draws the trials before the reported one from the random training family), the engineer's baselines
+``pod`` (a power-oscillation damper tuned by the residue method on the linearisation, :class:`agents.POD`; the
+random family uses Scenario I's settings, its network) and ``lqr`` (the discrete LQR on the linearised plant with
+the reward's weights, an ORACLE: it reads the full state, :class:`agents.LQR`), and the SB3 agents, trained two
+ways and then evaluated as fixed, deterministic policies:
 
 * ``ppo``, ``sac``, ``td3`` (``--train-on family``): trained on the train split of the matching random env
   (``TwoAreaRandom`` or ``ZhangdongRandom``), evaluated on the paper scenarios and on the held-out test split;
@@ -69,7 +72,11 @@ SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
 RLLIB_AGENTS = ("rllib-ppo",)
 #: every agent trained before its evaluation (a ``models/<train_key>/`` folder)
 TRAINED_AGENTS = SB3_AGENTS + RLLIB_AGENTS
-AGENTS = ("pi", "hdp", "grhdp", "pod", "lqr") + SB3_AGENTS + RLLIB_AGENTS
+#: the online learners: trial after trial on a fresh agent, their protocol their class's ``PROTOCOL``
+ONLINE_AGENTS = ("hdp", "grhdp", "model-hdp")
+AGENTS = ("pi", "hdp", "grhdp", "model-hdp", "pod", "lqr") + SB3_AGENTS + RLLIB_AGENTS
+#: where an online learner's trials before the reported one come from (``--protocol``; agents.protocol)
+PROTOCOLS = ("scenario", "family")
 #: agents that read the full state (``gym.make(..., oracle_state=True)``): bounds, not deployable controllers
 ORACLE_AGENTS = ("lqr",)
 RESULT_VERSION = 1
@@ -101,6 +108,7 @@ class Job:
     seed: int
     sb3_timesteps: int | None = None  # None: the yaml budget
     n_test: int | None = None  # random-test: first n test scenarios (None: all)
+    protocol: str = "scenario"  # an online learner's training trials: the scenario's own, or the random family
 
     def __post_init__(self):
         if self.agent not in AGENTS:
@@ -109,12 +117,18 @@ class Job:
             raise ValueError(f"scenario must be one of {tuple(SCENARIOS)}, got {self.scenario!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {self.seed!r}")
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol must be one of {PROTOCOLS}, got {self.protocol!r}")
+        if self.protocol != "scenario" and self.agent not in ONLINE_AGENTS:
+            raise ValueError(f"--protocol {self.protocol} applies to the online agents {ONLINE_AGENTS}, "
+                             f"not {self.agent}")  # fmt: skip
         if self.agent in SCENARIO_AGENTS and self.scenario == "random-test":
             raise ValueError(f"{self.agent} trains on its evaluation scenario; random-test is the held-out split")
 
     @property
     def key(self) -> str:
-        return f"{self.agent}__{self.scenario}__s{self.seed}"
+        tail = "" if self.protocol == "scenario" else f"__{self.protocol}"
+        return f"{self.agent}__{self.scenario}__s{self.seed}{tail}"
 
     @property
     def train_key(self) -> str:
@@ -135,8 +149,21 @@ def episodes(scenario: str, seed: int, env, n_test: int | None = None) -> list[d
     return [{"seed": seed, "options": {"scenario_index": k}} for k in range(n)]
 
 
+def online_class(agent: str):
+    """The class of an online agent (:data:`ONLINE_AGENTS`); its ``PROTOCOL`` is the protocol it is compared
+    under."""
+    from agents import HDP, GrHDP, ModelHDP
+
+    return {"hdp": HDP, "grhdp": GrHDP, "model-hdp": ModelHDP}[agent]
+
+
+def protocol_of(job: Job):
+    """The :class:`agents.protocol.Protocol` a job's online agent runs (its class's, with the job's training)."""
+    return online_class(job.agent).PROTOCOL.with_training(job.protocol)
+
+
 def _controller(job: Job, env, model_dir: Path | None):
-    from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, PIBaseline
+    from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, ModelHDP, PIBaseline
     from agents.independent import LAYOUT as INDEPENDENT_LAYOUT
     from agents.independent import IndependentADP
 
@@ -146,11 +173,12 @@ def _controller(job: Job, env, model_dir: Path | None):
         return POD(env)
     if job.agent == "lqr":
         return LQR(env)
-    if job.agent in ("hdp", "grhdp"):
-        algo = GrHDP if job.agent == "grhdp" else HDP
+    if job.agent in ONLINE_AGENTS:
+        algo = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP}[job.agent]
+        kw = {} if algo is ModelHDP else POWER_SYSTEM
         if env.unwrapped.kind in INDEPENDENT_LAYOUT:  # several farms: one learner each (agents/independent.py)
-            return IndependentADP(env, algo, seed=job.seed, **POWER_SYSTEM)
-        return algo(env, seed=job.seed, **POWER_SYSTEM)
+            return IndependentADP(env, algo, seed=job.seed, **kw)
+        return algo(env, seed=job.seed, **kw)
     if job.agent in RLLIB_AGENTS:
         from agents.train_rllib import RLlibPolicy
 
@@ -176,7 +204,8 @@ def once(make):
 
 
 def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = None, trials: int = 1,
-             record_weights: bool = False, oracle: bool = False) -> tuple[str, str, list, list]:  # fmt: skip
+             record_weights: bool = False, oracle: bool = False,
+             training: str = "scenario") -> tuple[str, str, list, list]:  # fmt: skip
     """Run a controller on ``scenario``'s evaluation episodes; returns (env id, kind, per-episode metrics, records).
 
     :param new_controller: ``env -> controller`` (see :func:`benchmarks.episodes.run_episode`), called once per
@@ -184,6 +213,9 @@ def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = 
     :param trials: trials per episode with the same controller; the last is reported (the online protocol: trial 1
         from random weights, trial 2 carries them on), an earlier trial's weights kept as ``weights_trial1``.
     :param oracle: make the env with ``oracle_state=True`` and wrap it in :class:`agents.InfoFeed` (for the LQR).
+    :param training: ``"family"``: trials 1 .. trials-1 are episodes of the scenario's random training family
+        (:func:`train_env_for`, split ``train``, reset with seeds ``1000 * seed + k``), the last the scenario's
+        (the ``family`` protocol, :mod:`agents.protocol`); ``"scenario"``: every trial is the scenario's.
     """
     env_id, kw = SCENARIOS[scenario]
     env = gym.make(env_id, **kw, **({"oracle_state": True} if oracle else {}))
@@ -192,10 +224,19 @@ def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = 
 
         env = InfoFeed(env)
     kind = _kind(env)
+    fam = None
+    if training == "family" and trials > 1:
+        fam_id = train_env_for(scenario)
+        fam = gym.make(fam_id, **({"split": "train"} if "Random" in fam_id else {}))
     per, records = [], []
     for reset_kw in episodes(scenario, seed, env, n_test):
         ctl = new_controller(env)
-        recs = [run_episode(env, ctl, reset_kw, record_weights=record_weights) for _ in range(trials)]
+        if fam is None:
+            recs = [run_episode(env, ctl, reset_kw, record_weights=record_weights) for _ in range(trials)]
+        else:
+            recs = [run_episode(fam, ctl, {"seed": 1000 * seed + k}, record_weights=record_weights)
+                    for k in range(trials - 1)]  # fmt: skip
+            recs.append(run_episode(env, ctl, reset_kw, record_weights=record_weights))
         rec = recs[-1]
         rec["steps_before"] = sum(len(r["t"]) - 1 for r in recs[:-1])  # env steps of the earlier trials
         if trials > 1 and record_weights:
@@ -208,18 +249,31 @@ def evaluate(scenario: str, new_controller, seed: int = 0, n_test: int | None = 
 def run_job(job: Job, out: Path, trace: bool = True) -> dict:
     """Evaluate one job; write ``results/<key>.json`` (and ``traces/<key>.npz``) atomically; return the result."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    online = job.agent in ("hdp", "grhdp")  # an online learner starts afresh on every episode
+    online = job.agent in ONLINE_AGENTS  # an online learner starts afresh on every episode
+    protocol = protocol_of(job) if online else None
 
     def new(env):
         return _controller(job, env, out / "models")
 
     env_id, kind, per, records = evaluate(job.scenario, new if online else once(new), job.seed, job.n_test,
-                                          trials=2 if online else 1, record_weights=online,
-                                          oracle=job.agent in ORACLE_AGENTS)  # fmt: skip
+                                          trials=protocol.trials if online else 1,
+                                          record_weights=job.agent in ("hdp", "grhdp"),
+                                          oracle=job.agent in ORACLE_AGENTS,
+                                          training=protocol.training if online else "scenario")  # fmt: skip
+    return write_result(job, out, env_id, kind, per, records, protocol, trace)
+
+
+def write_result(job: Job, out: Path, env_id: str, kind: str, per: list, records: list, protocol=None,
+                 trace: bool = True, extra: dict | None = None) -> dict:  # fmt: skip
+    """Write one job's ``results/<key>.json`` (and ``traces/<key>.npz``) atomically from its episodes' metrics
+    ``per`` and ``records``; return the result."""
     metrics = average(per)
     result = {"version": RESULT_VERSION, "job": asdict(job), "key": job.key, "kind": kind, "env_id": env_id,
               "n_episodes": len(per), "metrics": metrics, "scenarios": [r["scenario"] for r in records],
               "steps_before": float(np.mean([r["steps_before"] for r in records]))}  # fmt: skip
+    if protocol is not None:
+        result["protocol"] = protocol.as_dict()
+    result.update(extra or {})
     if trace and job.scenario != "random-test":
         rec = records[0]
         arrays = {"t": rec["t"], "reward": rec["reward"], **{f"sig_{k}": v for k, v in rec["signals"].items()}}
@@ -233,6 +287,65 @@ def run_job(job: Job, out: Path, trace: bool = True) -> dict:
     (out / "results").mkdir(parents=True, exist_ok=True)
     write_atomic(out / "results" / f"{job.key}.json", json.dumps(result, indent=1, default=_json).encode())
     return result
+
+
+def batchable(job: Job) -> bool:
+    """Whether a job runs in a batch with the other seeds of its agent and scenario (:func:`run_batch`): a
+    Model-HDP learner (:class:`agents.model_hdp.ModelHDPBatch`) on a fixed single-controller scenario under the
+    scenario protocol."""
+    return job.agent == "model-hdp" and job.protocol == "scenario" and job.scenario not in ("random-test", "ieee39")
+
+
+def run_batch(jobs: list[Job], out: Path, trace: bool = True) -> list[dict]:
+    """Run the jobs of one agent and scenario, every seed's learner in one batch: the training trials on the
+    native vector env (N systems in one engine call) with N learners adapting in one compiled call
+    (:class:`agents.model_hdp.ModelHDPBatch`), then each seed's reported trial alone on the single env, recorded
+    as :func:`run_job` records it. Seed i's learner and env are bit-identical to the seed run alone (its
+    sub-env equals a single env reset with its seed; its learner's row does not depend on the others), so each
+    result equals :func:`run_job`'s; tests/test_model_hdp.py checks it."""
+    from agents.model_hdp import ModelHDPBatch
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if not jobs or len({(j.agent, j.scenario, j.protocol, j.n_test) for j in jobs}) != 1:
+        raise ValueError("run_batch needs jobs of one agent, scenario and protocol")
+    if not all(batchable(j) for j in jobs):
+        raise ValueError(f"not batchable: {[j.key for j in jobs if not batchable(j)]}")
+    seeds = [j.seed for j in jobs]
+    protocol = protocol_of(jobs[0])
+    env_id, kw = SCENARIOS[jobs[0].scenario]
+    venv = gym.make_vec(env_id, num_envs=len(seeds), vectorization_mode="vector_entry_point", **kw)
+    batch = ModelHDPBatch(venv.single_observation_space, venv.single_action_space, seeds)
+    steps_before = np.zeros(len(seeds))
+    for _ in range(protocol.trials - 1):
+        steps_before += train_trial(venv, batch, seeds)
+    venv.close()
+    env = gym.make(env_id, **kw)
+    results = []
+    for i, job in enumerate(jobs):
+        rec = run_episode(env, batch.learner(i), {"seed": job.seed})
+        rec["steps_before"] = float(steps_before[i])
+        results.append(write_result(job, out, env_id, _kind(env), [post_fault_metrics(_kind(env), rec)], [rec],
+                                    protocol, trace, {"batched_with": seeds}))  # fmt: skip
+    return results
+
+
+def train_trial(venv, batch, seeds) -> np.ndarray:
+    """One trial of every learner of ``batch`` on the vector env (sub-env i reset with ``seeds[i]``), each learning
+    until its own episode ends, as :func:`benchmarks.episodes.run_episode` runs one; returns each one's steps."""
+    n = len(seeds)
+    obs, _ = venv.reset(seed=list(seeds))
+    batch.reset_trial()
+    active = np.ones(n, bool)
+    steps = np.zeros(n)
+    action = batch.step(obs, 0.0, False, active=active)
+    while True:
+        obs, reward, term, trunc, _ = venv.step(action)
+        steps += active
+        done = (term | trunc) & active
+        action = batch.step(obs, reward, term, active=active)  # the ended ones learn their final transition
+        active &= ~done
+        if not active.any():
+            return steps
 
 
 def _json(o):
@@ -282,14 +395,22 @@ def train_sb3_job(job: Job, out: Path, ray_address: str | None = None) -> dict:
 __all__ = [
     "AGENTS",
     "Job",
+    "ONLINE_AGENTS",
     "ORACLE_AGENTS",
+    "PROTOCOLS",
     "RLLIB_AGENTS",
     "SCENARIOS",
     "DEFAULT_SCENARIOS",
     "TRAINED_AGENTS",
     "average",
+    "batchable",
+    "run_batch",
+    "train_trial",
+    "write_result",
     "episodes",
     "evaluate",
+    "online_class",
+    "protocol_of",
     "run_job",
     "sb3_algo",
     "train_sb3_job",

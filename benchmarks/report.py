@@ -317,7 +317,7 @@ def _claims_section(costs: dict) -> list[str]:
     return lines
 
 
-STYLE_NAMES = {"grhdp": "GrHDP", "hdp": "HDP", "pi": "PI"}
+STYLE_NAMES = {"grhdp": "GrHDP", "hdp": "HDP", "model-hdp": "Model-HDP", "pi": "PI"}
 
 
 def normalised_score(costs: dict, agent: str) -> float:
@@ -331,7 +331,9 @@ def normalised_score(costs: dict, agent: str) -> float:
 
 #: how each agent learns, for the compute table
 LEARNS_FROM = {"pi": "nothing (fixed PI loops)", "hdp": "online: trial 1, then adapts through trial 2",
-               "grhdp": "online: trial 1, then adapts through trial 2", "pod": "the linearised model (residue tuning)",
+               "grhdp": "online: trial 1, then adapts through trial 2",
+               "model-hdp": "online: 40 exploring trials, then adapts through trial 41",
+               "pod": "the linearised model (residue tuning)",
                "lqr": "the linearised model (oracle: full state)"}  # fmt: skip
 
 

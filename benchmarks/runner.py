@@ -24,7 +24,7 @@ from pathlib import Path
 
 from wind_grid_envs.optional import require
 
-from .jobs import RESULT_VERSION, RLLIB_AGENTS, TRAINED_AGENTS, Job, run_job, train_sb3_job
+from .jobs import RESULT_VERSION, RLLIB_AGENTS, TRAINED_AGENTS, Job, batchable, run_batch, run_job, train_sb3_job
 
 
 class FolderLockedError(RuntimeError):
@@ -104,9 +104,29 @@ def _train(job: Job, out: str) -> str:
     return job.train_key
 
 
-def _evaluate(job: Job, out: str) -> str:
+def _evaluate(job, out: str) -> str:
+    """Run one job, or one batch of jobs (a tuple: :func:`benchmarks.jobs.run_batch`)."""
+    if isinstance(job, tuple):
+        run_batch(list(job), Path(out))
+        return ",".join(j.key for j in job)
     run_job(job, Path(out))
     return job.key
+
+
+def group_batches(jobs: list[Job]) -> list:
+    """The jobs as work items: the batchable ones (:func:`benchmarks.jobs.batchable`) of one agent, scenario and
+    protocol grouped into one tuple (one batched run over their seeds), the others alone."""
+    items, groups = [], {}
+    for j in jobs:
+        if batchable(j):
+            key = (j.agent, j.scenario, j.protocol, j.n_test)
+            if key not in groups:
+                groups[key] = []
+                items.append(key)
+            groups[key].append(j)
+        else:
+            items.append(j)
+    return [tuple(groups[it]) if isinstance(it, tuple) and it in groups else it for it in items]
 
 
 def _run_pool(fn, items, out: Path, workers: int, desc: str, retries: int = 2, is_done=None) -> None:
@@ -226,13 +246,17 @@ def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address
         if ray_address:
             _run_ray(_train, [j for j in train_items if j.agent not in RLLIB_AGENTS], out, ray_address, "train")
             _train_in_driver([j for j in train_items if j.agent in RLLIB_AGENTS], out, ray_address, "train rllib")
-            _run_ray(_evaluate, todo, out, ray_address, "compare")
+            _run_ray(_evaluate, group_batches(todo), out, ray_address, "compare")
         else:
             _run_pool(_train, train_items, out, workers, "train")
-            _run_pool(_evaluate, todo, out, workers, "compare", is_done=lambda j: done_result(out, j) is not None)
+            _run_pool(_evaluate, group_batches(todo), out, workers, "compare", is_done=lambda it: _done(out, it))
         return {"ran": len(todo), "skipped": len(jobs) - len(todo), "trained": len(train_items)}
     finally:
         lock.release()
 
 
-__all__ = ["FolderLockedError", "done_result", "run_jobs"]
+def _done(out: Path, item) -> bool:
+    return all(done_result(out, j) is not None for j in (item if isinstance(item, tuple) else (item,)))
+
+
+__all__ = ["FolderLockedError", "done_result", "group_batches", "run_jobs"]
