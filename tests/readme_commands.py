@@ -32,6 +32,8 @@ QUICK = {
     "python benchmarks/scenario2_study.py": "--dispatch-mw 296",
     "python benchmarks/adp_cartpole.py": "--runs 2 --max-trials 3 --steps 50 --noise none --workers 1",
     "python benchmarks/adp_power_ablation.py": "--seeds 1 --rows power-system --workers 1",
+    "python benchmarks/model_hdp_ablation.py": "--seeds 1 --rows default --out model_hdp_smoke.md",
+    "python benchmarks/perf_learners.py": "--seeds 2 --rounds 1 --no-serial",
 }
 #: README commands that need an extra outside ``dev``: a part of the command -> the module that extra brings
 #: (tests/test_readme.py runs them in a test of their own, skipped only when the module is not installed)

@@ -312,8 +312,8 @@ def test_compare_help_documents_every_option_with_its_choices_and_default(capsys
     assert "--scenarios LIST" in capsys.readouterr().out
     helps = {a.dest: a.help for a in compare_parser()._actions}
     assert all(helps.values()), helps
-    assert ("pi,hdp,grhdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn,rllib-ppo (default: all but rllib-ppo, which "
-            "needs the rllib extra)") in helps["agents"]  # fmt: skip
+    assert ("pi,hdp,grhdp,model-hdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn,rllib-ppo (default: all but rllib-ppo, "
+            "which needs the rllib extra)") in helps["agents"]  # fmt: skip
     assert "rllib-ppo" not in compare_parser().parse_args([]).agents  # the default runs without the rllib extra
     assert "two-area-1,two-area-2,zhangdong,random-test,two-area-wecc,ieee39 (default: two-area-1,two-area-2," \
            "zhangdong,random-test;" in helps["scenarios"]  # fmt: skip
