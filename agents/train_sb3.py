@@ -35,6 +35,8 @@ yaml = require("yaml", "agents.train_sb3")
 HERE = Path(__file__).resolve().parent
 #: the fixed scenario a random env's policy is evaluated on (a fixed env is evaluated on itself)
 EVAL_SCENARIO = {
+    "WindGrid/TwoAreaRandom-v1": "WindGrid/TwoArea-v1",
+    "WindGrid/ZhangdongRandom-v1": "WindGrid/Zhangdong-v1",
     "WindGrid/TwoAreaRandom-v0": "WindGrid/TwoArea-v0",
     "WindGrid/ZhangdongRandom-v0": "WindGrid/Zhangdong-v0",
 }

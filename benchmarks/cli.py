@@ -38,9 +38,9 @@ from .jobs import (
 
 #: what ``--quick`` does, and how long it takes (the README says the same)
 QUICK_HELP = (
-    "a smoke run: agents pi, hdp, grhdp, model-hdp, pod, lqr and ppo only (ppo in each --train-on mode; rllib-ppo "
-    "too when named), one seed, an SB3 budget of 1,024 steps (PPO trains one rollout), the first two test scenarios; "
-    "about 35 s per scenario on 2 cores"
+    "a smoke run: agents pi, hdp, grhdp, model-hdp, ls-hdp, pod, lqr and ppo only (ppo in each --train-on mode; "
+    "rllib-ppo too when named), one seed, an SB3 budget of 1,024 steps (PPO trains one rollout), the first two test "
+    "scenarios; about 35 s per scenario on 2 cores"
 )
 
 
@@ -128,7 +128,7 @@ def compare(argv: list[str] | None = None) -> int:
             ap.error(f"--{name.replace('_', '-')} must be positive, got {v}")
     if args.quick:
         # (rllib-ppo only if named)
-        keep = ("pi", "hdp", "grhdp", "model-hdp", "pod", "lqr", "ppo", "ppo-scn") + RLLIB_AGENTS
+        keep = ("pi", "hdp", "grhdp", "model-hdp", "ls-hdp", "pod", "lqr", "ppo", "ppo-scn") + RLLIB_AGENTS
         args.agents = [a for a in args.agents if a in keep]
         args.seeds, args.sb3_seeds = 1, 1
         args.sb3_timesteps = min(args.sb3_timesteps or 1024, 1024)

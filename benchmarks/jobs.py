@@ -2,10 +2,10 @@
 
 Scenarios (``wind-grid-bench compare --scenarios``):
 
-* ``two-area-1``: ``WindGrid/TwoArea-v0`` (paper Scenario I);
-* ``two-area-2``: ``WindGrid/TwoAreaWeak-v0`` (Scenario II);
-* ``zhangdong``: ``WindGrid/Zhangdong-v0``;
-* ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v0`` (metrics are
+* ``two-area-1``: ``WindGrid/TwoArea-v1`` (paper Scenario I);
+* ``two-area-2``: ``WindGrid/TwoAreaWeak-v1`` (Scenario II);
+* ``zhangdong``: ``WindGrid/Zhangdong-v1``;
+* ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v1`` (metrics are
   averaged over them; ``stable`` means all of them stayed stable);
 * ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant, issue 15), not in
   the default set (``--scenarios two-area-wecc``): the family-trained SB3 agents meet it untrained (they train on
@@ -18,8 +18,10 @@ Scenarios (``wind-grid-bench compare --scenarios``):
 Agents: ``pi`` (PI loops alone), ``hdp`` and ``grhdp`` (online, paper Sec. III-C: trial 1 from random weights,
 trial 2 carries the weights on, trial 2 is reported), ``model-hdp`` (HDP with a model network and least-squares
 networks, :class:`agents.ModelHDP`: 40 exploring trials, the 41st reported; its seeds run batched, see
-:func:`run_batch`), each online agent under its class's ``PROTOCOL`` (:mod:`agents.protocol`; ``--protocol
-family`` draws the trials before the reported one from the random training family), the engineer's baselines
+:func:`run_batch`), ``ls-hdp`` and ``ls-grhdp`` (model-free, a least-squares quadratic critic,
+:mod:`agents.ls_hdp`; the same protocol), each online agent under its class's ``PROTOCOL``
+(:mod:`agents.protocol`; ``--protocol family`` draws the trials before the reported one from the random
+training family), the engineer's baselines
 ``pod`` (a power-oscillation damper tuned by the residue method on the linearisation, :class:`agents.POD`; the
 random family uses Scenario I's settings, its network) and ``lqr`` (the discrete LQR on the linearised plant with
 the reward's weights, an ORACLE: it reads the full state, :class:`agents.LQR`), and the SB3 agents, trained two
@@ -56,10 +58,10 @@ from wind_grid_envs.optional import require
 from .episodes import PolicyController, post_fault_metrics, run_episode
 
 SCENARIOS = {
-    "two-area-1": ("WindGrid/TwoArea-v0", {}),
-    "two-area-2": ("WindGrid/TwoAreaWeak-v0", {}),
-    "zhangdong": ("WindGrid/Zhangdong-v0", {}),
-    "random-test": ("WindGrid/TwoAreaRandom-v0", {"split": "test"}),
+    "two-area-1": ("WindGrid/TwoArea-v1", {}),
+    "two-area-2": ("WindGrid/TwoAreaWeak-v1", {}),
+    "zhangdong": ("WindGrid/Zhangdong-v1", {}),
+    "random-test": ("WindGrid/TwoAreaRandom-v1", {"split": "test"}),
     "two-area-wecc": ("WindGrid/TwoAreaWECC-v0", {}),
     "ieee39": ("WindGrid/IEEE39Wind-v0", {}),
 }
@@ -73,8 +75,8 @@ RLLIB_AGENTS = ("rllib-ppo",)
 #: every agent trained before its evaluation (a ``models/<train_key>/`` folder)
 TRAINED_AGENTS = SB3_AGENTS + RLLIB_AGENTS
 #: the online learners: trial after trial on a fresh agent, their protocol their class's ``PROTOCOL``
-ONLINE_AGENTS = ("hdp", "grhdp", "model-hdp")
-AGENTS = ("pi", "hdp", "grhdp", "model-hdp", "pod", "lqr") + SB3_AGENTS + RLLIB_AGENTS
+ONLINE_AGENTS = ("hdp", "grhdp", "model-hdp", "ls-hdp", "ls-grhdp")
+AGENTS = ("pi", "hdp", "grhdp", "model-hdp", "ls-hdp", "ls-grhdp", "pod", "lqr") + SB3_AGENTS + RLLIB_AGENTS
 #: where an online learner's trials before the reported one come from (``--protocol``; agents.protocol)
 PROTOCOLS = ("scenario", "family")
 #: agents that read the full state (``gym.make(..., oracle_state=True)``): bounds, not deployable controllers
@@ -96,7 +98,7 @@ def train_env_for(scenario: str, agent: str = "ppo") -> str:
         return SCENARIOS[scenario][0]
     if scenario == "ieee39":
         return "WindGrid/IEEE39WindRandom-v0"
-    return "WindGrid/ZhangdongRandom-v0" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v0"
+    return "WindGrid/ZhangdongRandom-v1" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v1"
 
 
 @dataclass(frozen=True)
@@ -152,9 +154,9 @@ def episodes(scenario: str, seed: int, env, n_test: int | None = None) -> list[d
 def online_class(agent: str):
     """The class of an online agent (:data:`ONLINE_AGENTS`); its ``PROTOCOL`` is the protocol it is compared
     under."""
-    from agents import HDP, GrHDP, ModelHDP
+    from agents import HDP, LSHDP, GrHDP, LSGrHDP, ModelHDP
 
-    return {"hdp": HDP, "grhdp": GrHDP, "model-hdp": ModelHDP}[agent]
+    return {"hdp": HDP, "grhdp": GrHDP, "model-hdp": ModelHDP, "ls-hdp": LSHDP, "ls-grhdp": LSGrHDP}[agent]
 
 
 def protocol_of(job: Job):
@@ -163,7 +165,7 @@ def protocol_of(job: Job):
 
 
 def _controller(job: Job, env, model_dir: Path | None):
-    from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, ModelHDP, PIBaseline
+    from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, PIBaseline
     from agents.independent import LAYOUT as INDEPENDENT_LAYOUT
     from agents.independent import IndependentADP
 
@@ -174,8 +176,8 @@ def _controller(job: Job, env, model_dir: Path | None):
     if job.agent == "lqr":
         return LQR(env)
     if job.agent in ONLINE_AGENTS:
-        algo = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP}[job.agent]
-        kw = {} if algo is ModelHDP else POWER_SYSTEM
+        algo = online_class(job.agent)
+        kw = POWER_SYSTEM if algo in (GrHDP, HDP) else {}
         if env.unwrapped.kind in INDEPENDENT_LAYOUT:  # several farms: one learner each (agents/independent.py)
             return IndependentADP(env, algo, seed=job.seed, **kw)
         return algo(env, seed=job.seed, **kw)

@@ -317,7 +317,8 @@ def _claims_section(costs: dict) -> list[str]:
     return lines
 
 
-STYLE_NAMES = {"grhdp": "GrHDP", "hdp": "HDP", "model-hdp": "Model-HDP", "pi": "PI"}
+STYLE_NAMES = {"grhdp": "GrHDP", "hdp": "HDP", "model-hdp": "Model-HDP", "ls-hdp": "LS-HDP", "ls-grhdp": "LS-GrHDP",
+               "pi": "PI"}  # fmt: skip
 
 
 def normalised_score(costs: dict, agent: str) -> float:
@@ -333,6 +334,8 @@ def normalised_score(costs: dict, agent: str) -> float:
 LEARNS_FROM = {"pi": "nothing (fixed PI loops)", "hdp": "online: trial 1, then adapts through trial 2",
                "grhdp": "online: trial 1, then adapts through trial 2",
                "model-hdp": "online: 40 exploring trials, then adapts through trial 41",
+               "ls-hdp": "online: 40 exploring trials, then adapts through trial 41",
+               "ls-grhdp": "online: 40 exploring trials, then adapts through trial 41",
                "pod": "the linearised model (residue tuning)",
                "lqr": "the linearised model (oracle: full state)"}  # fmt: skip
 

@@ -42,7 +42,8 @@ NEEDS = {"agents.train_rllib": "ray.rllib", "rllib-ppo": "ray.rllib"}
 PLACEHOLDERS = {"COMMAND": "compare", "MODEL": "grhdp.ckpt"}
 #: the README's full comparison (Results) runs, in its smoke form, once per test session for two tests
 RESULTS_COMMAND = (
-    "OMP_NUM_THREADS=1 wind-grid-bench compare --agents pi,hdp,grhdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn "
+    "OMP_NUM_THREADS=1 wind-grid-bench compare --agents pi,hdp,grhdp,model-hdp,ls-hdp,ls-grhdp,pod,lqr,ppo,sac,td3,"
+    "ppo-scn,sac-scn,td3-scn "
     "--seeds 10 "
     "--sb3-seeds 3 --sb3-timesteps 20000 --workers 2 --out bench_full"
 )

@@ -63,7 +63,7 @@ def test_quick_compare_trains_sb3_in_both_modes_with_a_learning_curve_each(quick
     out, proc = quick_comparison
     assert proc.returncode == 0, proc.stderr[-3000:]
     trained = {d.name.split("__")[1] for d in (out / "models").iterdir() if (d / "model.zip").exists()}
-    assert trained == {"TwoAreaRandom-v0", "ZhangdongRandom-v0", "TwoArea-v0", "TwoAreaWeak-v0", "Zhangdong-v0"}
+    assert trained == {"TwoAreaRandom-v1", "ZhangdongRandom-v1", "TwoArea-v1", "TwoAreaWeak-v1", "Zhangdong-v1"}
     for d in (out / "models").iterdir():
         with open(d / "learning_curve.csv") as f:
             rows = list(csv.DictReader(f))
@@ -89,8 +89,8 @@ def test_train_on_expands_the_sb3_agents_and_a_scenario_agent_skips_the_held_out
         + [f"ppo__random-test__s{k}" for k in range(3)]
     )  # fmt: skip
     scn = Job("ppo-scn", "two-area-1", 0)
-    assert scn.train_key.startswith("ppo__TwoArea-v0__s0") and Job("ppo", "two-area-1", 0).train_key.startswith(
-        "ppo__TwoAreaRandom-v0__s0"
+    assert scn.train_key.startswith("ppo__TwoArea-v1__s0") and Job("ppo", "two-area-1", 0).train_key.startswith(
+        "ppo__TwoAreaRandom-v1__s0"
     )
     with pytest.raises(ValueError, match="held-out"):
         Job("sac-scn", "random-test", 0)
@@ -312,8 +312,8 @@ def test_compare_help_documents_every_option_with_its_choices_and_default(capsys
     assert "--scenarios LIST" in capsys.readouterr().out
     helps = {a.dest: a.help for a in compare_parser()._actions}
     assert all(helps.values()), helps
-    assert ("pi,hdp,grhdp,model-hdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn,rllib-ppo (default: all but rllib-ppo, "
-            "which needs the rllib extra)") in helps["agents"]  # fmt: skip
+    assert ("pi,hdp,grhdp,model-hdp,ls-hdp,ls-grhdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn,rllib-ppo (default: "
+            "all but rllib-ppo, which needs the rllib extra)") in helps["agents"]  # fmt: skip
     assert "rllib-ppo" not in compare_parser().parse_args([]).agents  # the default runs without the rllib extra
     assert "two-area-1,two-area-2,zhangdong,random-test,two-area-wecc,ieee39 (default: two-area-1,two-area-2," \
            "zhangdong,random-test;" in helps["scenarios"]  # fmt: skip

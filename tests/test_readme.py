@@ -91,7 +91,7 @@ def test_every_shell_command_of_the_readme_runs(tmp_path, quick_comparison):
     assert not failed, "\n\n".join(failed)
     # what the commands promise to write
     for path in ("out/s1.csv", "out/steps.csv", "out/plots/two_area_wind_s1_pi.png", "bench_out/report.md",
-                 "runs/ppo_TwoAreaRandom-v0/model.zip"):  # fmt: skip
+                 "runs/ppo_TwoAreaRandom-v1/model.zip"):  # fmt: skip
         assert (tmp_path / path).is_file(), path
     out, proc = quick_comparison
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -108,5 +108,5 @@ def test_the_readme_commands_that_need_the_rllib_extra_run_where_it_is_installed
     for cmd in commands:  # one after the other: each starts its own local Ray instance
         proc = _run(cmd, tmp_path)
         assert proc.returncode == 0, f"$ {cmd}\n{proc.stdout[-1500:]}\n{proc.stderr[-3000:]}"
-    assert (tmp_path / "runs/rllib_ppo_TwoAreaRandom-v0/evaluation.json").is_file()
+    assert (tmp_path / "runs/rllib_ppo_TwoAreaRandom-v1/evaluation.json").is_file()
     assert (tmp_path / "bench_rllib/report.md").is_file()

@@ -27,3 +27,6 @@ WindGrid/TwoAreaRandom-v0: &two_area
   fcnet_hiddens: [256, 256]
   fcnet_activation: relu
 WindGrid/ZhangdongRandom-v0: *two_area
+# the -v1 ids (the simulator's step schedule): the same settings as their -v0
+WindGrid/TwoAreaRandom-v1: *two_area
+WindGrid/ZhangdongRandom-v1: *two_area

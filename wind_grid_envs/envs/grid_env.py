@@ -223,7 +223,13 @@ class WindGridEnv(gym.Env):
     525
 
     ## Version history
-    * v0: initial release (supplementary-signal limits 0.1 pu / 0.02 pu; an earlier pre-release used 0.3 / 0.05).
+    * v1 (``TwoArea``, ``TwoAreaWeak``, ``Zhangdong``, ``TwoAreaRandom``, ``ZhangdongRandom``): the simulator's step
+      schedule by default (``coarse_step_multiple=2, event_window_s=0.1``: steps of ``h`` within 0.1 s after each
+      fault, clearing or switching, 2 ``h`` elsewhere; halving every step changes no recorded signal by more than
+      0.31 % of its range). Every number moves slightly against v0; spaces, reward and scenarios are the same.
+    * v0: initial release (supplementary-signal limits 0.1 pu / 0.02 pu; an earlier pre-release used 0.3 / 0.05),
+      uniform steps of ``h``; still registered, so published v0 results reproduce. The WECC and IEEE 39-bus ids
+      are v0 only.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
