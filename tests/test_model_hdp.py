@@ -150,3 +150,20 @@ def test_model_hdp_learns_to_beat_pi_on_zhangdong_in_three_trials():
     assert costs[0] == costs[1]
     assert costs[0] < 0.8 * pi, (costs[0], pi)
     assert agent.counts["gated"] > 0 and agent.counts["learnt"] > 200
+
+
+@pytest.mark.parametrize(("cls", "bound"), [("LSHDP", 0.8), ("LSGrHDP", 0.95)])
+def test_least_squares_model_free_agents_beat_pi_on_zhangdong_in_twenty_trials(cls, bound):
+    """Seed 0, 19 exploring trials and a noise-free 20th: LS-HDP below 0.8 x PI (measured 0.671), LS-GrHDP below
+    0.95 x PI (measured 0.896); the critic learnt from every held transition (no gate by default)."""
+    import agents
+
+    env = gym.make("WindGrid/Zhangdong-v1")
+    kind = env.unwrapped.kind
+    pi = post_fault_metrics(kind, run_episode(env, PIBaseline(env), {"seed": 0}))["cost"]
+    agent = getattr(agents, cls)(env, seed=0, explore_trials=19)
+    for _trial in range(20):
+        rec = run_episode(env, agent, {"seed": 0})
+    cost = post_fault_metrics(kind, rec)["cost"]
+    assert cost < bound * pi, (cost, pi)
+    assert agent.counts["learnt"] == 20 * 105 and agent.counts["gated"] == 0
