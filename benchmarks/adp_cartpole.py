@@ -95,6 +95,8 @@ PUBLISHED = {
 NOISE = {"none": (0.0, 0.0), "actuator5": (0.05, 0.0), "actuator10": (0.10, 0.0), "sensor5": (0.0, 0.05),
          "sensor10": (0.0, 0.10)}  # fmt: skip
 FORCE_N = 10.0
+#: friction coefficients of the cart on the track and of the pole on the cart (Barto, Sutton & Anderson 1983)
+MU_CART, MU_POLE = 0.0005, 0.000002
 #: sensor ranges the states are divided by (module docstring): x (m), x_dot (m/s), theta (rad), theta_dot (rad/s)
 STATE_RANGE = np.array([2.4, 2.0, 12.0 * math.pi / 180.0, 2.0])
 
@@ -105,7 +107,7 @@ class SignForceCartPole(gym.Env):
     optional uniform actuator / sensor noise (fractions of the force / of each measured state)."""
 
     def __init__(self, actuator_noise: float = 0.0, sensor_noise: float = 0.0, init: str = "he2012",
-                 normalise: bool = True):  # fmt: skip
+                 normalise: bool = True, friction: bool = False):  # fmt: skip
         if init not in ("he2012", "gym"):
             raise ValueError(f"init must be 'he2012' or 'gym', got {init!r}")
         for name, v in (("actuator_noise", actuator_noise), ("sensor_noise", sensor_noise)):
@@ -113,6 +115,7 @@ class SignForceCartPole(gym.Env):
                 raise ValueError(f"{name} must be a fraction in [0, 1), got {v!r}")
         self.plant = CartPoleEnv()
         self.actuator_noise, self.sensor_noise, self.init = float(actuator_noise), float(sensor_noise), init
+        self.friction = bool(friction)
         self._scale = 1.0 / STATE_RANGE if normalise else np.ones(4)
         self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (4,), np.float64)
@@ -138,8 +141,29 @@ class SignForceCartPole(gym.Env):
             raise ValueError(f"action is {u}: actions must be finite")
         gain = 1.0 + (self.np_random.uniform(-self.actuator_noise, self.actuator_noise) if self.actuator_noise else 0.0)
         self.plant.force_mag = FORCE_N * gain
-        _, _, failed, _, _ = self.plant.step(1 if u > 0.0 else 0)
+        if self.friction:
+            failed = self._step_with_friction(self.plant.force_mag if u > 0.0 else -self.plant.force_mag)
+        else:
+            _, _, failed, _, _ = self.plant.step(1 if u > 0.0 else 0)
         return self._observe(), (-1.0 if failed else 0.0), bool(failed), False, {}
+
+    def _step_with_friction(self, force: float) -> bool:
+        """One Euler step of the cart-pole with the cart's and the pole's friction (Barto, Sutton & Anderson 1983,
+        the equations Si & Wang 2001 and He 2012 simulate; mu_c = 0.0005, mu_p = 0.000002), on Gymnasium's
+        constants and thresholds; returns whether the pole fell or the cart left the track."""
+        pl = self.plant
+        x, x_dot, th, th_dot = (float(v) for v in pl.state)
+        m, mc, half = pl.masspole, pl.masscart, pl.length
+        c, s = math.cos(th), math.sin(th)
+        f_cart = MU_CART * float(np.sign(x_dot))
+        tmp = (-force - m * half * th_dot**2 * s + f_cart) / (mc + m)
+        th_acc = (pl.gravity * s + c * tmp - MU_POLE * th_dot / (m * half)) / (
+            half * (4.0 / 3.0 - m * c * c / (mc + m))
+        )
+        x_acc = (force + m * half * (th_dot**2 * s - th_acc * c) - f_cart) / (mc + m)
+        tau = pl.tau
+        pl.state = np.array([x + tau * x_dot, x_dot + tau * x_acc, th + tau * th_dot, th_dot + tau * th_acc])
+        return bool(abs(pl.state[0]) > pl.x_threshold or abs(pl.state[2]) > pl.theta_threshold_radians)
 
 
 @dataclass(frozen=True)
@@ -151,6 +175,7 @@ class RunSpec:
     normalise: bool = True
     max_trials: int = 1000
     success_steps: int = 6000
+    friction: bool = False
 
 
 def run_once(spec: RunSpec, agent_kwargs: dict | None = None) -> dict:
@@ -160,7 +185,7 @@ def run_once(spec: RunSpec, agent_kwargs: dict | None = None) -> dict:
     from agents import HDP, GrHDP, ModelHDP
 
     act_noise, sens_noise = NOISE[spec.noise]
-    env = SignForceCartPole(act_noise, sens_noise, spec.init, spec.normalise)
+    env = SignForceCartPole(act_noise, sens_noise, spec.init, spec.normalise, spec.friction)
     cls = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP}[spec.agent]
     agent = cls(env, seed=spec.seed, **(agent_kwargs or {}))
     env.reset(seed=spec.seed)  # one stream of initial states and noise per run
@@ -231,6 +256,17 @@ def main(argv=None) -> dict:
     ap.add_argument("--max-trials", type=int, default=1000, help="trial budget of a run (default 1000)")
     ap.add_argument("--seed0", type=int, default=0, help="first run's seed; runs use seed0 .. seed0 + runs - 1")
     ap.add_argument("--workers", type=int, default=None, help="processes (default: up to 2)")
+    ap.add_argument(
+        "--friction",
+        action="store_true",
+        help="the papers' cart and pole friction (Barto, Sutton & Anderson 1983; Gymnasium has none)",
+    )
+    ap.add_argument(
+        "--lr-final",
+        type=float,
+        default=None,
+        help="the GrHDP/HDP learning-rate floor l(f), a lever (default: the agent's, 0.001)",
+    )
     ap.add_argument("--out", default=None, help="write the per-run results and the summary to this JSON file")
     args = ap.parse_args(argv)
     for name in ("runs", "steps", "max_trials"):
@@ -244,9 +280,10 @@ def main(argv=None) -> dict:
           flush=True)  # fmt: skip
     for agent in args.agents:
         for noise in args.noise:
-            specs = [RunSpec(agent, args.seed0 + k, noise, args.init, not args.raw, args.max_trials, args.steps)
-                     for k in range(args.runs)]  # fmt: skip
-            rows = run_many(specs, workers=args.workers)
+            specs = [RunSpec(agent, args.seed0 + k, noise, args.init, not args.raw, args.max_trials, args.steps,
+                             args.friction) for k in range(args.runs)]  # fmt: skip
+            kw = {"lr_final": args.lr_final} if args.lr_final is not None and agent != "model-hdp" else None
+            rows = run_many(specs, kw, workers=args.workers)
             s = table[(agent, noise)] = summarise(rows)
             everything += rows
             pub = PUBLISHED.get(agent, {}).get(noise)

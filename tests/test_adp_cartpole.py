@@ -48,3 +48,21 @@ def test_the_benchmark_plant_is_gymnasiums_cart_pole_with_sign_forces_and_failur
     xa, _ = a.reset(seed=1)
     xb, _ = b.reset(seed=1)
     np.testing.assert_allclose(xb, xa / np.array([2.4, 2.0, np.deg2rad(12), 2.0]))
+
+
+def test_the_friction_dynamics_reduce_to_gymnasiums_without_friction(monkeypatch):
+    """The benchmark's cart-pole with the papers' friction terms (Barto, Sutton & Anderson 1983) is Gymnasium's
+    cart-pole when the friction coefficients are zero, step for step; with them the trajectory differs."""
+    import benchmarks.adp_cartpole as cp
+
+    def trajectory(friction):
+        env = cp.SignForceCartPole(friction=friction)
+        env.reset(seed=3)
+        return np.array([env.step(np.array([1.0 if k % 3 else -1.0]))[0] for k in range(40)])
+
+    plain = trajectory(False)
+    with_friction = trajectory(True)
+    assert not np.array_equal(plain, with_friction)
+    monkeypatch.setattr(cp, "MU_CART", 0.0)
+    monkeypatch.setattr(cp, "MU_POLE", 0.0)
+    np.testing.assert_allclose(trajectory(True), plain, rtol=1e-12, atol=1e-12)
