@@ -115,6 +115,13 @@ def compare_parser() -> argparse.ArgumentParser:
     ap.add_argument("--ray-address", default=None,
                     help="run on Ray: 'auto', HOST:PORT, or 'local' (start one); rllib-ppo then trains on that "
                     "cluster (its env runners are Ray actors there)")  # fmt: skip
+    ap.add_argument(
+        "--batch",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="run model-hdp's seeds of a scenario as one batch (the vector env and the batched learners; "
+        "each seed's result is the same either way); --no-batch runs every seed alone (default batch)",
+    )
     ap.add_argument("--quick", action="store_true", help=QUICK_HELP)
     return ap
 
@@ -142,7 +149,7 @@ def compare(argv: list[str] | None = None) -> int:
     jobs = build_jobs(agents, args.scenarios, args.seeds, args.sb3_seeds, args.sb3_timesteps, args.n_test,
                       args.protocol)  # fmt: skip
     t0 = time.perf_counter()
-    stats = run_jobs(jobs, args.out, args.workers, args.ray_address)
+    stats = run_jobs(jobs, args.out, args.workers, args.ray_address, batch=args.batch)
     wall = time.perf_counter() - t0
     meta = {"command": "wind-grid-bench compare " + " ".join(argv if argv is not None else sys.argv[2:]),
             "jobs": f"{len(jobs)} ({stats['ran']} run now, {stats['skipped']} from a previous run)",

@@ -231,8 +231,11 @@ def _run_ray(fn, items, out: Path, address: str, desc: str) -> None:
         bar.close()
 
 
-def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address: str | None = None) -> dict:
-    """Run every job not finished in ``out``; returns {"ran": n, "skipped": n, "trained": n}."""
+def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address: str | None = None,
+             batch: bool = True) -> dict:  # fmt: skip
+    """Run every job not finished in ``out``; returns {"ran": n, "skipped": n, "trained": n}.
+
+    :param batch: run the batchable jobs' seeds together (:func:`group_batches`); False: every job alone."""
     out = Path(out)
     lock = _Lock(out)
     try:
@@ -246,10 +249,11 @@ def run_jobs(jobs: list[Job], out: Path, workers: int | None = None, ray_address
         if ray_address:
             _run_ray(_train, [j for j in train_items if j.agent not in RLLIB_AGENTS], out, ray_address, "train")
             _train_in_driver([j for j in train_items if j.agent in RLLIB_AGENTS], out, ray_address, "train rllib")
-            _run_ray(_evaluate, group_batches(todo), out, ray_address, "compare")
+            _run_ray(_evaluate, group_batches(todo) if batch else todo, out, ray_address, "compare")
         else:
             _run_pool(_train, train_items, out, workers, "train")
-            _run_pool(_evaluate, group_batches(todo), out, workers, "compare", is_done=lambda it: _done(out, it))
+            items = group_batches(todo) if batch else todo
+            _run_pool(_evaluate, items, out, workers, "compare", is_done=lambda it: _done(out, it))
         return {"ran": len(todo), "skipped": len(jobs) - len(todo), "trained": len(train_items)}
     finally:
         lock.release()
