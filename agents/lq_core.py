@@ -81,7 +81,7 @@ def lq_gain(p: np.ndarray, a: np.ndarray, b: np.ndarray, r: np.ndarray, gamma: f
 
 # -- Model-HDP's learning and decision steps, the numpy statement of agents/lq_kernel.py (its test oracle) --------
 def model_hdp_learn(st: dict, i: int, x0, u0, r_sum: float, x1, gate: float, obs_skip: float,
-                    reject: bool = True) -> None:  # fmt: skip
+                    reject: bool = True, max_run: int = 5) -> None:  # fmt: skip
     """Learner ``i`` of state ``st`` (:func:`agents.lq_kernel.new_state`) learns from one held transition.
 
     * Skipped if any |observation| reaches ``obs_skip`` (the env clips at 10: a clipped sample is no measurement).
@@ -90,7 +90,10 @@ def model_hdp_learn(st: dict, i: int, x0, u0, r_sum: float, x1, gate: float, obs
       Ljung & Söderström 1983, sec. 2.6): a transition whose prediction error e_j exceeds ``gate`` standard
       deviations of its predicted distribution, sqrt(sigma_j^2 (1 + phi'P phi)), is rejected: a fault applied or
       cleared within the interval is another system, which the linear model must not average in. The error
-      variances sigma_j^2 are running means of the accepted errors, each clipped at ``gate`` sigma_j. With
+      variances sigma_j^2 are running means of the accepted errors, each clipped at ``gate`` sigma_j. After
+      ``max_run`` rejections in a row the next transition is learnt (clipped) whatever its error: an outlier is
+      isolated, a run of them is the model being wrong, which a gate must not lock in (measured: with 10 trials
+      one Zhangdong seed's gate rejected 275 of 1,050 transitions and the learner locked up at 18 x PI). With
       ``reject`` False the errors are only clipped (the ablation's "clip only" row).
     * Reward network: -r_sum / mean|r_sum| (running mean) by RLS on the quadratic features of (x, u)
       (:func:`quad_features`).
@@ -104,9 +107,11 @@ def model_hdp_learn(st: dict, i: int, x0, u0, r_sum: float, x1, gate: float, obs
     theta, pm, ms = st["theta_m"][i], st["p_m"][i], st["err_ms"][i]
     e = x1 - theta.T @ phi
     s_pred = 1.0 + phi @ (pm @ phi)
-    if reject and np.any(np.abs(e) > gate * np.sqrt(ms * s_pred)):
+    if reject and st["gate_run"][i] < max_run and np.any(np.abs(e) > gate * np.sqrt(ms * s_pred)):
         cnt[1] += 1
+        st["gate_run"][i] += 1
         return
+    st["gate_run"][i] = 0
     e = np.clip(e, -gate * np.sqrt(ms), gate * np.sqrt(ms))
     st["n_err"][i] += 1.0
     ms += (e * e - ms) / st["n_err"][i]

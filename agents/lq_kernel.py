@@ -18,7 +18,20 @@ from numba import njit
 
 #: the learners' state arrays and their shapes, for n observations and m actions (nf = n + m + 1 model features,
 #: nq = quadratic features of (x, u)); scalars per learner are shape (N,)
-STATE_FIELDS = ("theta_m", "p_m", "err_ms", "n_err", "theta_r", "p_r", "mean_abs_r", "n_r", "p", "k", "counts")
+STATE_FIELDS = (
+    "theta_m",
+    "p_m",
+    "err_ms",
+    "n_err",
+    "theta_r",
+    "p_r",
+    "mean_abs_r",
+    "n_r",
+    "p",
+    "k",
+    "counts",
+    "gate_run",
+)
 #: ``counts`` columns: transitions learnt, rejected by the innovation gate, skipped (|obs| too large), fallbacks
 COUNT_NAMES = ("learnt", "gated", "skipped", "fallback")
 
@@ -39,6 +52,7 @@ def new_state(n_learners: int, n: int, m: int, p0: float, err_rms0: float) -> di
         "p": np.zeros((nl, n, n)),
         "k": np.zeros((nl, m, n)),
         "counts": np.zeros((nl, len(COUNT_NAMES)), np.int64),
+        "gate_run": np.zeros(nl, np.int64),
     }
 
 
@@ -64,8 +78,8 @@ def _rls(theta, p, phi, err):
 
 
 @njit(cache=True)
-def _learn(i, st_theta_m, st_p_m, st_err_ms, st_n_err, st_theta_r, st_p_r, st_mean_abs_r, st_n_r, counts, x0, u0,
-           r_sum, x1, gate, reject, obs_skip):  # fmt: skip
+def _learn(i, st_theta_m, st_p_m, st_err_ms, st_n_err, st_theta_r, st_p_r, st_mean_abs_r, st_n_r, counts, gate_run,
+           x0, u0, r_sum, x1, gate, reject, max_run, obs_skip):  # fmt: skip
     n, m = x0.shape[0], u0.shape[0]
     big = 0.0
     for j in range(n):
@@ -83,11 +97,13 @@ def _learn(i, st_theta_m, st_p_m, st_err_ms, st_n_err, st_theta_r, st_p_r, st_me
     e = x1 - theta.T @ phi
     s_pred = 1.0 + phi @ (pm @ phi)
     ms = st_err_ms[i]
-    if reject:
+    if reject and gate_run[i] < max_run:
         for j in range(n):  # the innovation gate: a transition the model cannot have produced is not learnt
             if abs(e[j]) > gate * np.sqrt(ms[j] * s_pred):
                 counts[i, 1] += 1
+                gate_run[i] += 1
                 return
+    gate_run[i] = 0
     for j in range(n):
         lim = gate * np.sqrt(ms[j])
         e[j] = min(max(e[j], -lim), lim)
@@ -176,17 +192,19 @@ def _decide(i, st_theta_m, st_theta_r, st_p, st_k, counts, x, noise, gamma, r_ra
 
 @njit(cache=True)
 def decide_batch(due, learn, x0, u0, r_sum, x1, x, noise, theta_m, p_m, err_ms, n_err, theta_r, p_r, mean_abs_r, n_r,
-                 p, k, counts, gamma, r_ratio, sweeps, gate, reject, obs_skip, supervise, out_u):  # fmt: skip
+                 p, k, counts, gate_run, gamma, r_ratio, sweeps, gate, reject, max_run, obs_skip, supervise,
+                 out_u):  # fmt: skip
     """For each learner i with ``due[i]``: if ``learn[i]``, learn from its held transition (x0[i], u0[i], r_sum[i],
-    x1[i]) (``reject``: the innovation gate rejects; else it only clips the errors at ``gate`` sigma); then decide
+    x1[i]) (``reject``: the innovation gate rejects, at most ``max_run`` transitions in a row; else it only clips
+    the errors at ``gate`` sigma); then decide
     its next action at x[i] with exploration ``noise[i]``, into ``out_u[i]`` (in [-1, 1]).
     The other learners are not touched."""
     for i in range(x.shape[0]):
         if not due[i]:
             continue
         if learn[i]:
-            _learn(i, theta_m, p_m, err_ms, n_err, theta_r, p_r, mean_abs_r, n_r, counts, x0[i], u0[i], r_sum[i],
-                   x1[i], gate, reject, obs_skip)  # fmt: skip
+            _learn(i, theta_m, p_m, err_ms, n_err, theta_r, p_r, mean_abs_r, n_r, counts, gate_run, x0[i], u0[i],
+                   r_sum[i], x1[i], gate, reject, max_run, obs_skip)  # fmt: skip
         out_u[i] = _decide(i, theta_m, theta_r, p, k, counts, x[i], noise[i], gamma, r_ratio, sweeps, supervise)
 
 

@@ -11,14 +11,14 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-from .lq_kernel import COUNT_NAMES, decide_batch, new_state
+from .lq_kernel import COUNT_NAMES, STATE_FIELDS, decide_batch, new_state
 from .protocol import Protocol
 
 #: the defaults, one setting for every scenario (each value's reason in the :class:`ModelHDP` docstring)
 DEFAULTS = {"hold_steps": 5, "gamma": 0.95, "p0": 1e3, "gate": 3.0, "err_rms0": 0.1, "obs_skip": 9.9,
             "r_ratio": 1e-3, "sweeps": 3, "explore_std": 0.3, "explore_trials": 40, "supervise": True,
-            "gate_reject": True}  # fmt: skip
-_INT = ("hold_steps", "sweeps", "explore_trials")
+            "gate_reject": True, "gate_max_run": 5}  # fmt: skip
+_INT = ("hold_steps", "sweeps", "explore_trials", "gate_max_run")
 
 
 def _check_hp(hp: dict) -> dict:
@@ -33,8 +33,9 @@ def _check_hp(hp: dict) -> dict:
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) or not np.isfinite(v):
             raise ValueError(f"{k} must be a finite number, got {v!r}")
         if k in _INT:
-            if v != int(v) or v < (0 if k == "explore_trials" else 1):
-                raise ValueError(f"{k} must be an integer >= {0 if k == 'explore_trials' else 1}, got {v!r}")
+            low = 0 if k in ("explore_trials", "gate_max_run") else 1
+            if v != int(v) or v < low:
+                raise ValueError(f"{k} must be an integer >= {low}, got {v!r}")
             out[k] = int(v)
         else:
             if v < 0 or (v == 0 and k not in ("explore_std",)):
@@ -146,10 +147,10 @@ class ModelHDPBatch:
                 for i in np.flatnonzero(due):
                     noise[i] = self.rngs[i].normal(0.0, self.hp["explore_std"], self.m)
             hp, st = self.hp, self.state
-            decide_batch(due, learn, self._x0, self._u0, self._r_acc, x, x, noise, st["theta_m"], st["p_m"],
-                         st["err_ms"], st["n_err"], st["theta_r"], st["p_r"], st["mean_abs_r"], st["n_r"], st["p"],
-                         st["k"], st["counts"], hp["gamma"], hp["r_ratio"], hp["sweeps"], hp["gate"],
-                         hp["gate_reject"], hp["obs_skip"], hp["supervise"], self._u_new)  # fmt: skip
+            arrays = [st[f] for f in STATE_FIELDS]
+            decide_batch(due, learn, self._x0, self._u0, self._r_acc, x, x, noise, *arrays, hp["gamma"], hp["r_ratio"],
+                         hp["sweeps"], hp["gate"], hp["gate_reject"], hp["gate_max_run"], hp["obs_skip"],
+                         hp["supervise"], self._u_new)  # fmt: skip
             self._x0[due], self._u0[due] = x[due], self._u_new[due]
             self._r_acc[due], self._n_acc[due] = 0.0, 0
             started |= due
@@ -222,6 +223,13 @@ class ModelHDP:
     * the protocol (:data:`PROTOCOL`): 41 trials of the scenario, the 41st reported and still learning; the
       faithful agents' protocol is 2 trials.
 
+    Why there is no ``model-grhdp``: GrHDP's reference (goal) network learns an internal reinforcement s(x, u) that
+    the critic uses in place of r (He, Ni & Fu 2012). Here the reward network already is that: a learnt, smooth
+    function of (x, u) standing in for the raw reward, and the critic uses nothing else. A reference network
+    beside it would fit the same quadratic (at the least-squares optimum both regress the same signal on the same
+    features), so a Model-GrHDP would be this agent under another name. The model-free agents, which have no
+    reward network, do get one: :class:`agents.ls_hdp.LSGrHDP`.
+
     How it differs from plain adaptive LQR (Åström & Wittenmark 1995, ch. 4 and 7; Bradtke, Ydstie & Barto 1994):
     the stage cost is not given, it is learnt from the reward signal (the reward network); the Riccati equation is
     not solved to convergence at each decision but improved by a few sweeps (the critic adapts, value-iteration
@@ -241,6 +249,8 @@ class ModelHDP:
     :param supervise: the supervisor on (True).
     :param gate_reject: the innovation gate rejects a transition (True); False only clips its errors at ``gate``
         sigma (an ablation: the error clipping alone lets a fault's transitions bias the model).
+    :param gate_max_run: after this many rejections in a row the gate lets the next transition through (5: half a
+        second at 100 ms; a fault's own transitions are 1-3 in a row).
     :param seed: the exploration noise's seed.
     """
 

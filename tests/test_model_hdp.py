@@ -47,10 +47,10 @@ def test_compiled_kernel_matches_its_numpy_statement():
         learn = np.array([k > 0])
         decide_batch(np.array([True]), learn, x[None], u[None], np.array([r_sum]), x1[None], x1[None], noise[None],
                      *(st_c[f] for f in ("theta_m", "p_m", "err_ms", "n_err", "theta_r", "p_r", "mean_abs_r", "n_r",
-                                         "p", "k", "counts")), hp["gamma"], hp["r_ratio"], hp["sweeps"], 3.0, True,
-                     9.9, True, out)  # fmt: skip
+                                         "p", "k", "counts", "gate_run")), hp["gamma"], hp["r_ratio"], hp["sweeps"],
+                     3.0, True, 5, 9.9, True, out)  # fmt: skip
         if k > 0:
-            L.model_hdp_learn(st_n, 0, x, u, r_sum, x1, 3.0, 9.9)
+            L.model_hdp_learn(st_n, 0, x, u, r_sum, x1, 3.0, 9.9, True, 5)
         u_n = L.model_hdp_decide(st_n, 0, x1, noise, hp["gamma"], hp["r_ratio"], hp["sweeps"], True)
         np.testing.assert_allclose(out[0], u_n, rtol=1e-7, atol=1e-9)
         x, u = x1, out[0].copy()
