@@ -65,6 +65,11 @@ states, 200-300 trial budget unless stated; "x/n" = runs that balanced the pole,
   gives mirror-image states (a failure to the left and one to the right) opposite values; only the action input
   breaks the symmetry. He 2012 writes its nets without biases (eqs. (9)-(12), (17)-(19)) and is followed here.
 
+* The actuator-noise gap's levers (20 runs, 250-trial budget; GrHDP / HDP success): none 25 / 45 %; both floors at
+  0.005 65 / 45 %; at 0.01 90 / 80 % (noise-free 95 / 95 %, against 90 / 100 % at the published floors); the papers'
+  friction terms (``--friction``) 40 / 55 %; floor 0.01 and friction 90 / 60 %. ``model-hdp`` (Model-HDP, not a
+  published agent): 0 / 10 runs noise-free, its stage cost is learnt from the reward, which is 0 until failure.
+
 Usage: ``python benchmarks/adp_cartpole.py [--runs 100] [--agents grhdp hdp] [--noise none actuator5 sensor5]``
 """
 
