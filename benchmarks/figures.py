@@ -176,7 +176,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
     scens = [s for s in SCENARIOS if s in costs and max(len(v) for v in costs[s].values()) > 1]
     if not scens:
         return False
-    fig, axes = plt.subplots(1, len(scens), figsize=(4.2 * len(scens), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(scens), figsize=(4.2 * len(scens), 4.6), squeeze=False)
     for ax, scen in zip(axes[0], scens, strict=True):
         by = costs[scen]
         agents = [a for a in AGENTS if a in by and a != "pi"]
@@ -185,7 +185,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
             ax.boxplot(data, showfliers=False)
             for i, vals in enumerate(data, start=1):
                 ax.plot(np.full(len(vals), i) + np.linspace(-0.12, 0.12, len(vals)), vals, ".", color="0.3", ms=4)
-            ax.set_xticks(range(1, len(agents) + 1), agents)
+            ax.set_xticks(range(1, len(agents) + 1), agents, rotation=60, ha="right", fontsize=8)
         if "pi" in by:
             ax.axhline(float(np.mean(list(by["pi"].values()))), color=STYLE["pi"].get("color", "k"), ls="--",
                        label="PI")  # fmt: skip
@@ -193,7 +193,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
         ax.set_title(scen)
         ax.set_ylabel("cost Σ(−r)")
         ax.grid(alpha=0.3, axis="y")
-    fig.suptitle("Per-seed cost (GrHDP and HDP: trial 2)")
+    fig.suptitle("Per-seed cost (online learners: their reported trial)")
     fig.tight_layout()
     save_png(fig, path)
     return True

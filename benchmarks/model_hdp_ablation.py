@@ -86,7 +86,7 @@ def cell_text(res: dict, pi: float, pod: float) -> str:
     frac = (1 - r.mean()) / (1 - pod / pi)
     g = np.array(res["gains"])
     return (f"{100 * (r.mean() - 1):+.1f} %, {int((r < 1).sum())}/{len(r)}, worst {r.max():.3f}, "
-            f"{100 * frac:.0f} % of POD, |K| {np.median(g):.0f} [{g.min():.0f}-{g.max():.0f}]")  # fmt: skip
+            f"{100 * frac:.0f} % of POD, \\|K\\| {np.median(g):.0f} [{g.min():.0f}-{g.max():.0f}]")  # fmt: skip
 
 
 def markdown(table: dict, refs: dict, seeds: int, wall_s: float) -> str:
