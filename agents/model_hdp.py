@@ -194,8 +194,8 @@ class ModelHDP:
       skipped. :func:`agents.lq_core.model_hdp_learn` states it.
     * **Reward network**: the interval's summed reward, divided by its running mean |r|, fitted by RLS on the
       quadratic features of (x, u); its state block is the stage cost Q (made positive semi-definite). Its
-      action block is not used: fitted, it acts as a large control penalty (measured: Scenario I -3 % with it,
-      -10 % without). R = ``r_ratio`` tr(Q)/n I instead.
+      action block is not used: fitted, it acts as a large control penalty (an earlier exploratory study measured
+      Scenario I -3 % with it and -10 % without; not re-measured here). R = ``r_ratio`` tr(Q)/n I instead.
     * **Critic** V(x) = x'Px: ``sweeps`` discounted Riccati sweeps per decision (value iteration, Bertsekas 2005
       sec. 4.1; for ADP on linear-quadratic models, Lewis & Vrabie 2009, IEEE Circuits Syst. Mag. 9(3), eqs.
       (21)-(22)), warm-started from the last decision's P; gamma = ``gamma`` per decision (the paper's alpha).

@@ -67,8 +67,9 @@ states, 200-300 trial budget unless stated; "x/n" = runs that balanced the pole,
 
 * The actuator-noise gap's levers (20 runs, 250-trial budget; GrHDP / HDP success): none 25 / 45 %; both floors at
   0.005 65 / 45 %; at 0.01 90 / 80 % (noise-free 95 / 95 %, against 90 / 100 % at the published floors); the papers'
-  friction terms (``--friction``) 40 / 55 %; floor 0.01 and friction 90 / 60 %. ``model-hdp`` (Model-HDP, not a
-  published agent): 0 / 10 runs noise-free, its stage cost is learnt from the reward, which is 0 until failure.
+  friction terms (``--friction``) 40 / 55 %; floor 0.01 and friction 90 / 60 %. ``model-hdp``, ``ls-hdp``,
+  ``ls-grhdp`` (not published agents): 0 / 10 runs noise-free each; they learn only from non-terminal held
+  transitions, and the reward is 0 until the failure, so they have nothing to learn from.
 
 Usage: ``python benchmarks/adp_cartpole.py [--runs 100] [--agents grhdp hdp] [--noise none actuator5 sensor5]``
 """
@@ -187,11 +188,11 @@ def run_once(spec: RunSpec, agent_kwargs: dict | None = None) -> dict:
     """One run of the protocol: trials until one lasts ``success_steps`` (success) or ``max_trials`` failed.
 
     Returns {"success", "trials" (the successful trial's number, or max_trials), "steps" (total), "last_len"}."""
-    from agents import HDP, GrHDP, ModelHDP
+    from agents import HDP, LSHDP, GrHDP, LSGrHDP, ModelHDP
 
     act_noise, sens_noise = NOISE[spec.noise]
     env = SignForceCartPole(act_noise, sens_noise, spec.init, spec.normalise, spec.friction)
-    cls = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP}[spec.agent]
+    cls = {"grhdp": GrHDP, "hdp": HDP, "model-hdp": ModelHDP, "ls-hdp": LSHDP, "ls-grhdp": LSGrHDP}[spec.agent]
     agent = cls(env, seed=spec.seed, **(agent_kwargs or {}))
     env.reset(seed=spec.seed)  # one stream of initial states and noise per run
     total = 0
@@ -251,8 +252,9 @@ def main(argv=None) -> dict:
         "--agents",
         nargs="+",
         default=["grhdp", "hdp"],
-        choices=["grhdp", "hdp", "model-hdp"],
-        help="agents (default grhdp hdp; model-hdp: Model-HDP with its defaults, not a published agent)",
+        choices=["grhdp", "hdp", "model-hdp", "ls-hdp", "ls-grhdp"],
+        help="agents (default grhdp hdp; model-hdp, ls-hdp, ls-grhdp: the least-squares agents with their defaults, "
+        "not published agents)",
     )
     ap.add_argument("--noise", nargs="+", default=["none", "actuator5", "sensor5"], choices=sorted(NOISE))
     ap.add_argument("--init", default="he2012", choices=["he2012", "gym"], help="initial-state distribution")
@@ -287,7 +289,7 @@ def main(argv=None) -> dict:
         for noise in args.noise:
             specs = [RunSpec(agent, args.seed0 + k, noise, args.init, not args.raw, args.max_trials, args.steps,
                              args.friction) for k in range(args.runs)]  # fmt: skip
-            kw = {"lr_final": args.lr_final} if args.lr_final is not None and agent != "model-hdp" else None
+            kw = {"lr_final": args.lr_final} if args.lr_final is not None and agent in ("grhdp", "hdp") else None
             rows = run_many(specs, kw, workers=args.workers)
             s = table[(agent, noise)] = summarise(rows)
             everything += rows
