@@ -41,7 +41,7 @@ STYLE = {
     "grhdp": {"color": "tab:red", "linestyle": "-", "linewidth": 1.3, "zorder": 5, "label": "GrHDP"},
     "model-hdp": {"color": "tab:olive", "linestyle": "-", "linewidth": 1.8, "zorder": 5, "label": "Model-HDP"},
     "ls-hdp": {"color": "tab:olive", "linestyle": "--", "linewidth": 1.0, "zorder": 4, "label": "LS-HDP"},
-    "ls-grhdp": {"color": "tab:olive", "linestyle": ":", "linewidth": 1.2, "zorder": 4, "label": "LS-GrHDP"},
+    "ls-grhdp": {"color": "tab:olive", "linestyle": (0, (1, 2)), "linewidth": 1.2, "zorder": 4, "label": "LS-GrHDP"},
     "pod": {"color": "tab:brown", "linestyle": "--", "linewidth": 1.0, "zorder": 4, "label": "POD"},
     "lqr": {"color": "0.45", "linestyle": (0, (1, 1)), "linewidth": 1.2, "zorder": 4, "label": "LQR (oracle)"},
     "ppo": {"color": "tab:blue", "linestyle": "-.", "linewidth": 0.9, "zorder": 3, "label": "PPO"},

@@ -34,7 +34,8 @@ def _finite_metrics(res: dict) -> None:
 def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_comparison):
     out, proc = quick_comparison  # the README's full comparison with --quick (tests/conftest.py)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    agents = ["pi", "hdp", "grhdp", "pod", "lqr", "ppo", "ppo-scn"]  # --quick keeps ppo in both training modes
+    # --quick keeps ppo in both training modes, and the online learners but LS-GrHDP
+    agents = ["pi", "hdp", "grhdp", "model-hdp", "ls-hdp", "pod", "lqr", "ppo", "ppo-scn"]
     jobs = build_jobs(agents, ["two-area-1", "two-area-2", "zhangdong", "random-test"], 1, 1, 1024, 2)
     files = sorted((out / "results").glob("*.json"))
     assert sorted(f.stem for f in files) == sorted(j.key for j in jobs)
