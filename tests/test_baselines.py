@@ -35,7 +35,9 @@ IDS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/
 def test_input_and_output_matrices_match_a_simulated_input_step(key):
     """x(T) - x0 after holding du for one control interval T is B_d(T) du = int_0^T e^{As} ds B du (ZOH) to
     first order: central differences of the simulator (du = +-1e-4 pu) against the linearisation's B, and the
-    measured outputs against C dx. Measured: 1.2e-5 (B) relative at T = 20 ms, the RK4 truncation at h = 2.5 ms."""
+    measured outputs against C dx. Measured: 1.2e-5 (B) relative at T = 20 ms, the RK4 truncation at h = 2.5 ms,
+    so the simulation runs uniform steps of h (the case's step schedule would take 5 ms steps here, where no
+    event is near: 2.4e-4, RK4's h^4 truncation 16 times larger, a property of the step and not of the model)."""
     system = PAPER_SCENARIOS[key].system()
     env_like = gym.make("WindGrid/TwoArea-v0" if key == "two_area_1" else "WindGrid/Zhangdong-v0").unwrapped
     spec = env_like.core.spec
@@ -46,7 +48,7 @@ def test_input_and_output_matrices_match_a_simulated_input_step(key):
     for k, name in enumerate(lm.input_names):
         xs, ys = [], []
         for sign in (1.0, -1.0):
-            sim = Simulation(system)
+            sim = Simulation(system, coarse_step_multiple=1, event_window_s=0.0)
             sim.measurement_plan(spec)
             sim.set_inputs(**{("dq_ref" if name.startswith("dq") else "dv_ref"): sign * du})
             sim.advance(T)

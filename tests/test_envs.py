@@ -153,7 +153,7 @@ def test_vector_env_refuses_actions_not_shaped_as_its_action_space():
 
 
 def test_zero_action_reproduces_the_engines_pi_only_trajectory():
-    env = gym.make("WindGrid/TwoArea-v0").unwrapped
+    env = gym.make("WindGrid/TwoArea-v1").unwrapped
     env.reset(seed=0)
     infos = []
     for _ in range(100):
@@ -314,9 +314,12 @@ def test_parallel_env_is_registered_with_pettingzoo():
     from wind_grid_envs import marl
 
     assert marl.register()  # PettingZoo 1.27 (the pinned minimum in the dev extra has register/make)
-    env = pettingzoo.make("parallel", "WindGrid/TwoArea-v0")
+    env = pettingzoo.make("parallel", "WindGrid/TwoArea-v1")
     obs, _ = env.reset(seed=0)
     assert set(obs) == {"wind_farm", "statcom"}
+    assert env.unwrapped.env.core.sim.coarse_step_multiple == 2  # -v1: the case's step schedule
+    old = pettingzoo.make("parallel", "WindGrid/TwoArea-v0")  # -v0: uniform steps, as first published
+    assert old.unwrapped.env.core.sim.coarse_step_multiple == 1
 
 
 def test_communication_delay_applies_each_action_after_the_set_number_of_steps():

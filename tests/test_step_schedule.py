@@ -54,7 +54,9 @@ def test_a_window_covering_the_whole_run_is_the_uniform_fine_step_bit_for_bit():
     for k in uniform:
         np.testing.assert_array_equal(covered[k], uniform[k], err_msg=k)
     default = Simulation(system, events=ev)
-    assert (default.coarse_step_multiple, default.event_window_s) == (1, 0.0)  # the case files' default
+    assert (default.coarse_step_multiple, default.event_window_s) == (2, 0.1)  # the wind cases' default schedule
+    other = Simulation(build_system("kundur_andes"))  # the validation cases keep uniform steps
+    assert (other.coarse_step_multiple, other.event_window_s) == (1, 0.0)
 
 
 def test_coarse_steps_end_on_the_coarse_grid_so_a_batch_member_with_other_events_does_not_change_the_others():

@@ -5,8 +5,9 @@ three farms (``ieee39_parallel_env``, ``ieee39_env``, ``ieee39_raw_env``): one a
 The factories every PettingZoo env ships: ``parallel_env(scenario="two_area_1", **kwargs)`` (a ``ParallelEnv``),
 ``env(...)`` (the AEC form, wrapped in PettingZoo's order-enforcing wrapper) and ``raw_env(...)`` (the AEC form
 without it). The arguments are :class:`~wind_grid_envs.envs.grid_env.WindGridEnv`'s. Importing this module
-registers ``WindGrid/TwoArea-v0`` and ``WindGrid/TwoAreaWeak-v0`` with ``pettingzoo.register`` (PettingZoo 1.27+)
-as ``"parallel"`` and ``"aec"`` envs, once per process. Needs the ``marl`` extra (PettingZoo).
+registers ``WindGrid/TwoArea-v1`` and ``WindGrid/TwoAreaWeak-v1`` (and their ``-v0`` with uniform steps, and the
+39-bus ids) with ``pettingzoo.register`` (PettingZoo 1.27+) as ``"parallel"`` and ``"aec"`` envs, once per
+process. Needs the ``marl`` extra (PettingZoo).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
+from .envs import UNIFORM_STEP
 from .envs.core import OBS_LIMIT
 from .envs.grid_env import RESET_OPTIONS, WindGridEnv
 from .optional import require
@@ -169,8 +171,13 @@ def env(scenario: str = "two_area_1", **kwargs: Any) -> Any:
 
 
 #: PettingZoo registry ids -> scenario
-PZ_IDS = {"WindGrid/TwoArea-v0": "two_area_1", "WindGrid/TwoAreaWeak-v0": "two_area_2",
-          "WindGrid/IEEE39Wind-v0": "ieee39_wind", "WindGrid/IEEE39WindRandom-v0": "ieee39_wind_random"}  # fmt: skip
+#: PettingZoo registry ids -> their factories' arguments: the two-area ids as the Gymnasium ones (``-v1`` the
+#: cases' step schedule, ``-v0`` uniform steps; wind_grid_envs.envs), the 39-bus ids ``-v0`` only
+PZ_IDS = {"WindGrid/TwoArea-v1": {"scenario": "two_area_1"}, "WindGrid/TwoAreaWeak-v1": {"scenario": "two_area_2"},
+          "WindGrid/TwoArea-v0": {"scenario": "two_area_1", **UNIFORM_STEP},
+          "WindGrid/TwoAreaWeak-v0": {"scenario": "two_area_2", **UNIFORM_STEP},
+          "WindGrid/IEEE39Wind-v0": {"scenario": "ieee39_wind"},
+          "WindGrid/IEEE39WindRandom-v0": {"scenario": "ieee39_wind_random"}}  # fmt: skip
 _ENTRY = {"parallel": "wind_grid_envs.marl:parallel_env", "aec": "wind_grid_envs.marl:env"}
 _ENTRY_39 = {"parallel": "wind_grid_envs.marl:ieee39_parallel_env", "aec": "wind_grid_envs.marl:ieee39_env"}
 
@@ -185,12 +192,12 @@ def register() -> bool:
         return False
     for kind in _ENTRY:
         registry = getattr(_pz, f"{kind}_registry", {})
-        for env_id, scen in PZ_IDS.items():
-            entry = (_ENTRY_39 if scen.startswith("ieee39") else _ENTRY)[kind]
+        for env_id, kwargs in PZ_IDS.items():
+            entry = (_ENTRY_39 if kwargs["scenario"].startswith("ieee39") else _ENTRY)[kind]
             spec = registry.get(env_id)
-            if spec is not None and spec.entry_point == entry and spec.kwargs == {"scenario": scen}:
+            if spec is not None and spec.entry_point == entry and spec.kwargs == kwargs:
                 continue
-            reg(kind, env_id, entry_point=entry, kwargs={"scenario": scen})
+            reg(kind, env_id, entry_point=entry, kwargs=dict(kwargs))
     return True
 
 

@@ -2,8 +2,8 @@
 
 Versions (Gymnasium's convention: an env whose dynamics change gets a new version, the old one stays):
 
-* ``-v1`` (the DFIG two-area and Zhangdong ids): the simulator's step schedule, steps of the case's ``h`` within
-  0.1 s after every fault, clearing or switching and 2 ``h`` elsewhere (:data:`STEP_SCHEDULE`), measured by
+* ``-v1`` (the DFIG two-area and Zhangdong ids): the simulator's step schedule (their cases' default), steps of
+  ``h`` within 0.1 s after every fault, clearing or switching and 2 ``h`` elsewhere (:data:`STEP_SCHEDULE`), measured by
   ``benchmarks/step_schedule.py`` on these three cases: halving every step changes no recorded signal by more
   than 0.31 % of its range, also under random supplementary inputs (tests/test_step_schedule.py);
 * ``-v0``: uniform steps of ``h``, as first published, kept so that published ``-v0`` results reproduce. The WECC
