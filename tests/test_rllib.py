@@ -42,7 +42,7 @@ def trained(tmp_path_factory):
     """One smoke training on a local Ray (one env runner actor), then Ray is shut down."""
     out = tmp_path_factory.mktemp("rllib_ppo")
     try:
-        res = train("WindGrid/TwoAreaRandom-v0", out, timesteps=BUDGET, seed=0, stdout_log=False, curve_points=2,
+        res = train("WindGrid/TwoAreaRandom-v1", out, timesteps=BUDGET, seed=0, stdout_log=False, curve_points=2,
                     ray_address="local", num_env_runners=1)  # fmt: skip
     finally:
         ray.shutdown()
@@ -50,16 +50,16 @@ def trained(tmp_path_factory):
 
 
 def test_the_env_creator_gives_rllib_the_native_vector_env():
-    venv = make_env({"env_id": "WindGrid/TwoAreaRandom-v0", "num_envs": 3})
+    venv = make_env({"env_id": "WindGrid/TwoAreaRandom-v1", "num_envs": 3})
     assert isinstance(venv.unwrapped, WindGridVectorEnv) and venv.num_envs == 3
     assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP  # what RLlib's env runner expects
-    assert make_env({"env_id": "WindGrid/TwoArea-v0"}).spec.id == "WindGrid/TwoArea-v0"
+    assert make_env({"env_id": "WindGrid/TwoArea-v1"}).spec.id == "WindGrid/TwoArea-v1"
 
 
 def test_smoke_training_writes_the_record_checkpoint_and_learning_curve(trained):
     out, res = trained
     assert json.loads((out / "evaluation.json").read_text()) == res
-    assert res["algo"] == "rllib-ppo" and res["eval_env"] == "WindGrid/TwoArea-v0"
+    assert res["algo"] == "rllib-ppo" and res["eval_env"] == "WindGrid/TwoArea-v1"
     assert res["vector_env"] == ["WindGridVectorEnv"]  # the env runner sampled the native vector env
     assert res["timesteps_requested"] == BUDGET and res["timesteps"] >= BUDGET and res["iterations"] == 1
     with open(out / "progress.csv", newline="") as fh:
@@ -78,7 +78,7 @@ def test_smoke_training_writes_the_record_checkpoint_and_learning_curve(trained)
 def test_the_checkpointed_policy_evaluates_deterministically_through_the_gymnasium_api(trained):
     out, res = trained
     policy = RLlibPolicy.load(out / "checkpoint")  # no Ray needed to load and run the module
-    env = gym.make("WindGrid/TwoArea-v0")
+    env = gym.make("WindGrid/TwoArea-v1")
     policy.check_env(env)
     recs = [run_episode(env, PolicyController(policy), {"seed": 0}) for _ in range(2)]
     costs = [post_fault_metrics(env.unwrapped.kind, r)["cost"] for r in recs]
@@ -114,7 +114,7 @@ def test_compare_trains_rllib_ppo_on_a_local_ray_and_evaluates_it_end_to_end(tmp
     try:
         assert bench_main(argv) == 0
         assert "2 jobs run, 0 skipped (done before), 1 SB3/RLlib models trained" in capsys.readouterr().out
-        model = out / "models" / f"rllib-ppo__TwoAreaRandom-v0__s0__n{BUDGET}"
+        model = out / "models" / f"rllib-ppo__TwoAreaRandom-v1__s0__n{BUDGET}"
         ev = json.loads((model / "evaluation.json").read_text())
         assert ev["ray_address"] == "local" and ev["timesteps"] >= BUDGET
         result = json.loads((out / "results" / "rllib-ppo__two-area-1__s0.json").read_text())
@@ -164,7 +164,7 @@ def test_compare_trains_rllib_ppo_on_a_running_ray_cluster_given_as_host_port(tm
         assert bench_main(argv) == 0
         # the driver joined that cluster (its GCS port; Ray names the node by its own interface address)
         assert ray.get_runtime_context().gcs_address.rsplit(":", 1)[1] == str(port)
-        model = out / "models" / f"rllib-ppo__TwoAreaRandom-v0__s0__n{BUDGET}"
+        model = out / "models" / f"rllib-ppo__TwoAreaRandom-v1__s0__n{BUDGET}"
         ev = json.loads((model / "evaluation.json").read_text())
         assert ev["ray_address"] == address and ev["vector_env"] == ["WindGridVectorEnv"]
         assert (out / "results" / "rllib-ppo__two-area-1__s0.json").is_file()
