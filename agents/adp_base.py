@@ -16,6 +16,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import adp_kernel as K
+from .action_box import box_mid_half
 from .adp_fused import adapt_fused, workspace_size
 from .atomic_write import write_atomic
 from .protocol import Protocol
@@ -119,10 +120,7 @@ class ADPAgent:
         self.hp = hp
         self.nx = int(np.prod(obs_space.shape))
         self.m = int(np.prod(act_space.shape))
-        low, high = np.asarray(act_space.low, float).ravel(), np.asarray(act_space.high, float).ravel()
-        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-            raise ValueError("the action Box must be bounded")
-        self._a_mid, self._a_half = (high + low) / 2.0, (high - low) / 2.0
+        self._a_mid, self._a_half = box_mid_half(act_space)
         self.rng = np.random.default_rng(seed)
         nh, r0 = hp["n_hidden"], hp["init_range"]
         nc_in = self.nx + self.m + (1 if self.uses_reference else 0)

@@ -14,6 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import lq_core as L
+from .action_box import box_mid_half
 from .protocol import Protocol
 
 #: the defaults, one setting for every scenario (each value's reason in the :class:`LSHDP` docstring)
@@ -84,8 +85,7 @@ class LSHDP:
         self.env, self.observation_space, self.action_space = env, obs_space, act_space
         self.n = n = int(np.prod(obs_space.shape))
         self.m = m = int(np.prod(act_space.shape))
-        low, high = np.asarray(act_space.low, float).ravel(), np.asarray(act_space.high, float).ravel()
-        self._a_mid, self._a_half = (high + low) / 2.0, (high - low) / 2.0
+        self._a_mid, self._a_half = box_mid_half(act_space)
         self.rng = np.random.default_rng(seed)
         nq = L.n_quad_features(n + m)
         self.theta = np.zeros((nq, 1))

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+from .action_box import box_mid_half
 from .lq_kernel import COUNT_NAMES, STATE_FIELDS, decide_batch, new_state
 from .protocol import Protocol
 
@@ -70,10 +71,7 @@ class ModelHDPBatch:
         self.observation_space, self.action_space = observation_space, action_space
         self.n = int(np.prod(observation_space.shape))
         self.m = int(np.prod(action_space.shape))
-        low, high = np.asarray(action_space.low, float).ravel(), np.asarray(action_space.high, float).ravel()
-        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))):
-            raise ValueError("the action Box must be bounded")
-        self._a_mid, self._a_half = (high + low) / 2.0, (high - low) / 2.0
+        self._a_mid, self._a_half = box_mid_half(action_space)
         self.seeds = seeds
         self.rngs = [np.random.default_rng(s) for s in seeds]
         nl = len(seeds)
