@@ -183,6 +183,34 @@ def test_two_area_wecc_env_poses_the_two_area_task_on_the_wecc_plant():
     assert q[1] - q[0] > 0.5 * wecc.unwrapped.core.dq_max * 10.0
 
 
+def test_reset_returns_the_wecc_plants_q_reference_to_zero():
+    """A reset zeroes every supplementary input, the WECC plant's Delta Q_ref too: after an episode at +1, a
+    reset episode without control repeats a fresh env's, in the single env and in a vector env's autoreset."""
+    import gymnasium as gym
+
+    def zero_episode(env, n=8):
+        return np.array([env.step(np.zeros(2))[0] for _ in range(n)])
+
+    fresh = gym.make("WindGrid/TwoAreaWECC-v0")
+    fresh.reset(seed=0)
+    expected = zero_episode(fresh)
+    env = gym.make("WindGrid/TwoAreaWECC-v0")
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(np.array([1.0, 0.0]))
+    assert env.unwrapped.core.sim.wp[0, 0, W.WP_DQREF] != 0.0
+    env.reset(seed=0)
+    assert env.unwrapped.core.sim.wp[0, 0, W.WP_DQREF] == 0.0
+    np.testing.assert_array_equal(zero_episode(env), expected)
+    system = build_system("two_area_wecc")
+    sim = Simulation(system, batch=2)
+    sim.wp[:, :, W.WP_DQREF] = 0.1
+    sim.reset_systems([1])
+    assert sim.wp[0, 0, W.WP_DQREF] == 0.1 and sim.wp[1, 0, W.WP_DQREF] == 0.0
+    sim.reset()
+    assert not sim.wp[:, :, W.WP_DQREF].any()
+
+
 def test_two_area_wecc_episode_survives_the_scenario_fault_without_control():
     import gymnasium as gym
 

@@ -50,6 +50,13 @@ from . import arena, kernel
 DEFAULT_STEP_S = 0.005
 #: batches at least this large use the threaded kernels by default (see Simulation)
 PARALLEL_MIN_BATCH = 16
+#: the supplementary control inputs (paper Fig. 6) by name: (arena block, parameter column). A reset zeroes
+#: every one of them: a wind farm's and a WECC plant's Delta Q_ref, a STATCOM's Delta V_ref
+SUPPLEMENTARY_INPUTS = {
+    "dfig_dq_ref": ("dp", DP_DQREF),
+    "wecc_dq_ref": ("wp", wecc_model.WP_DQREF),
+    "statcom_dv_ref": ("sp", SP_DVREF),
+}
 
 
 class SimulationError(RuntimeError):
@@ -520,8 +527,8 @@ class Simulation:
             self.evp[b] = 0
             self.status[b] = 0
             self.t_fail[b] = np.nan
-            self.dp[b, :, DP_DQREF] = 0.0
-            self.sp[b, :, SP_DVREF] = 0.0
+            for block, col in SUPPLEMENTARY_INPUTS.values():
+                getattr(self, block)[b, :, col] = 0.0
             while self.evp[b] < self.ev_n[b] and self.ev_t[b, self.evp[b]] < self.t0:
                 self.topo[b] = self.ev_topo[b, self.evp[b]]
                 self.evp[b] += 1
@@ -564,8 +571,8 @@ class Simulation:
         """Return every system to its initial steady state at time ``t0``."""
         self.t0 = float(t0)
         self.x = np.ascontiguousarray(np.stack([s.x0 for s in self.systems]))
-        self.dp[:, :, DP_DQREF] = 0.0
-        self.sp[:, :, SP_DVREF] = 0.0
+        for block, col in SUPPLEMENTARY_INPUTS.values():
+            getattr(self, block)[:, :, col] = 0.0
         self.va = np.ascontiguousarray(np.stack([s.va0 for s in self.systems]).astype(complex))
         self.t = np.full(self.B, self.t0)
         self.kstep = np.zeros(self.B, np.int64)
