@@ -11,12 +11,14 @@ from numba import njit
 
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 from wind_grid_envs.sim.engine import arena, kernel
-from wind_grid_envs.sim.models.layout import (
-    DFIG_STATE_NAMES,
-    DP_DQREF,
+from wind_grid_envs.sim.models.exciters import (
     ET_EXDC2,
     ET_IEEEX1,
     ET_ST_TGR,
+)
+from wind_grid_envs.sim.models.layout import (
+    DFIG_STATE_NAMES,
+    DP_DQREF,
     F_BUSFREQ,
     F_DFIG,
     F_EXCITER,

@@ -16,7 +16,18 @@ import wind_grid_envs.cases as cases_pkg
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 from wind_grid_envs.sim.case import CaseError, parse_case
 from wind_grid_envs.sim.cli import main
-from wind_grid_envs.sim.models.layout import ET_IEEEX1, EX_LA, EX_VP, MC_EXC, PT_IEEEST, control_state
+from wind_grid_envs.sim.models.exciters import (
+    ET_IEEEX1,
+    EX_LA,
+    EX_VP,
+)
+from wind_grid_envs.sim.models.layout import (
+    MC_EXC,
+    control_state,
+)
+from wind_grid_envs.sim.models.pss import (
+    PT_IEEEST,
+)
 from wind_grid_envs.sim.network.events import EventError, GenTrip, parse_gen_trip_spec
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
@@ -237,7 +248,7 @@ def test_a_trajectory_and_a_measurement_plan_follow_set_events_as_they_should():
 @pytest.mark.parametrize(
     "column, value, message",
     [("MODE", 6, "MODE 6 is not supported"), ("T2", 0.0, "lead-lag 1 has T1 > 0 with T2 = 0"),
-     ("machine", 7, "refers to machine 7")],
+     ("machine", 7, "machine 7 is not a genrou/gencls id")],
 )  # fmt: skip
 def test_ieeest_bad_rows_are_refused_with_the_offending_field(column, value, message):
     raw = tomllib.loads((Path(cases_pkg.__file__).parent / "kundur_andes.toml").read_text())

@@ -17,15 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .models import busfreq as busfreq_family
-from .models import dfig as dfig_family
-from .models import exciters as exciter_family
-from .models import governors as governor_family
-from .models import ieeest as ieeest_family
-from .models import pod as pod_family
-from .models import pss as pss_family
-from .models import statcom as statcom_family
-from .models import wecc as wecc_family
+from .models.family import REF_BRANCH, REF_BUS, REF_GENERATOR, REF_MACHINE
+from .models.registry import DEVICE_TABLES, FAMILIES, ONE_PER_MACHINE
+from .models.registry import PARAM_SETS as _FAMILY_PARAM_SETS
 from .models.schema import FLOAT, INT, REQUIRED, STR, CaseError
 
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
@@ -91,49 +85,9 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "angle_rad": (_F, 0.0, "any"),
         "q_pu": (_F, 0.0, "any"),  # kind "pq" only: its reactive injection
     },
-    "genrou": {
-        "id": (_I, REQUIRED, "any"),
-        "gen": (_I, REQUIRED, "any"),
-        "sn_mva": (_F, REQUIRED, "pos"),
-        "vn_kv": (_F, REQUIRED, "pos"),
-        "M": (_F, REQUIRED, "pos"),
-        "D": (_F, 0.0, "nonneg"),
-        "ra": (_F, 0.0, "nonneg"),
-        "xl": (_F, REQUIRED, "nonneg"),
-        "xd": (_F, REQUIRED, "pos"),
-        "xq": (_F, REQUIRED, "pos"),
-        "xd1": (_F, REQUIRED, "pos"),
-        "xq1": (_F, REQUIRED, "pos"),
-        "xd2": (_F, REQUIRED, "pos"),
-        "xq2": (_F, REQUIRED, "pos"),
-        "Td10": (_F, REQUIRED, "pos"),
-        "Td20": (_F, REQUIRED, "pos"),
-        "Tq10": (_F, REQUIRED, "pos"),
-        "Tq20": (_F, REQUIRED, "pos"),
-        "S10": (_F, 0.0, "nonneg"),
-        "S12": (_F, 0.0, "nonneg"),
-    },
-    "gencls": {
-        "id": (_I, REQUIRED, "any"),
-        "gen": (_I, REQUIRED, "any"),
-        "sn_mva": (_F, REQUIRED, "pos"),
-        "vn_kv": (_F, REQUIRED, "pos"),
-        "M": (_F, REQUIRED, "pos"),
-        "D": (_F, 0.0, "nonneg"),
-        "ra": (_F, 0.0, "nonneg"),
-        "xd1": (_F, REQUIRED, "pos"),
-    },
 }
-SCHEMA |= exciter_family.TABLE_SCHEMAS  # exdc2, ieeex1, st_tgr
-SCHEMA["pss_leadlag"] = pss_family.TABLE_SCHEMA
-SCHEMA |= governor_family.TABLE_SCHEMAS  # tgov1, tgov1n (ANDES 2.0: TGOV1 with P_ref after the droop gain)
-SCHEMA["ieeest"] = ieeest_family.TABLE_SCHEMA
-SCHEMA["busfreq"] = busfreq_family.TABLE_SCHEMA
-SCHEMA["dfig"] = dfig_family.TABLE_SCHEMA
-SCHEMA["statcom"] = statcom_family.TABLE_SCHEMA
-
-SCHEMA["pod_leadlag"] = pod_family.TABLE_SCHEMA
-SCHEMA |= wecc_family.TABLE_SCHEMAS
+# every device family's tables (models/registry.py): machines, their controls, converters, PODs, WECC plants, ...
+SCHEMA |= {name: dict(spec.schema) for name, (_fam, spec) in DEVICE_TABLES.items()}
 
 SCHEMA["event"] = {
     "id": (_S, REQUIRED, "any"),
@@ -148,10 +102,7 @@ SCHEMA["event"] = {
 }
 
 # named parameter sets: [dfig_types.NAME] / [statcom_types.NAME] with ``values``, ``units`` and ``source``
-PARAM_SETS: dict[str, dict[str, str]] = {
-    "dfig_types": dfig_family.TYPES_SCHEMA,
-    "statcom_types": statcom_family.TYPES_SCHEMA,
-}  # fmt: skip
+PARAM_SETS: dict[str, dict[str, str]] = dict(_FAMILY_PARAM_SETS)
 
 
 @dataclass
@@ -340,7 +291,14 @@ def _parse_table(case: str, name: str, raw: dict) -> Table:
     return Table(name, arrays, dict(units), raw["source"], dict(raw.get("sources", {})))
 
 
+#: what each kind of reference names, for the messages
+_REF_WORDS = {REF_BUS: "a bus", REF_GENERATOR: "a generator id", REF_MACHINE: "a genrou/gencls id",
+              REF_BRANCH: "a [line]/[transformer] id"}  # fmt: skip
+
+
 def _check_refs(case: Case) -> None:
+    """The network's own checks, then every device table's references (its declared ``refs``), the "one device
+    per machine" rules and each family's own checks (models/registry.py)."""
     n = case.name
     bus_ids = set(case["bus"]["id"].tolist())
 
@@ -358,18 +316,8 @@ def _check_refs(case: Case) -> None:
             for i in range(len(tb)):
                 if tb["from_bus"][i] == tb["to_bus"][i]:
                     raise _err(n, f"table [{t}] row {i} ({tb['id'][i]}): from_bus equals to_bus")
-    for t in ("shunt", "load", "generator", "dfig", "statcom", "regca1", "busfreq"):
+    for t in ("shunt", "load", "generator"):
         need_bus(t, "bus")
-    for t, kind in (("dfig", "dfig_types"), ("statcom", "statcom_types")):
-        if case.has(t):
-            for i, ty in enumerate(case[t]["type"]):
-                if ty not in case.param_sets.get(kind, {}):
-                    raise _err(n, f"table [{t}] row {i}: type {ty!r} is not defined in [{kind}]")
-    if case.has("dfig"):
-        gen_buses = set(case["generator"]["bus"].tolist())
-        for i, b in enumerate(case["dfig"]["bus"]):
-            if int(b) in gen_buses:
-                raise _err(n, f"table [dfig] row {i}: bus {b} also has a [generator] (a farm bus is not PV/slack)")
     gen = case["generator"]
     for i, k in enumerate(gen["kind"]):
         if k not in ("slack", "pv", "pq"):
@@ -386,61 +334,38 @@ def _check_refs(case: Case) -> None:
                 s = ld[f"{part}_z"][i] + ld[f"{part}_i"][i] + ld[f"{part}_p"][i]
                 if abs(s - 1.0) > 1e-9:
                     raise _err(n, f"table [load] row {i} ({ld['id'][i]}): {part}_z+{part}_i+{part}_p = {s}, not 1")
-    gen_ids = set(gen["id"].tolist())
-    mach_ids: list[int] = []
-    mach_gens: list[int] = []
+    ids = {REF_BUS: bus_ids, REF_GENERATOR: set(gen["id"].tolist()), REF_MACHINE: set(), REF_BRANCH: set()}
     for t in ("genrou", "gencls"):
         if case.has(t):
-            for i, g in enumerate(case[t]["gen"]):
-                if int(g) not in gen_ids:
-                    raise _err(n, f"table [{t}] row {i}: gen {g} is not a generator id")
-            mach_ids += case[t]["id"].tolist()
-            mach_gens += case[t]["gen"].tolist()
-    if len(set(mach_ids)) != len(mach_ids):
-        raise _err(n, "tables [genrou]/[gencls]: duplicate machine id")
-    if len(set(mach_gens)) != len(mach_gens):
-        raise _err(n, "tables [genrou]/[gencls]: two machines on one generator")
-    for t in ("exdc2", "st_tgr", "pss_leadlag", "tgov1"):
+            ids[REF_MACHINE] |= set(case[t]["id"].tolist())
+    for t in ("line", "transformer"):
         if case.has(t):
-            for i, m in enumerate(case[t]["machine"]):
-                if int(m) not in mach_ids:
-                    raise _err(n, f"table [{t}] row {i}: machine {m} is not a genrou/gencls id")
-    exc = []
-    for t in ("exdc2", "st_tgr"):
-        if case.has(t):
-            exc += case[t]["machine"].tolist()
-    if len(set(exc)) != len(exc):
-        raise _err(n, "a machine has more than one exciter")
-    for t in ("pss_leadlag", "tgov1"):
-        if case.has(t):
-            m = case[t]["machine"].tolist()
-            if len(set(m)) != len(m):
-                raise _err(n, f"table [{t}]: a machine appears twice")
-    if case.has("regca1"):
-        reg = case["regca1"]
-        gen_bus = {int(g): int(b) for g, b in zip(gen["id"], gen["bus"], strict=True)}
-        for i in range(len(reg)):
-            g, b = int(reg["gen"][i]), int(reg["bus"][i])
-            if gen_bus.get(g) != b:
-                raise _err(n, f"table [regca1] row {i}: gen {g} is not a [generator] on bus {b}")
-            if g in mach_gens:
-                raise _err(n, f"table [regca1] row {i}: generator {g} also has a synchronous machine")
-        for i in range(len(reg)):
-            for k in range(i):
-                if reg["bus"][i] == reg["bus"][k]:
-                    raise _err(n, f"table [regca1] rows {k} and {i}: two plants on bus {reg['bus'][i]}")
-    if case.has("repca1"):
-        branch_ids = set()
-        for t in ("line", "transformer"):
+            ids[REF_BRANCH] |= {str(x) for x in case[t]["id"]}
+    for t, (_fam, spec) in DEVICE_TABLES.items():
+        if not case.has(t):
+            continue
+        for col, kind in spec.refs.items():
+            for i, v in enumerate(case[t][col]):
+                if kind in ids:
+                    key = str(v) if kind == REF_BRANCH else int(v)
+                    if key not in ids[kind]:
+                        shown = repr(key) if kind == REF_BRANCH else key
+                        raise _err(n, f"table [{t}] row {i} ({case[t]['id'][i]}): {col} {shown} is not "
+                                      f"{_REF_WORDS[kind]}")  # fmt: skip
+                elif v not in case.param_sets.get(kind, {}):
+                    raise _err(n, f"table [{t}] row {i}: {col} {v!r} is not defined in [{kind}]")
+    for group, tables in ONE_PER_MACHINE.items():
+        seen: dict[int, str] = {}
+        for t in tables:
             if case.has(t):
-                branch_ids |= {str(x) for x in case[t]["id"]}
-        for i, ln in enumerate(case["repca1"]["line"]):
-            if str(ln) not in branch_ids:
-                raise _err(n, f"table [repca1] row {i}: line {ln!r} is not a [line]/[transformer] id")
-    wecc_family.plant_tables(case)
-    from .models.pod import check_table
-
-    check_table(case)
+                for m in case[t]["machine"].tolist():
+                    if int(m) in seen:
+                        where = f"table [{t}]" if seen[int(m)] == t else f"tables [{seen[int(m)]}] and [{t}]"
+                        raise _err(n, f"{where}: machine {m} has more than one {group}")
+                    seen[int(m)] = t
+    for fam in FAMILIES:
+        if fam.check is not None:
+            fam.check(case)
     _check_connected(case)
 
 

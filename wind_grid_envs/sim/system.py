@@ -23,6 +23,9 @@ from .models import pod as pod_model
 from .models import wecc as wecc_model
 from .models.devices import device_tables
 from .models.dfig import cp_optimum, dfig_steady_state
+from .models.exciters import (
+    EP_VREF,
+)
 from .models.layout import (
     DFIG_STATE_NAMES,
     DP_C1,
@@ -37,7 +40,6 @@ from .models.layout import (
     DP_YRE,
     DS_PE,
     DS_QE,
-    EP_VREF,
     F_BUSFREQ,
     F_DFIG,
     F_EXCITER,
@@ -71,8 +73,10 @@ from .models.layout import (
     SP_SRATIO,
     SP_VREF0,
     STAT_STATE_NAMES,
-    family_table,
     first_state,
+)
+from .models.registry import (
+    family_table,
 )
 from .models.statcom import statcom_steady_state
 from .models.synchronous import (

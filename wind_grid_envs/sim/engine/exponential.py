@@ -33,6 +33,11 @@ from __future__ import annotations
 import math
 
 from ..jit import njit
+from ..models.exciters import (
+    EP_ITR,
+    ET_ST_TGR,
+    EX_VM,
+)
 from ..models.layout import (
     D_IGD,
     D_IGQ,
@@ -40,9 +45,6 @@ from ..models.layout import (
     DP_LG,
     DP_RG,
     DP_WB,
-    EP_ITR,
-    ET_ST_TGR,
-    EX_VM,
     F_DFIG,
     F_MACHINE,
     F_STATCOM,

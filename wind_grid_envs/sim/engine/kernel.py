@@ -34,8 +34,18 @@ from numba import prange
 from ..jit import njit, njit_parallel
 from ..models.busfreq import busfreq_eval
 from ..models.dfig import dfig_clamp, dfig_eval
-from ..models.exciters import exciter_clamp, exciter_eval, field_voltage
-from ..models.governors import governor_clamp, governor_eval, mech_torque
+from ..models.exciters import (
+    NS_EXC,
+    exciter_clamp,
+    exciter_eval,
+    field_voltage,
+)
+from ..models.governors import (
+    NS_GOV,
+    governor_clamp,
+    governor_eval,
+    mech_torque,
+)
 from ..models.ieeest import IA_MACHINE, ieeest_device
 from ..models.layout import (
     D_WG,
@@ -61,12 +71,9 @@ from ..models.layout import (
     NDS,
     NS_BUSFREQ,
     NS_DFIG,
-    NS_EXC,
-    NS_GOV,
     NS_IEEEST,
     NS_MACH,
     NS_POD,
-    NS_PSS,
     NS_STAT,
     NS_WECC,
     NSS,
@@ -92,7 +99,11 @@ from ..models.layout import (
 )
 from ..models.machines import fill_trig, genrou_eval
 from ..models.pod import pod_eval, pod_input
-from ..models.pss import pss_eval, pss_output
+from ..models.pss import (
+    NS_PSS,
+    pss_eval,
+    pss_output,
+)
 from ..models.statcom import statcom_eval
 from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_eval, wecc_signal, wecc_update
 from ..network.netsolve import n_nonlinear, solve_network

@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from ..jit import njit
+from .family import REF_BUS, Family, TableSpec
 from .layout import NS_BUSFREQ
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
@@ -88,3 +89,7 @@ def busfreq_arrays(case, rows, pf_v: np.ndarray):
 def busfreq_state_mask(bpj: np.ndarray) -> np.ndarray:
     """Which of its two states a BusFreq uses (the lag only with Tf > 0)."""
     return np.array([bpj[BP_TF] > 0, True])
+
+
+#: the family's declaration (:mod:`.family`)
+FAMILY = Family("busfreq", NS_BUSFREQ, tables={"busfreq": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS})})

@@ -48,6 +48,7 @@ import numpy as np
 
 from ..jit import njit
 from .converters import T_AW, DeviceInitError, srf_pll
+from .family import REF_BUS, Family, TableSpec
 from .layout import (
     D_BETA,
     D_EIM,
@@ -127,7 +128,7 @@ from .layout import (
     NDS,
     NS_DFIG,
 )
-from .schema import FLOAT, INT, REQUIRED, STR
+from .schema import FLOAT, INT, REQUIRED, STR, CaseError
 
 if TYPE_CHECKING:
     from ..case import ParamSet
@@ -484,3 +485,24 @@ def dfig_steady_state(dp: np.ndarray, v: complex, where: str) -> tuple[np.ndarra
     if abs(x[D_IGD]) > dp[DP_IGMAX]:
         raise DeviceInitError(f"{where}: steady GSC current {abs(x[D_IGD]):.3f} pu exceeds ig_max_pu")
     return x, sig
+
+
+def check_buses(case) -> None:
+    """A farm bus is a PQ bus: no [generator] (PV or slack) on it."""
+    if not case.has("dfig"):
+        return
+    gen_buses = set(case["generator"]["bus"].tolist())
+    for i, b in enumerate(case["dfig"]["bus"]):
+        if int(b) in gen_buses:
+            raise CaseError(f"case {case.name!r}: table [dfig] row {i}: bus {b} also has a [generator] (a farm bus "
+                            "is not PV/slack)")  # fmt: skip
+
+
+#: the family's declaration (:mod:`.family`)
+FAMILY = Family(
+    "dfig",
+    NS_DFIG,
+    tables={"dfig": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "dfig_types"})},
+    param_sets={"dfig_types": TYPES_SCHEMA},
+    check=check_buses,
+)

@@ -26,44 +26,39 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .blocks import anti_windup
-from .layout import (
-    EP_ITA,
-    EP_ITB,
-    EP_ITE,
-    EP_ITF1,
-    EP_ITR,
-    EP_KA,
-    EP_KE,
-    EP_KF1,
-    EP_KF1TF1,
-    EP_LLR,
-    EP_SATA,
-    EP_SATB,
+from .blocks import anti_windup, quad_saturation
+from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .layout import MC_EXC, MP_VF0, S_OMEGA
+from .schema import FLOAT, INT, REQUIRED, InitError
+
+# -- model codes, state slots and parameter columns -------------------------------------------------------------
+#: model codes (``System.etype``; 0: the machine has no exciter, its field voltage is the constant vf0)
+ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1 = 0, 1, 2, 3
+#: state slots from the device's first state: EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y
+#: unused with TR = 0, LL_x with TB = 0); ST_TGR uses (vm, LL_x)
+EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
+EX_VM, EX_TGR = 0, 1
+NS_EXC = 5
+#: parameter columns (machine-indexed rows ``System.ep``)
+(
+    EP_TR,
     EP_TA,
-    EP_TB,
     EP_TC,
+    EP_TB,
     EP_TE,
     EP_TF1,
-    EP_TR,
-    EP_VREF,
+    EP_KF1,
+    EP_KA,
+    EP_KE,
     EP_VRMAX,
     EP_VRMIN,
-    ET_EXDC2,
-    ET_IEEEX1,
-    ET_ST_TGR,
-    EX_LA,
-    EX_LL,
-    EX_LS,
-    EX_TGR,
-    EX_VM,
-    EX_VP,
-    EX_W,
-    MP_VF0,
-    NS_EXC,
-    S_OMEGA,
-)
-from .schema import FLOAT, INT, REQUIRED
+    EP_SATA,
+    EP_SATB,
+    EP_VREF,
+) = range(14)
+#: derived: 1/TR, 1/TA, 1/TB, 1/TE, 1/TF1, TC/TB (EXDC2) or TA/TB (ST_TGR), KF1/TF1
+EP_ITR, EP_ITA, EP_ITB, EP_ITE, EP_ITF1, EP_LLR, EP_KF1TF1 = range(14, 21)
+NEP = 21
 
 # -- case tables ---------------------------------------------------------------------------------------------------
 #: [exdc2] (PSS/E EXDC2; time constants in s, gains and limits in pu of the machine's field base)
@@ -100,9 +95,6 @@ ST_TGR_SCHEMA = {
     "EFD_MAX": (FLOAT, REQUIRED, "any"),
     "EFD_MIN": (FLOAT, REQUIRED, "any"),
 }
-TABLE_SCHEMAS = {"exdc2": EXDC2_SCHEMA, "ieeex1": IEEEX1_SCHEMA, "st_tgr": ST_TGR_SCHEMA}
-#: the model code of each table
-CODES = {"exdc2": ET_EXDC2, "ieeex1": ET_IEEEX1, "st_tgr": ET_ST_TGR}
 
 
 # -- compiled equations --------------------------------------------------------------------------------------------
@@ -161,17 +153,9 @@ def exciter_clamp(x, oe, k, etype, ep):
 
 
 # -- parameters, steady state and names ----------------------------------------------------------------------------
-def exciter_row(kind: str, r: dict, k: int, etype: np.ndarray, ep: np.ndarray) -> None:
-    """Machine ``k``'s exciter from its row ``r`` of table ``kind`` (a key of :data:`TABLE_SCHEMAS`) into its code
-    and parameter row (the machine's own base: DC and thyristor exciters are per unit of its field)."""
-    from .synchronous import quad_saturation
-
-    etype[k] = CODES[kind]
-    if kind == "st_tgr":
-        ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = r["KA"], r["TR"], r["TB"]
-        ep[k, EP_TA] = r["TA"] if r["TA"] > 0 else r["TB"]  # TA = 0: no transient gain reduction
-        ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
-        return
+def _dc_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s EXDC2 or IEEEX1 from its row ``r`` (the machine's own base: DC exciters are per unit of its
+    field, so ``ps`` does not enter)."""
     for col, idx in (("TR", EP_TR), ("TA", EP_TA), ("TC", EP_TC), ("TB", EP_TB), ("TE", EP_TE), ("TF1", EP_TF1),
                      ("KF1", EP_KF1), ("KA", EP_KA), ("KE", EP_KE), ("VRMAX", EP_VRMAX),
                      ("VRMIN", EP_VRMIN)):  # fmt: skip
@@ -179,11 +163,32 @@ def exciter_row(kind: str, r: dict, k: int, etype: np.ndarray, ep: np.ndarray) -
     ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(r["E1"], r["SE1"], r["E2"], r["SE2"])
 
 
-def exciter_steady_state(etype: int, epk: np.ndarray, vf0: float, vm: float, where: str) -> np.ndarray:
-    """The exciter's states holding field voltage ``vf0`` at terminal voltage ``vm``; sets V_ref in ``epk`` (its
-    parameter row). ``InitError`` if the regulator output needed is outside its limits."""
-    from .synchronous import InitError
+def _st_tgr_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s ST_TGR from its row ``r`` (per unit of the machine's field)."""
+    ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = r["KA"], r["TR"], r["TB"]
+    ep[k, EP_TA] = r["TA"] if r["TA"] > 0 else r["TB"]  # TA = 0: no transient gain reduction
+    ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
 
+
+def _inv(a: np.ndarray) -> np.ndarray:
+    return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
+
+
+def derive(etype: np.ndarray, ep: np.ndarray) -> None:
+    """Fill the derived columns (reciprocals of the time constants, the lead-lag ratio, KF1/TF1) in place; any
+    leading axes. Call again after changing a base column."""
+    for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
+        ep[..., dst] = _inv(ep[..., src])
+    lead = np.where((etype == ET_EXDC2) | (etype == ET_IEEEX1), ep[..., EP_TC], ep[..., EP_TA])
+    ep[..., EP_LLR] = lead * _inv(ep[..., EP_TB])
+    ep[..., EP_KF1TF1] = ep[..., EP_KF1] * _inv(ep[..., EP_TF1])
+
+
+def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> np.ndarray:
+    """The exciter's states holding its machine's field voltage ``op["vf0"]`` at terminal voltage ``op["vt"]``;
+    sets V_ref in ``epk`` (its parameter row). ``InitError`` if the regulator output needed is outside its
+    limits."""
+    vf0, vm = op["vf0"], op["vt"]
     xe = np.zeros(NS_EXC)
     if etype == ET_EXDC2 or etype == ET_IEEEX1:
         a, bsat = epk[EP_SATA], epk[EP_SATB]
@@ -219,3 +224,20 @@ def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str
     mask = np.zeros(NS_EXC, bool)
     mask[used] = True
     return [f"{labels.get(s, f'exc_unused{s}')}_G{mid}" for s in range(NS_EXC)], mask
+
+
+_ON_MACHINE = {"machine": REF_MACHINE}
+#: the family's declaration (:mod:`.family`)
+FAMILY = Family(
+    "exciter",
+    NS_EXC,
+    tables={
+        "exdc2": TableSpec(EXDC2_SCHEMA, _ON_MACHINE, ET_EXDC2, _dc_row),
+        "ieeex1": TableSpec(IEEEX1_SCHEMA, _ON_MACHINE, ET_IEEEX1, _dc_row),
+        "st_tgr": TableSpec(ST_TGR_SCHEMA, _ON_MACHINE, ET_ST_TGR, _st_tgr_row),
+    },
+    one_per_machine="exciter",
+    control=MachineControl(
+        "etype", "ep", NEP, MC_EXC, lambda code: code != ET_NONE, derive, exciter_steady_state, exciter_state_names
+    ),  # fmt: skip
+)

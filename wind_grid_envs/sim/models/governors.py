@@ -18,28 +18,20 @@ import numpy as np
 
 from ..jit import njit
 from .blocks import anti_windup
-from .layout import (
-    GP_DT,
-    GP_IR,
-    GP_IT1,
-    GP_IT3,
-    GP_PREF,
-    GP_R,
-    GP_R23,
-    GP_T1,
-    GP_T2,
-    GP_T3,
-    GP_VMAX,
-    GP_VMIN,
-    GP_WREF,
-    GT_TGOV1,
-    GV_LAG,
-    GV_LL,
-    MP_TM0,
-    NS_GOV,
-    S_OMEGA,
-)
-from .schema import FLOAT, INT, REQUIRED
+from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .layout import MC_GOV, MP_TM0, S_OMEGA
+from .schema import FLOAT, INT, REQUIRED, InitError
+
+#: model codes (``System.gtype``; 0: no governor, the mechanical torque is the constant tm0)
+GT_NONE, GT_TGOV1 = 0, 1
+#: state slots: valve lag (anti-windup), lead-lag
+GV_LAG, GV_LL = 0, 1
+NS_GOV = 2
+#: parameter columns (machine-indexed rows ``System.gp``, system base)
+GP_R, GP_VMAX, GP_VMIN, GP_T1, GP_T2, GP_T3, GP_DT, GP_PREF, GP_WREF = range(9)
+#: derived: 1/R, 1/T1, 1/T3, T2/T3
+GP_IR, GP_IT1, GP_IT3, GP_R23 = range(9, 13)
+NGP = 13
 
 #: [tgov1] and [tgov1n] (R, VMAX, VMIN, Dt in pu of the machine base; time constants in s)
 TGOV1_SCHEMA = {
@@ -53,7 +45,6 @@ TGOV1_SCHEMA = {
     "T3": (FLOAT, REQUIRED, "pos"),
     "Dt": (FLOAT, 0.0, "nonneg"),
 }
-TABLE_SCHEMAS = {"tgov1": TGOV1_SCHEMA, "tgov1n": dict(TGOV1_SCHEMA)}
 STATE_NAMES = ("gov_lag", "gov_ll")
 
 
@@ -84,25 +75,49 @@ def governor_clamp(x, og, k, gp):
 
 
 def governor_row(r: dict, k: int, ps: float, gtype: np.ndarray, gp: np.ndarray) -> None:
-    """Machine ``k``'s governor from its row ``r`` (``ps``: machine base / system base) into its code and row."""
-    gtype[k] = GT_TGOV1
+    """Machine ``k``'s governor from its row ``r`` (``ps``: machine base / system base) into its row."""
     gp[k, GP_R] = r["R"] / ps
     gp[k, GP_VMAX], gp[k, GP_VMIN], gp[k, GP_DT] = r["VMAX"] * ps, r["VMIN"] * ps, r["Dt"] * ps
     gp[k, GP_T1], gp[k, GP_T2], gp[k, GP_T3] = r["T1"], r["T2"], r["T3"]
     gp[k, GP_WREF] = 1.0
 
 
-def governor_steady_state(gpk: np.ndarray, tm0: float, where: str) -> np.ndarray:
-    """The governor's states holding torque ``tm0``; sets P_ref in ``gpk``. ``InitError`` if the valve position
-    needed is outside [VMIN, VMAX]."""
-    from .synchronous import InitError
+def derive(gtype: np.ndarray, gp: np.ndarray) -> None:
+    """Fill the derived columns (1/R, 1/T1, 1/T3, T2/T3) in place; any leading axes."""
 
+    def inv(a):
+        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
+
+    gp[..., GP_IR], gp[..., GP_IT1], gp[..., GP_IT3] = inv(gp[..., GP_R]), inv(gp[..., GP_T1]), inv(gp[..., GP_T3])
+    gp[..., GP_R23] = gp[..., GP_T2] * gp[..., GP_IT3]
+
+
+def governor_steady_state(gtype: int, gpk: np.ndarray, op: dict, where: str) -> np.ndarray:
+    """The governor's states holding its machine's torque ``op["tm0"]``; sets P_ref in ``gpk``. ``InitError`` if
+    the valve position needed is outside [VMIN, VMAX]."""
+    tm0 = op["tm0"]
     if not gpk[GP_VMIN] <= tm0 <= gpk[GP_VMAX]:
         raise InitError(f"{where}: TGOV1 initial valve position {tm0:.4f} outside [VMIN, VMAX]")
     gpk[GP_PREF] = tm0
     return np.array([tm0, tm0])
 
 
-def governor_state_names(mid: int) -> tuple[list[str], np.ndarray]:
+def governor_state_names(gtype: int, gpk: np.ndarray, mid: int) -> tuple[list[str], np.ndarray]:
     """Names (``<state>_G<machine>``) and linearisation mask of one governor's states."""
     return [f"{n}_G{mid}" for n in STATE_NAMES], np.ones(NS_GOV, bool)
+
+
+_ON_MACHINE = {"machine": REF_MACHINE}
+#: the family's declaration (:mod:`.family`); TGOV1N's dynamics are TGOV1's from a steady state (module docstring)
+FAMILY = Family(
+    "governor",
+    NS_GOV,
+    tables={
+        "tgov1": TableSpec(TGOV1_SCHEMA, _ON_MACHINE, GT_TGOV1, governor_row),
+        "tgov1n": TableSpec(dict(TGOV1_SCHEMA), _ON_MACHINE, GT_TGOV1, governor_row),
+    },
+    one_per_machine="governor",
+    control=MachineControl(
+        "gtype", "gp", NGP, MC_GOV, lambda code: code == GT_TGOV1, derive, governor_steady_state, governor_state_names
+    ),  # fmt: skip
+)

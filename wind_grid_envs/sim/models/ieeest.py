@@ -34,9 +34,11 @@ import numpy as np
 
 from ..jit import njit
 from .busfreq import busfreq_eval, default_busfreq
+from .family import REF_MACHINE, Family, TableSpec
 from .governors import mech_torque
 from .layout import F_BUSFREQ, MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state, first_state
 from .machines import genrou_eval
+from .pss import PT_IEEEST
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
 # state slots
@@ -295,3 +297,13 @@ def ieeest_steady_state(ipj: np.ndarray, u0: float) -> tuple[np.ndarray, np.ndar
         x[IS_LL2], used[IS_LL2] = u0, True
     x[IS_WO], used[IS_WO] = ipj[IP_KS] * u0, True
     return x, used
+
+
+#: the family's declaration (:mod:`.family`): a row marks its machine's PSS code as IEEEST (``System.ptype``), and
+#: a machine has one PSS, of this family or the lead-lag one ("PSS")
+FAMILY = Family(
+    "ieeest",
+    NS_IEEEST,
+    tables={"ieeest": TableSpec(TABLE_SCHEMA, {"machine": REF_MACHINE}, marks=("ptype", PT_IEEEST))},
+    one_per_machine="PSS",
+)

@@ -7,8 +7,6 @@ family table (end of the module) places every device family's states."""
 
 from collections import namedtuple
 
-import numpy as np
-
 from ..jit import njit
 
 #: the device families' arrays one system's compiled passes read (the kernel builds it once per network in force,
@@ -23,28 +21,13 @@ DeviceArrays = namedtuple(
 )
 
 # --- model type codes -------------------------------------------------------------------------------------------
+#: machine model codes (the machine family's; each control family declares its own codes, e.g. exciters.ET_*)
 MT_GENROU, MT_GENCLS = 0, 1
-ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1 = 0, 1, 2, 3
-#: PT_IEEEST: the machine's PSS is a device of the IEEEST family (models/ieeest.py), not in the machine's slots
-PT_NONE, PT_LEADLAG, PT_IEEEST = 0, 1, 2
-GT_NONE, GT_TGOV1 = 0, 1
 
 # --- state slots per machine: the machine family (models/machines.py); its controls are families of their own -----
 S_DELTA, S_OMEGA, S_E1Q, S_E1D, S_E2D, S_E2Q = 0, 1, 2, 3, 4, 5
 NS_MACH = 6
 
-# --- state slots per control device, from the device's first state -----------------------------------------------
-# exciter (models/exciters.py): EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y unused with TR = 0,
-# LL_x with TB = 0); ST_TGR uses (vm, LL_x)
-EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
-EX_VM, EX_TGR = 0, 1
-NS_EXC = 5
-# lead-lag PSS (models/pss.py): washout, lead-lag 1, lead-lag 2
-PS_W, PS_L1, PS_L2 = 0, 1, 2
-NS_PSS = 3
-# governor TGOV1 / TGOV1N (models/governors.py): valve lag (anti-windup), lead-lag
-GV_LAG, GV_LL = 0, 1
-NS_GOV = 2
 #: columns of the per-machine control map ``mctl`` (ng, 3) int64: the device index of the machine's exciter, lead-lag
 #: PSS and governor in their families, -1 for none (:func:`control_state`)
 MC_EXC, MC_PSS, MC_GOV = 0, 1, 2
@@ -79,39 +62,6 @@ MC_EXC, MC_PSS, MC_GOV = 0, 1, 2
 # derived (filled by synchronous.derive_parameters): Norton admittance, reciprocals of time constants and inertia
 MP_YRE, MP_YIM, MP_ITD10, MP_ITD20, MP_ITQ10, MP_ITQ20, MP_IM = range(24, 31)
 NMP = 31
-
-# --- exciter parameters ----------------------------------------------------------------------------------------
-(
-    EP_TR,
-    EP_TA,
-    EP_TC,
-    EP_TB,
-    EP_TE,
-    EP_TF1,
-    EP_KF1,
-    EP_KA,
-    EP_KE,
-    EP_VRMAX,
-    EP_VRMIN,
-    EP_SATA,
-    EP_SATB,
-    EP_VREF,
-) = range(14)
-# derived: 1/TR, 1/TA, 1/TB, 1/TE, 1/TF1, TC/TB (EXDC2) or TA/TB (ST_TGR), KF1/TF1
-EP_ITR, EP_ITA, EP_ITB, EP_ITE, EP_ITF1, EP_LLR, EP_KF1TF1 = range(14, 21)
-NEP = 21
-
-# --- PSS parameters --------------------------------------------------------------------------------------------
-PP_K, PP_TW, PP_T1, PP_T2, PP_T3, PP_T4, PP_MAX, PP_MIN = range(8)
-# derived: 1/TW, 1/T2, 1/T4, T1/T2, T3/T4
-PP_ITW, PP_IT2, PP_IT4, PP_R12, PP_R34 = range(8, 13)
-NPP = 13
-
-# --- governor parameters (system base) --------------------------------------------------------------------------
-GP_R, GP_VMAX, GP_VMIN, GP_T1, GP_T2, GP_T3, GP_DT, GP_PREF, GP_WREF = range(9)
-# derived: 1/R, 1/T1, 1/T3, T2/T3
-GP_IR, GP_IT1, GP_IT3, GP_R23 = range(9, 13)
-NGP = 13
 
 # --- nonlinear (non-impedance) load parameters -------------------------------------------------------------------
 LP_PI, LP_QI, LP_PP, LP_QP, LP_V0, LP_VBRK = range(6)
@@ -183,39 +133,24 @@ NPODA = PA_TIE0 + 2 * POD_MAX_TIE
 PD_TIE0 = 14
 NPODP = PD_TIE0 + 4 * POD_MAX_TIE
 
-# -- the family table -------------------------------------------------------------------------------------------
-#: model families, numbered in the order of their states in the state vector. kernel.derivs evaluates a controller
-#: before the devices it feeds: the PSSs (IEEEST, lead-lag), then the exciters and governors, then the machines;
-#: the PODs before the farms and STATCOMs whose references they move; BusFreq, a measurement, last
+# -- the family order ---------------------------------------------------------------------------------------------
+#: the device families by name, in the order of their states in the state vector (each family module declares the
+#: rest, :mod:`.registry`). kernel.derivs evaluates a controller before the devices it feeds: the PSSs (IEEEST,
+#: lead-lag), then the exciters and governors, then the machines; the PODs before the farms and STATCOMs whose
+#: references they move; BusFreq, a measurement, last. The exciter, PSS and governor families follow each other in
+#: the order of the control map's columns (:func:`control_state`)
+FAMILY_ORDER = ("machine", "exciter", "pss", "governor", "dfig", "statcom", "pod", "wecc", "ieeest", "busfreq")
 (F_MACHINE, F_EXCITER, F_PSS, F_GOVERNOR, F_DFIG, F_STATCOM, F_POD, F_WECC, F_IEEEST,
- F_BUSFREQ) = range(10)  # fmt: skip
-N_FAMILIES = 10
+ F_BUSFREQ) = (FAMILY_ORDER.index(n) for n in FAMILY_ORDER)  # fmt: skip
+N_FAMILIES = len(FAMILY_ORDER)
 #: states per WECC type-3 plant (models/wecc/indices.py: 26 continuous states and 6 discrete memory slots)
 NS_WECC = 32
 #: states per IEEEST PSS (models/ieeest.py) and per BusFreq measurement (models/busfreq.py)
 NS_IEEEST = 7
 NS_BUSFREQ = 2
-#: columns of the family table (one row per family, by number): devices, the first device's first state, states
-#: per device
+#: columns of the family table (one row per family, by number; :func:`.registry.family_table`): devices, the first
+#: device's first state, states per device
 FT_COUNT, FT_STATE0, FT_WIDTH = range(3)
-#: every family's states per device, by family number
-FAMILY_WIDTHS = (NS_MACH, NS_EXC, NS_PSS, NS_GOV, NS_DFIG, NS_STAT, NS_POD, NS_WECC, NS_IEEEST, NS_BUSFREQ)
-
-
-def family_table(counts: dict[int, int]) -> np.ndarray:
-    """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
-
-    ``counts``: devices per family number (a family left out has none). Each family's states are contiguous,
-    in family-number order (machines, exciters, PSSs, governors, farms, STATCOMs, PODs, WECC plants, IEEEST
-    PSSs, BusFreq measurements); every compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of
-    its family's row."""
-    tab = np.zeros((N_FAMILIES, 3), np.int64)
-    o = 0
-    for f in range(N_FAMILIES):
-        n = int(counts.get(f, 0))
-        tab[f] = (n, o, FAMILY_WIDTHS[f])
-        o += n * FAMILY_WIDTHS[f]
-    return tab
 
 
 @njit

@@ -35,11 +35,13 @@ import numpy as np
 
 from ..jit import njit
 from .dfig import dfig_eval
+from .family import Family, TableSpec
 from .layout import (
     DS_PE,
     NPODA,
     NPODP,
     NS_DFIG,
+    NS_POD,
     PA_IN,
     PA_IN_IDX,
     PA_NTIE,
@@ -287,3 +289,8 @@ def uses_stage(podp_row: np.ndarray) -> tuple[bool, bool]:
 
 __all__ = ["INPUTS", "OUTPUTS", "TABLE", "check_table", "derive", "pod_arrays", "pod_buses", "pod_eval",
            "pod_input", "pod_inputs", "topology_params", "uses_stage", "PD_U0"]  # fmt: skip
+
+
+#: the family's declaration (:mod:`.family`); its input and output ids name buses, farms or STATCOMs by the row's
+#: kinds, so :func:`check_table` checks them
+FAMILY = Family("pod", NS_POD, tables={TABLE: TableSpec(TABLE_SCHEMA)}, check=check_table)

@@ -12,28 +12,21 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .layout import (
-    NS_PSS,
-    PP_IT2,
-    PP_IT4,
-    PP_ITW,
-    PP_K,
-    PP_MAX,
-    PP_MIN,
-    PP_R12,
-    PP_R34,
-    PP_T1,
-    PP_T2,
-    PP_T3,
-    PP_T4,
-    PP_TW,
-    PS_L1,
-    PS_L2,
-    PS_W,
-    PT_LEADLAG,
-    S_OMEGA,
-)
+from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .layout import MC_PSS, S_OMEGA
 from .schema import FLOAT, INT, REQUIRED
+
+#: PSS codes of a machine (``System.ptype``): none, this family's lead-lag stabiliser, or an IEEEST (a device of
+#: the IEEEST family, :mod:`.ieeest`, not in this family's states)
+PT_NONE, PT_LEADLAG, PT_IEEEST = 0, 1, 2
+#: state slots: washout, lead-lag 1, lead-lag 2
+PS_W, PS_L1, PS_L2 = 0, 1, 2
+NS_PSS = 3
+#: parameter columns (machine-indexed rows ``System.pp``)
+PP_K, PP_TW, PP_T1, PP_T2, PP_T3, PP_T4, PP_MAX, PP_MIN = range(8)
+#: derived: 1/TW, 1/T2, 1/T4, T1/T2, T3/T4
+PP_ITW, PP_IT2, PP_IT4, PP_R12, PP_R34 = range(8, 13)
+NPP = 13
 
 #: [pss_leadlag] (time constants in s, KSTAB in pu of the exciter input per pu speed, the limits in pu)
 TABLE_SCHEMA = {
@@ -73,14 +66,41 @@ def pss_eval(x, om, op, k, pp, dx):
     return pss_output(x, om, op, k, pp)
 
 
-def pss_row(r: dict, k: int, ptype: np.ndarray, pp: np.ndarray) -> None:
-    """Machine ``k``'s PSS from its ``[pss_leadlag]`` row ``r`` into its code and parameter row."""
-    ptype[k] = PT_LEADLAG
+def pss_row(r: dict, k: int, ps: float, ptype: np.ndarray, pp: np.ndarray) -> None:
+    """Machine ``k``'s PSS from its ``[pss_leadlag]`` row ``r`` into its parameter row."""
     for col, idx in (("KSTAB", PP_K), ("TW", PP_TW), ("T1", PP_T1), ("T2", PP_T2), ("T3", PP_T3), ("T4", PP_T4),
                      ("VS_MAX", PP_MAX), ("VS_MIN", PP_MIN)):  # fmt: skip
         pp[k, idx] = r[col]
 
 
-def pss_state_names(mid: int) -> tuple[list[str], np.ndarray]:
+def derive(ptype: np.ndarray, pp: np.ndarray) -> None:
+    """Fill the derived columns (reciprocals, lead-lag ratios) in place; any leading axes."""
+
+    def inv(a):
+        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
+
+    pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = inv(pp[..., PP_TW]), inv(pp[..., PP_T2]), inv(pp[..., PP_T4])
+    pp[..., PP_R12] = pp[..., PP_T1] * pp[..., PP_IT2]
+    pp[..., PP_R34] = pp[..., PP_T3] * pp[..., PP_IT4]
+
+
+def pss_steady_state(ptype: int, ppk: np.ndarray, op: dict, where: str) -> np.ndarray:
+    """The PSS's states at a steady state (speed 1 pu): all zero."""
+    return np.zeros(NS_PSS)
+
+
+def pss_state_names(ptype: int, ppk: np.ndarray, mid: int) -> tuple[list[str], np.ndarray]:
     """Names (``<state>_G<machine>``) and linearisation mask of one PSS's states."""
     return [f"{n}_G{mid}" for n in STATE_NAMES], np.ones(NS_PSS, bool)
+
+
+#: the family's declaration (:mod:`.family`); a machine has one PSS of this family or of IEEEST's ("PSS")
+FAMILY = Family(
+    "pss",
+    NS_PSS,
+    tables={"pss_leadlag": TableSpec(TABLE_SCHEMA, {"machine": REF_MACHINE}, PT_LEADLAG, pss_row)},
+    one_per_machine="PSS",
+    control=MachineControl(
+        "ptype", "pp", NPP, MC_PSS, lambda code: code == PT_LEADLAG, derive, pss_steady_state, pss_state_names
+    ),  # fmt: skip
+)

@@ -12,6 +12,10 @@ class CaseError(ValueError):
     ``wind_grid_envs.sim.case.CaseError``)."""
 
 
+class InitError(RuntimeError):
+    """The case has no consistent steady state (e.g. a control output outside its limits)."""
+
+
 #: a column without a default: every row must give it
 REQUIRED = object()
 #: column types

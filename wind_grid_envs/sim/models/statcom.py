@@ -28,6 +28,7 @@ import numpy as np
 
 from ..jit import njit
 from .converters import T_AW, DeviceInitError, srf_pll
+from .family import REF_BUS, Family, TableSpec
 from .layout import (
     NS_STAT,
     NSP,
@@ -173,3 +174,12 @@ def statcom_steady_state(sp: np.ndarray, v: complex, q_pu: float, where: str, ch
     if check and np.max(np.abs(dx)) > 1e-9:
         raise DeviceInitError(f"{where}: inconsistent steady state (max derivative {np.max(np.abs(dx)):.3g})")
     return x
+
+
+#: the family's declaration (:mod:`.family`)
+FAMILY = Family(
+    "statcom",
+    NS_STAT,
+    tables={"statcom": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "statcom_types"})},
+    param_sets={"statcom_types": TYPES_SCHEMA},
+)

@@ -1,10 +1,10 @@
 """Synchronous machines and their controls on the Python side: parameter assembly from the case tables
-(``genrou``/``gencls``, ``exdc2``/``ieeex1``, ``st_tgr``, ``pss_leadlag``, ``tgov1``/``tgov1n``; an ``ieeest`` row
-marks its machine's PSS code, the PSS itself is a family of its own, :mod:`.ieeest`) into the packed arrays of
-:mod:`.layout`, the steady-state initialisation from the power flow, and the state names. The compiled machine
-equations are in :mod:`.machines`; each control is a device family of its own, whose module holds its table
-schema, equations, row assembly, steady state and state names: :mod:`.exciters`, :mod:`.pss`, :mod:`.governors`
-(this module runs them per machine).
+(``genrou``/``gencls`` here; the controls' tables are declared by their families, :mod:`.exciters`, :mod:`.pss`,
+:mod:`.governors`, and an ``ieeest`` row marks its machine's PSS code, the IEEEST itself a family of its own,
+:mod:`.ieeest`) into the machine-indexed arrays, the steady-state initialisation from the power flow, and the
+state names. The compiled machine equations are in :mod:`.machines`. This module runs every control family
+declared in :data:`CONTROL_FAMILIES` the same way, from its :class:`.family.MachineControl`: its rows, its one
+device per machine, its derived columns, steady state and state names.
 
 Machine and control data are converted from their own base to the system base as PSS/E and ANDES do:
 impedances by (V_n^2 / S_n) / (V_b^2 / S_b), powers and inertia (M = 2H) by S_n / S_b, droop R by S_b / S_n.
@@ -15,34 +15,25 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..case import Case, CaseError
-from . import exciters, governors, machines
-from . import pss as pss_family
+from . import exciters, governors, ieeest, machines, pss
+from .blocks import quad_saturation
+from .family import REF_GENERATOR, Family, TableSpec
 from .layout import (
-    EP_KF1,
-    EP_TA,
-    EP_TB,
-    EP_TC,
-    EP_TE,
-    EP_TF1,
-    EP_TR,
-    ET_EXDC2,
-    ET_IEEEX1,
-    ET_NONE,
-    GP_R,
-    GP_T1,
-    GP_T2,
-    GP_T3,
-    GT_TGOV1,
     MP_D,
     MP_GD1,
     MP_GD2,
     MP_GQ1,
     MP_GQ2,
     MP_GQD,
+    MP_IM,
+    MP_ITD10,
+    MP_ITD20,
+    MP_ITQ10,
+    MP_ITQ20,
     MP_M,
     MP_RA,
     MP_SATA,
@@ -65,19 +56,8 @@ from .layout import (
     MP_YRE,
     MT_GENCLS,
     MT_GENROU,
-    NEP,
-    NGP,
     NMP,
-    NPP,
     NS_MACH,
-    NS_PSS,
-    PP_T1,
-    PP_T2,
-    PP_T3,
-    PP_T4,
-    PP_TW,
-    PT_IEEEST,
-    PT_LEADLAG,
     S_DELTA,
     S_E1D,
     S_E1Q,
@@ -85,58 +65,90 @@ from .layout import (
     S_E2Q,
     S_OMEGA,
 )
+from .schema import FLOAT, INT, REQUIRED, CaseError, InitError
+
+if TYPE_CHECKING:
+    from ..case import Case
+
+__all__ = ["CONTROL_FAMILIES", "FAMILY", "InitError", "MachineSet", "machine_parameters", "quad_saturation"]
+
+#: the machines' control families, in state order (each one device per machine that has one)
+CONTROL_FAMILIES: tuple[Family, ...] = (exciters.FAMILY, pss.FAMILY, governors.FAMILY)
+#: the families whose tables only mark a control code of their machine (IEEEST: the PSS code)
+_MARKING_FAMILIES: tuple[Family, ...] = (ieeest.FAMILY,)
+
+_GEN = {"gen": REF_GENERATOR}
+#: [genrou] (PSS/E GENROU, on the machine's base: sn_mva, vn_kv; M = 2H in s, reactances in pu, time constants s)
+GENROU_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "gen": (INT, REQUIRED, "any"),
+    "sn_mva": (FLOAT, REQUIRED, "pos"),
+    "vn_kv": (FLOAT, REQUIRED, "pos"),
+    "M": (FLOAT, REQUIRED, "pos"),
+    "D": (FLOAT, 0.0, "nonneg"),
+    "ra": (FLOAT, 0.0, "nonneg"),
+    "xl": (FLOAT, REQUIRED, "nonneg"),
+    "xd": (FLOAT, REQUIRED, "pos"),
+    "xq": (FLOAT, REQUIRED, "pos"),
+    "xd1": (FLOAT, REQUIRED, "pos"),
+    "xq1": (FLOAT, REQUIRED, "pos"),
+    "xd2": (FLOAT, REQUIRED, "pos"),
+    "xq2": (FLOAT, REQUIRED, "pos"),
+    "Td10": (FLOAT, REQUIRED, "pos"),
+    "Td20": (FLOAT, REQUIRED, "pos"),
+    "Tq10": (FLOAT, REQUIRED, "pos"),
+    "Tq20": (FLOAT, REQUIRED, "pos"),
+    "S10": (FLOAT, 0.0, "nonneg"),
+    "S12": (FLOAT, 0.0, "nonneg"),
+}
+#: [gencls] (the classical model: constant EMF behind x'd)
+GENCLS_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "gen": (INT, REQUIRED, "any"),
+    "sn_mva": (FLOAT, REQUIRED, "pos"),
+    "vn_kv": (FLOAT, REQUIRED, "pos"),
+    "M": (FLOAT, REQUIRED, "pos"),
+    "D": (FLOAT, 0.0, "nonneg"),
+    "ra": (FLOAT, 0.0, "nonneg"),
+    "xd1": (FLOAT, REQUIRED, "pos"),
+}
 
 
-class InitError(RuntimeError):
-    """The case has no consistent steady state (e.g. a control output outside its limits)."""
+def _check_machines(case) -> None:
+    """Machine ids are unique across [genrou] and [gencls], and a generator has at most one machine."""
+    ids, gens = [], []
+    for t in ("genrou", "gencls"):
+        if case.has(t):
+            ids += case[t]["id"].tolist()
+            gens += case[t]["gen"].tolist()
+    if len(set(ids)) != len(ids):
+        raise CaseError(f"case {case.name!r}: tables [genrou]/[gencls]: duplicate machine id")
+    if len(set(gens)) != len(gens):
+        raise CaseError(f"case {case.name!r}: tables [genrou]/[gencls]: two machines on one generator")
 
 
-def quad_saturation(e1: float, se1: float, e2: float, se2: float) -> tuple[float, float]:
-    """Coefficients (A, B) of the PSS/E quadratic saturation Se(x) = B (x - A)^2 / x through (e1, se1), (e2, se2).
-
-    As ANDES 2.0 ``ExcQuadSat``: a = sqrt(se1 e1 / (se2 e2)), A = e2 - (e1 - e2)/(a - 1),
-    B = se2 e2 (a - 1)^2 / (e1 - e2)^2; se1 = 0 or se2 = 0 disables saturation (B = 0).
-    """
-    if se2 == 0.0:
-        e2, se2 = e2 + 2.0, se2 + 2.0
-    a = math.sqrt(se1 * e1 / (se2 * e2)) if e2 * se2 != 0 else 0.0
-    if a == 0.0:
-        return (e2 - (e1 - e2) / (a - 1.0)), 0.0
-    if abs(a - 1.0) < 1e-12 or e1 == e2:
-        raise CaseError(f"saturation points ({e1}, {se1}) and ({e2}, {se2}) give no quadratic curve")
-    return e2 - (e1 - e2) / (a - 1.0), se2 * e2 * (a - 1.0) ** 2 / (e1 - e2) ** 2
+#: the machine family's declaration (:mod:`.family`)
+FAMILY = Family(
+    "machine",
+    NS_MACH,
+    tables={"genrou": TableSpec(GENROU_SCHEMA, _GEN, MT_GENROU), "gencls": TableSpec(GENCLS_SCHEMA, _GEN, MT_GENCLS)},
+    check=_check_machines,
+)
 
 
-def derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp) -> None:
-    """Fill the derived parameter columns (Norton admittance, reciprocals, lead-lag ratios) in place.
+def derive_parameters(ms: MachineSet) -> None:
+    """Fill the derived parameter columns of the machines (Norton admittance, reciprocals) and of every control
+    family (its ``derive``) in place. Arrays may carry a leading batch axis. Call again after changing any base
+    parameter."""
+    derive_machine_parameters(ms.mtype, ms.mp)
+    for fam in CONTROL_FAMILIES:
+        c = fam.control
+        c.derive(getattr(ms, c.codes), getattr(ms, c.params))
 
-    Arrays may carry a leading batch axis. Call again after changing any base parameter.
-    """
-    from .layout import (
-        EP_ITA,
-        EP_ITB,
-        EP_ITE,
-        EP_ITF1,
-        EP_ITR,
-        EP_KF1TF1,
-        EP_LLR,
-        GP_IR,
-        GP_IT1,
-        GP_IT3,
-        GP_R23,
-        MP_IM,
-        MP_ITD10,
-        MP_ITD20,
-        MP_ITQ10,
-        MP_ITQ20,
-        MP_YIM,
-        MP_YRE,
-        PP_IT2,
-        PP_IT4,
-        PP_ITW,
-        PP_R12,
-        PP_R34,
-    )
+
+def derive_machine_parameters(mtype: np.ndarray, mp: np.ndarray) -> None:
+    """The machines' derived columns: Norton admittance 1/(ra + j x''d) (GENROU; x'd for GENCLS), the reciprocals
+    of the time constants and of M; any leading axes."""
 
     def inv(a):
         return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
@@ -146,16 +158,6 @@ def derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp) -> None:
     mp[..., MP_YRE], mp[..., MP_YIM] = y.real, y.imag
     for src, dst in ((MP_TD10, MP_ITD10), (MP_TD20, MP_ITD20), (MP_TQ10, MP_ITQ10), (MP_TQ20, MP_ITQ20), (MP_M, MP_IM)):
         mp[..., dst] = inv(mp[..., src])
-    for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
-        ep[..., dst] = inv(ep[..., src])
-    lead = np.where((etype == ET_EXDC2) | (etype == ET_IEEEX1), ep[..., EP_TC], ep[..., EP_TA])
-    ep[..., EP_LLR] = lead * inv(ep[..., EP_TB])
-    ep[..., EP_KF1TF1] = ep[..., EP_KF1] * inv(ep[..., EP_TF1])
-    pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = inv(pp[..., PP_TW]), inv(pp[..., PP_T2]), inv(pp[..., PP_T4])
-    pp[..., PP_R12] = pp[..., PP_T1] * pp[..., PP_IT2]
-    pp[..., PP_R34] = pp[..., PP_T3] * pp[..., PP_IT4]
-    gp[..., GP_IR], gp[..., GP_IT1], gp[..., GP_IT3] = inv(gp[..., GP_R]), inv(gp[..., GP_T1]), inv(gp[..., GP_T3])
-    gp[..., GP_R23] = gp[..., GP_T2] * gp[..., GP_IT3]
 
 
 @dataclass
@@ -180,9 +182,12 @@ class MachineSet:
 
     @property
     def mctl(self) -> np.ndarray:
-        """The control map (ng, 3) int64 (:data:`.layout.MC_EXC` ...): each machine's device index in the
-        exciter, lead-lag PSS and governor families (devices numbered in machine order), -1 for none."""
-        has = np.stack([self.etype != ET_NONE, self.ptype == PT_LEADLAG, self.gtype == GT_TGOV1], axis=1)
+        """The control map (ng, n_control) int64 (:data:`.layout.MC_EXC` ...): each machine's device index in each
+        control family (devices numbered in machine order), -1 for none."""
+        has = np.zeros((len(self.rows), len(CONTROL_FAMILIES)), bool)
+        for fam in CONTROL_FAMILIES:
+            c = fam.control
+            has[:, c.column] = [c.has_device(int(code)) for code in getattr(self, c.codes)]
         return np.where(has, np.cumsum(has, axis=0) - 1, -1).astype(np.int64)
 
 
@@ -206,33 +211,13 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
         raise CaseError(f"case {case.name!r}: no synchronous machine ([genrou] or [gencls])")
     rows.sort(key=lambda r: r[0])
     ng = len(rows)
-    machined = {r[0]: k for k, r in enumerate(rows)}
-    exdc2 = _table_rows(case, "exdc2")
-    ieeex1 = _table_rows(case, "ieeex1")
-    sttgr = _table_rows(case, "st_tgr")
-    pss = _table_rows(case, "pss_leadlag")
-    ieeest = _table_rows(case, "ieeest")
-    tgov1, tgov1n = _table_rows(case, "tgov1"), _table_rows(case, "tgov1n")
-    tgov = tgov1 | tgov1n  # TGOV1N: TGOV1 with Pref after the gain
-    for a, b, what in (
-        (exdc2, ieeex1, "exciter"),
-        (exdc2, sttgr, "exciter"),
-        (ieeex1, sttgr, "exciter"),
-        (pss, ieeest, "PSS"),
-        (tgov1, tgov1n, "governor"),
-    ):
-        both = sorted(set(a) & set(b))
-        if both:
-            raise CaseError(f"case {case.name!r}: machine {both[0]} has two {what}s")
-
+    # each control family's rows by machine (the case loader checked the references and one device per machine)
+    control_rows = [[(t, spec, _table_rows(case, t)) for t, spec in fam.tables.items()] for fam in CONTROL_FAMILIES]
+    marks = [(spec.marks, _table_rows(case, t)) for fam in _MARKING_FAMILIES for t, spec in fam.tables.items()]
     mtype = np.zeros(ng, np.int64)
-    etype = np.zeros(ng, np.int64)
-    ptype = np.zeros(ng, np.int64)
-    gtype = np.zeros(ng, np.int64)
     mp = np.zeros((ng, NMP))
-    ep = np.zeros((ng, NEP))
-    pp = np.zeros((ng, NPP))
-    gp = np.zeros((ng, NGP))
+    codes = {fam.control.codes: np.zeros(ng, np.int64) for fam in CONTROL_FAMILIES}
+    params = {fam.control.params: np.zeros((ng, fam.control.n_params)) for fam in CONTROL_FAMILIES}
     machine_bus = np.zeros(ng, np.int64)
     wb = 2 * math.pi * case.freq_hz
     xl_above = []
@@ -282,29 +267,23 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             mp[k, MP_GQD] = (xq - xl) / (xd - xl)
             s12 = r["S12"] if r["S12"] != 0 else 1.0
             mp[k, MP_SATA], mp[k, MP_SATB] = quad_saturation(1.0, r["S10"], 1.2, s12)
-        if mid in exdc2:
-            exciters.exciter_row("exdc2", exdc2[mid], k, etype, ep)
-        elif mid in ieeex1:
-            exciters.exciter_row("ieeex1", ieeex1[mid], k, etype, ep)
-        elif mid in sttgr:
-            exciters.exciter_row("st_tgr", sttgr[mid], k, etype, ep)
-        if mid in pss:
-            pss_family.pss_row(pss[mid], k, ptype, pp)
-        if mid in ieeest:
-            ptype[k] = PT_IEEEST
-        if mid in tgov:
-            governors.governor_row(tgov[mid], k, ps, gtype, gp)
-    for tname, rowsd in (("exdc2", exdc2), ("ieeex1", ieeex1), ("st_tgr", sttgr), ("pss_leadlag", pss),
-                         ("ieeest", ieeest), ("tgov1", tgov)):  # fmt: skip
-        for mid in rowsd:
-            if mid not in machined:
-                raise CaseError(f"case {case.name!r}: [{tname}] refers to machine {mid}, which does not exist")
+        for fam, tables in zip(CONTROL_FAMILIES, control_rows, strict=True):
+            c = fam.control
+            for _t, spec, by_machine in tables:
+                if mid in by_machine:
+                    codes[c.codes][k] = spec.code
+                    spec.assemble(by_machine[mid], k, ps, codes[c.codes], params[c.params])
+        for (attr, code), by_machine in marks:
+            if mid in by_machine:
+                codes[attr][k] = code
 
     if xl_above and case.name not in _XL_WARNED:  # once per case and process (a random env builds many)
         _XL_WARNED.add(case.name)
         warnings.warn(f"case {case.name!r}: genrou {', '.join(map(str, xl_above))}: xl is not below xd2 (kept, as "
                       "ANDES and PSS/E do: the equations hold)", stacklevel=3)  # fmt: skip
-    derive_parameters(mtype, etype, ptype, gtype, mp, ep, pp, gp)
+    ms = MachineSet(rows, mtype, codes["etype"], codes["ptype"], codes["gtype"], mp, params["ep"], params["pp"],
+                    params["gp"], machine_bus)  # fmt: skip
+    derive_parameters(ms)
 
     # machines take the whole generation at their bus (a WECC plant's generator has its converter instead)
     mbus_set = set(machine_bus.tolist())
@@ -312,7 +291,7 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     for i in range(len(gen)):
         if gen_bus[int(gen["id"][i])] not in mbus_set and int(gen["id"][i]) not in plant_gens:
             raise CaseError(f"case {case.name!r}: generator {int(gen['id'][i])} has no dynamic machine")
-    return MachineSet(rows, mtype, etype, ptype, gtype, mp, ep, pp, gp, machine_bus)
+    return ms
 
 
 def _table_rows(case: Case, name: str):
@@ -370,9 +349,9 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
     references that hold them there (exciter V_ref, field voltage, mechanical torque, governor P_ref) and
     refills the derived columns. ``InitError`` names a machine whose control output is outside its limits."""
     ng = len(ms.rows)
-    mtype, etype, gtype, mp, ep, gp, machine_bus = ms.mtype, ms.etype, ms.gtype, ms.mp, ms.ep, ms.gp, ms.machine_bus
+    mtype, mp, machine_bus = ms.mtype, ms.mp, ms.machine_bus
     x0 = np.zeros(ng * NS_MACH)
-    x_exc, x_pss, x_gov = [], [], []
+    x_ctl: list[list[np.ndarray]] = [[] for _ in CONTROL_FAMILIES]
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         o = k * NS_MACH
         b = machine_bus[k]
@@ -389,16 +368,16 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         buf = np.empty(10)
         machines.genrou_eval(x0, o, k, mtype[k], mp, v, vf0, math.sin(x0[o]), math.cos(x0[o]), buf)
         tm0 = buf[4]
-        if etype[k] != ET_NONE:
-            x_exc.append(exciters.exciter_steady_state(etype[k], ep[k], vf0, abs(v), where))
-        if ms.ptype[k] == PT_LEADLAG:
-            x_pss.append(np.zeros(NS_PSS))
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
-        if gtype[k] == GT_TGOV1:
-            x_gov.append(governors.governor_steady_state(gp[k], tm0, where))
-    derive_parameters(mtype, etype, ms.ptype, gtype, mp, ep, ms.pp, gp)
-    return np.concatenate([x0, *x_exc, *x_pss, *x_gov])
+        op = {"vf0": vf0, "tm0": tm0, "vt": abs(v)}
+        for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True):
+            c = fam.control
+            code = int(getattr(ms, c.codes)[k])
+            if c.has_device(code):
+                xs.append(c.steady_state(code, getattr(ms, c.params)[k], op, where))
+    derive_parameters(ms)
+    return np.concatenate([x0, *(x for xs in x_ctl for x in xs)])
 
 
 def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
@@ -413,14 +392,13 @@ def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
         if mtype[k] == MT_GENCLS:
             used[S_E1Q:] = False  # constant EMF, no sub-transient circuits
         mask.append(used)
-    per_family = [[], [], []]
+    per_family: list[list] = [[] for _ in CONTROL_FAMILIES]
     for k, (mid, _mt, _r) in enumerate(ms.rows):
-        if ms.etype[k] != ET_NONE:
-            per_family[0].append(exciters.exciter_state_names(ms.etype[k], ms.ep[k], mid))
-        if ms.ptype[k] == PT_LEADLAG:
-            per_family[1].append(pss_family.pss_state_names(mid))
-        if ms.gtype[k] == GT_TGOV1:
-            per_family[2].append(governors.governor_state_names(mid))
+        for fam, named in zip(CONTROL_FAMILIES, per_family, strict=True):
+            c = fam.control
+            code = int(getattr(ms, c.codes)[k])
+            if c.has_device(code):
+                named.append(c.state_names(code, getattr(ms, c.params)[k], mid))
     for fam in per_family:
         for n, m in fam:
             names += n

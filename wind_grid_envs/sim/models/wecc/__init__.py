@@ -35,6 +35,43 @@ from .chain import (  # noqa: F401  (named for readers and linters)
     wecc_update,
 )
 from .indices import *  # noqa: F403
+from .indices import NS_WECC
 from .regca1 import lvg_gain, lvpl_limit, regca1_currents, wecc_current_jac  # noqa: F401
 from .repca1 import plant_inputs  # noqa: F401
 from .wttqa1 import speed_curve  # noqa: F401
+
+
+def _check_plants(case) -> None:
+    """Each REGCA1 is its [generator]'s converter (on the generator's bus, the generator without a synchronous
+    machine), one plant per bus, and every chain complete (:func:`plant_tables`)."""
+    from ..schema import CaseError
+
+    if case.has("regca1"):
+        reg, gen = case["regca1"], case["generator"]
+        gen_bus = {int(g): int(b) for g, b in zip(gen["id"], gen["bus"], strict=True)}
+        mach_gens = {int(g) for t in ("genrou", "gencls") if case.has(t) for g in case[t]["gen"]}
+        for i in range(len(reg)):
+            g, b = int(reg["gen"][i]), int(reg["bus"][i])
+            if gen_bus.get(g) != b:
+                raise CaseError(f"case {case.name!r}: table [regca1] row {i}: gen {g} is not a [generator] on bus {b}")
+            if g in mach_gens:
+                raise CaseError(f"case {case.name!r}: table [regca1] row {i}: generator {g} also has a synchronous "
+                                "machine")  # fmt: skip
+        for i in range(len(reg)):
+            for k in range(i):
+                if reg["bus"][i] == reg["bus"][k]:
+                    raise CaseError(f"case {case.name!r}: table [regca1] rows {k} and {i}: two plants on bus "
+                                    f"{reg['bus'][i]}")  # fmt: skip
+    plant_tables(case)
+
+
+def _family():
+    from ..family import REF_BRANCH, REF_BUS, Family, TableSpec
+
+    refs = {"regca1": {"bus": REF_BUS}, "repca1": {"line": REF_BRANCH}}
+    return Family("wecc", NS_WECC, tables={t: TableSpec(s, refs.get(t, {})) for t, s in TABLE_SCHEMAS.items()},
+                  check=_check_plants)  # fmt: skip
+
+
+#: the family's declaration (:mod:`..family`): the seven WECC tables make one plant (a device) per REGCA1 row
+FAMILY = _family()

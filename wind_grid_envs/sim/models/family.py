@@ -1,0 +1,93 @@
+"""What a device family declares: its case tables, their references and rules, its model codes and state width,
+and, for a machine's controls, the functions that assemble, initialise and name its devices.
+
+Each family module exports one :class:`Family` as ``FAMILY``; :mod:`.registry` lists them in state order, and
+everything that used to enumerate the families by hand is derived from that list: the case schema and its
+reference checks (:mod:`..case`), the family numbers and the family table (:mod:`.registry`), the machine
+controls' parameter assembly, steady state and state names (:mod:`.synchronous`). The compiled derivative
+passes stay written out per family in :func:`..engine.kernel.derivs` (a single loop over the table with a
+branch per family measured 15 % slower per evaluation).
+
+This module imports no family, so a family module may import it without a circle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+#: what a reference column names: a bus id, a [generator] id, a synchronous machine ([genrou]/[gencls] id), a
+#: branch ([line]/[transformer] id); a key of the case's parameter sets names a set of that kind
+REF_BUS, REF_GENERATOR, REF_MACHINE, REF_BRANCH = "bus", "generator", "machine", "branch"
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """One case table of a family.
+
+    :param schema: column -> (type, default or REQUIRED, check) (:mod:`.schema`).
+    :param refs: column -> what its values name (``REF_*``, or a parameter-set kind such as ``"dfig_types"``);
+        the case loader checks each value exists.
+    :param code: the model code a row gives its device (the family's code array), -1 for a family with one model.
+    :param assemble: a machine control's row assembly, ``assemble(row, k, ps, codes, params)``: machine ``k``'s
+        device from its ``row`` (``ps``: machine base / system base) into the family's parameter rows (the loop
+        sets its code).
+    :param marks: (``System`` code attribute, code): the code a row sets on its machine in a control family that
+        does not hold the device (an IEEEST row marks its machine's PSS code).
+    """
+
+    schema: Mapping[str, tuple]
+    refs: Mapping[str, str] = field(default_factory=dict)
+    code: int = -1
+    assemble: Callable | None = None
+    marks: tuple = ()
+
+
+@dataclass(frozen=True)
+class MachineControl:
+    """How a machine's control family (exciter, PSS, governor) is held: one device per machine that has one,
+    its parameters in machine-indexed rows.
+
+    :param codes: the :class:`..system.System` attribute of its model codes (ng,), 0 for none.
+    :param params: the attribute of its parameter rows (ng, n_params), system base.
+    :param n_params: columns of a parameter row.
+    :param column: its column of the per-machine control map ``mctl`` (the device's index in its family, -1 none).
+    :param has_device: which codes own states in the family (a code may mark a machine served by another family,
+        as IEEEST marks its machine's PSS).
+    :param derive: ``derive(codes, params)``: fill the derived parameter columns in place (any leading axes).
+    :param steady_state: ``steady_state(code, params_row, op, where) -> states``, ``op`` the machine's operating
+        point (``vf0``, ``tm0``, ``vt``): the device's states holding it there; sets its references in its row.
+    :param state_names: ``state_names(code, params_row, machine_id) -> (names, mask)`` of its ``width`` slots.
+    """
+
+    codes: str
+    params: str
+    n_params: int
+    column: int
+    has_device: Callable[[int], bool]
+    derive: Callable
+    steady_state: Callable
+    state_names: Callable
+
+
+@dataclass(frozen=True)
+class Family:
+    """A device family: its name, states per device, case tables and rules.
+
+    :param name: the family's name (its row of the registry).
+    :param width: states per device (slots a model does not use stay zero and are masked).
+    :param tables: table name -> :class:`TableSpec`.
+    :param one_per_machine: a rule group: a machine may appear in at most one row across the tables of every
+        family of that group ("exciter", "PSS", "governor"); empty: no such rule.
+    :param param_sets: parameter-set kind -> its spec (name -> check), e.g. ``dfig_types``.
+    :param check: ``check(case)``: the family's own consistency checks beyond references (``CaseError``).
+    :param control: set for a machine's control family.
+    """
+
+    name: str
+    width: int
+    tables: Mapping[str, TableSpec] = field(default_factory=dict)
+    one_per_machine: str = ""
+    param_sets: Mapping[str, Mapping[str, str]] = field(default_factory=dict)
+    check: Callable | None = None
+    control: MachineControl | None = None
