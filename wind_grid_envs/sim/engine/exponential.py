@@ -33,11 +33,7 @@ from __future__ import annotations
 import math
 
 from ..jit import njit
-from ..models.exciters import (
-    EP_ITR,
-    ET_ST_TGR,
-    EX_VM,
-)
+from ..models.exciters import exciter_lag
 from ..models.layout import (
     D_IGD,
     D_IGQ,
@@ -110,14 +106,16 @@ def lag_rates(fam, mctl, etype, ep, dp, sp, lam):
     """The rates of the first-order linear lags, 1/s, into ``lam`` (zero elsewhere); ``fam``, ``mctl``: the family
     table and the machines' control map.
 
-    Thyristor exciter (ST_TGR): the voltage transducer, -1 / T_R. DFIG farm: the GSC choke current under its PI
-    loop, (L_g / w_b) dI/dt = k_p (I_ref - I) + x_i - R_g I + ..., so lambda = -(k_p + R_g) w_b / L_g on both
-    axes. STATCOM: the voltage measurement, -1 / T_m, and the current regulator's lags, -1 / T_i (:mod:`.statcom`)."""
+    Exciters: the lag their family names (:func:`..models.exciters.exciter_lag`). DFIG farm: the GSC choke current
+    under its PI loop, (L_g / w_b) dI/dt = k_p (I_ref - I) + x_i - R_g I + ..., so lambda = -(k_p + R_g) w_b / L_g
+    on both axes. STATCOM: the voltage measurement, -1 / T_m, and the current regulator's lags, -1 / T_i
+    (:mod:`.statcom`)."""
     for i in range(lam.shape[0]):
         lam[i] = 0.0
     for k in range(fam[F_MACHINE, FT_COUNT]):
-        if etype[k] == ET_ST_TGR:
-            lam[control_state(fam, mctl, k, MC_EXC) + EX_VM] = -ep[k, EP_ITR]
+        slot, rate = exciter_lag(etype[k], ep, k)
+        if slot >= 0:
+            lam[control_state(fam, mctl, k, MC_EXC) + slot] = rate
     for j in range(fam[F_DFIG, FT_COUNT]):
         o = first_state(fam, F_DFIG, j)
         rate = -(dp[j, DP_KP_IG] + dp[j, DP_RG]) * dp[j, DP_WB] / dp[j, DP_LG]

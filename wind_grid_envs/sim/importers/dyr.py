@@ -27,6 +27,7 @@ A record without its ``/``, with a wrong number of parameters or a non-number is
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..case import SCHEMA
@@ -37,23 +38,10 @@ from .psse import Tok, split_fields
 #: the DC exciters' CONs (IEEEX1 and EXDC2 share them; SWITCH is read and not used)
 _DC_EXCITER = ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF1", "TF1", "SWITCH", "E1", "SE1", "E2",
                "SE2")  # fmt: skip
-#: each model's parameters in its PSS/E order (ICONs first for IEEEST)
-PARAMS = {
-    "GENROU": ("Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl", "S10", "S12"),
-    "GENCLS": ("H", "D"),
-    "IEEEX1": _DC_EXCITER,
-    "EXDC2": _DC_EXCITER,
-    "TGOV1": ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"),
-    "IEEEST": ("ICS", "IB", *ieeest_family.PSSE_PARAMS),
-}
-MACHINE_MODELS = ("GENROU", "GENCLS")
-#: the engine tables' columns (their schemas' order)
-EXCITER_COLUMNS = list(SCHEMA["exdc2"])  # ieeex1 has the same columns
-EXCITER_UNITS = {c: "s" for c in ("TR", "TA", "TC", "TB", "TE", "TF1")} | {
+_DC_UNITS = {c: "s" for c in ("TR", "TA", "TC", "TB", "TE", "TF1")} | {
     c: "pu" for c in ("KF1", "KA", "KE", "VRMAX", "VRMIN", "E1", "SE1", "E2", "SE2")
 }
-TGOV_COLUMNS = list(SCHEMA["tgov1"])
-TGOV_UNITS = {
+_TGOV_UNITS = {
     "R": "pu (machine base)",
     "VMAX": "pu (machine base)",
     "VMIN": "pu (machine base)",
@@ -62,6 +50,35 @@ TGOV_UNITS = {
     "T3": "s",
     "Dt": "pu (machine base)",
 }
+
+
+@dataclass(frozen=True)
+class ControlModel:
+    """A machine control a DYR record may hold: its engine table, its kind (a machine has one of each kind), its
+    CONs in the PSS/E Model Library's order, named as the table's columns (a name the table lacks is read and
+    dropped), and the units of its table's float columns."""
+
+    table: str
+    kind: str
+    params: tuple[str, ...]
+    units: dict[str, str]
+    note: str = ""
+
+
+#: the machine controls the importer reads, by PSS/E model name (IEEEST, with its ICONs, is read on its own)
+CONTROL_MODELS = {
+    "IEEEX1": ControlModel("ieeex1", "exciter", _DC_EXCITER, _DC_UNITS, "KF -> KF1"),
+    "EXDC2": ControlModel("exdc2", "exciter", _DC_EXCITER, _DC_UNITS, "KF -> KF1"),
+    "TGOV1": ControlModel("tgov1", "governor", ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"), _TGOV_UNITS),
+}
+#: each model's parameters in its PSS/E order (ICONs first for IEEEST)
+PARAMS = {
+    "GENROU": ("Td10", "Td20", "Tq10", "Tq20", "H", "D", "xd", "xq", "xd1", "xq1", "xd2", "xl", "S10", "S12"),
+    "GENCLS": ("H", "D"),
+    **{name: m.params for name, m in CONTROL_MODELS.items()},
+    "IEEEST": ("ICS", "IB", *ieeest_family.PSSE_PARAMS),
+}
+MACHINE_MODELS = ("GENROU", "GENCLS")
 PSS_COLUMNS = [c for c in ieeest_family.TABLE_SCHEMA if c != "busf"]  # ICS 2 reads the BusFreq on its bus
 PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
     "KS": "pu",
@@ -72,6 +89,11 @@ PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
     "MODE": "PSS/E ICS: 1 speed, 2 bus frequency, 3 electrical power (machine base), 4 accelerating power, 5 bus "
     "voltage",
 }
+
+
+def _columns(model: ControlModel) -> list[str]:
+    """The columns of a control's table that its record fills (the schema's order, after id and machine)."""
+    return [c for c in SCHEMA[model.table] if c not in ("id", "machine") and c in model.params]
 
 
 def records(path: Path, text: str) -> list[tuple[int, list[Tok]]]:
@@ -111,7 +133,7 @@ def read_dyr(
     path: Path, machines: dict, genrou: TableBuilder, gencls: TableBuilder, rep: ImportReport
 ) -> list[TableBuilder]:
     """Fill the machine tables from the DYR ``path`` for the RAW ``machines`` ({(bus, id): Machine}); return the
-    control tables (ieeex1, exdc2, tgov1, ieeest)."""
+    control tables (one per :data:`CONTROL_MODELS` entry, then ieeest)."""
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError) as exc:
@@ -119,11 +141,11 @@ def read_dyr(
     fname = path.name
     src = f"imported from {fname}"
     tabs = {
-        "IEEEX1": TableBuilder("ieeex1", EXCITER_COLUMNS, EXCITER_UNITS, f"{src} (IEEEX1; KF -> KF1)"),
-        "EXDC2": TableBuilder("exdc2", EXCITER_COLUMNS, EXCITER_UNITS, f"{src} (EXDC2; KF -> KF1)"),
-        "TGOV1": TableBuilder("tgov1", TGOV_COLUMNS, TGOV_UNITS, f"{src} (TGOV1)"),
-        "IEEEST": TableBuilder("ieeest", PSS_COLUMNS, PSS_UNITS, f"{src} (IEEEST; ICS -> MODE, IB -> bus)"),
-    }
+        name: TableBuilder(m.table, ["id", "machine", *_columns(m)], m.units,
+                           f"{src} ({name}{'; ' + m.note if m.note else ''})")
+        for name, m in CONTROL_MODELS.items()
+    }  # fmt: skip
+    tabs["IEEEST"] = TableBuilder("ieeest", PSS_COLUMNS, PSS_UNITS, f"{src} (IEEEST; ICS -> MODE, IB -> bus)")
     genrou.source = gencls.source = f"{src} (machine base: MBASE and ZSORCE of the RAW generator; M = 2H)"
     parsed = []
     for line, toks in records(path, text):
@@ -203,7 +225,7 @@ def read_dyr(
         if m.mid not in have:
             rep.skip(fname, line, what, "its machine has no GENROU/GENCLS record in the DYR file")
             continue
-        kind = "exciter" if model in ("IEEEX1", "EXDC2") else model
+        kind = CONTROL_MODELS[model].kind if model in CONTROL_MODELS else "PSS"
         if (kind, m.mid) in seen:
             raise file_error(
                 path, line, f"{what}: a second {kind} for this machine (the first is at line {seen[(kind, m.mid)]})"
@@ -214,9 +236,8 @@ def read_dyr(
                 rep.assume(f"{model} Switch is not used (the engine's exciter has no alternative input): {what}")
             if p["KE"] == 0:
                 rep.assume(f"{model} KE = 0 is kept as 0 (PSS/E would set KE so that VR starts at zero): {what}")
-            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in EXCITER_COLUMNS[2:]})
-        elif model == "TGOV1":
-            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in TGOV_COLUMNS[2:]})
+        if model in CONTROL_MODELS:
+            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in _columns(CONTROL_MODELS[model])})
         else:
             ics, ib = p["ICS"], p["IB"]
             if ics not in (1.0, 2.0, 3.0, 4.0, 5.0):

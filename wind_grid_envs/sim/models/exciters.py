@@ -146,6 +146,15 @@ def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
 
 
 @njit
+def exciter_lag(etype, ep, k):
+    """The exciter's fast first-order linear lag for the exponential step (:mod:`..engine.exponential`): (its
+    slot, its rate in 1/s), or (-1, 0.0) for none. ST_TGR: the voltage transducer, -1 / T_R."""
+    if etype == ET_ST_TGR:
+        return EX_VM, -ep[k, EP_ITR]
+    return -1, 0.0
+
+
+@njit
 def exciter_clamp(x, oe, k, etype, ep):
     """Hold the regulator's anti-windup state inside [VRMIN, VRMAX] after an update (EXDC2, IEEEX1)."""
     if etype == ET_EXDC2 or etype == ET_IEEEX1:
