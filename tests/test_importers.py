@@ -135,15 +135,16 @@ def test_unsupported_records_are_reported_with_their_lines(tmp_path):
         return out
 
     def dyr_edit(lines):
-        holder["sexs"] = len(lines) + 1
-        return lines + ["30 'SEXS' 1 0.1 10.0 100.0 0.05 -10.0 10.0 /", "39 'GENROU' 7 " + "1.0 " * 14 + "/"]
+        holder["esac4a"] = len(lines) + 1
+        return lines + ["30 'ESAC4A' 1 0.0 10.0 -10.0 1.0 10.0 200.0 0.01 5.0 -5.0 0.0 /",
+                        "39 'GENROU' 7 " + "1.0 " * 14 + "/"]  # fmt: skip
 
     p = _psse_variant(tmp_path, "ieee39x", raw_edit, dyr_edit)
     imp = import_case(p)
     lines = imp.report.skipped_lines()
     assert any(f"ieee39x.raw line {holder['line']}: three-winding transformer 16-19-21" in x for x in lines), lines
     assert any(
-        f"ieee39x.dyr line {holder['sexs']}: model SEXS at bus 30" in x and "not supported" in x for x in lines
+        f"ieee39x.dyr line {holder['esac4a']}: model ESAC4A at bus 30" in x and "not supported" in x for x in lines
     ), lines
     assert any("GENROU at bus 39 machine '7'" in x and "no generator" in x for x in lines), lines
     assert "skipped (" in imp.report.format()

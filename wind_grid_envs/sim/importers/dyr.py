@@ -12,6 +12,7 @@ GENROU   T'do T''do T'qo T''qo H D Xd Xq X'd X'q X''d Xl S(1.0) S(1.2)          
 GENCLS   H D                                                                           gencls
 IEEEX1   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            ieeex1
 EXDC2    TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            exdc2
+SEXS     TA/TB TB K TE EMIN EMAX                                                       sexs
 TGOV1    R T1 VMAX VMIN T2 T3 Dt                                                       tgov1
 IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU VCL     ieeest
 =======  ============================================================================  ===========
@@ -69,6 +70,13 @@ class ControlModel:
 CONTROL_MODELS = {
     "IEEEX1": ControlModel("ieeex1", "exciter", _DC_EXCITER, _DC_UNITS, "KF -> KF1"),
     "EXDC2": ControlModel("exdc2", "exciter", _DC_EXCITER, _DC_UNITS, "KF -> KF1"),
+    "SEXS": ControlModel(
+        "sexs",
+        "exciter",
+        ("TATB", "TB", "K", "TE", "EMIN", "EMAX"),
+        {"TATB": "pu", "TB": "s", "K": "pu", "TE": "s", "EMIN": "pu", "EMAX": "pu"},
+        "TA/TB -> TATB",
+    ),
     "TGOV1": ControlModel("tgov1", "governor", ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"), _TGOV_UNITS),
 }
 #: each model's parameters in its PSS/E order (ICONs first for IEEEST)

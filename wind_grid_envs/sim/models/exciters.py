@@ -1,5 +1,5 @@
-"""The exciter family: EXDC2, IEEEX1 and Kundur's thyristor exciter ST_TGR (case tables ``[exdc2]``,
-``[ieeex1]``, ``[st_tgr]``; one device per machine that has one, at most one per machine).
+"""The exciter family: EXDC2, IEEEX1, Kundur's thyristor exciter ST_TGR and SEXS (case tables ``[exdc2]``,
+``[ieeex1]``, ``[st_tgr]``, ``[sexs]``; one device per machine that has one, at most one per machine).
 
 * EXDC2 (IEEE Std 421.5-1992 DC2A as PSS/E and ANDES implement it, the field voltage multiplied by speed):
   sensing lag 1/(1 + s TR), lead-lag (1 + s TC)/(1 + s TB), regulator KA/(1 + s TA) with the anti-windup limits
@@ -13,6 +13,9 @@
   constants.
 * ST_TGR: Kundur (1994) Example 12.6 / Fig. 12.13:
   Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
+* SEXS (the PSS/E simplified excitation system without its PI option; ANDES 2.0 ``SEXS``): no transducer,
+  Efd = K/(1 + s TE) * (1 + s TA)/(1 + s TB) * (Vref - Vt + Vs), TA = TA/TB * TB, the lag's output held in
+  [EMIN, EMAX] by a non-windup limit (IEEE Std 421.5-2016 Annex E.5). TB = 0 drops the lead-lag.
 
 Inputs: the machine's terminal voltage magnitude, its speed (EXDC2) and its PSS output Vs; output: the field
 voltage of its machine (:func:`field_voltage`, read by the machine pass of :func:`..engine.kernel.derivs`).
@@ -33,11 +36,13 @@ from .schema import FLOAT, INT, REQUIRED, InitError
 
 # -- model codes, state slots and parameter columns -------------------------------------------------------------
 #: model codes (``System.etype``; 0: the machine has no exciter, its field voltage is the constant vf0)
-ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1 = 0, 1, 2, 3
+ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1, ET_SEXS = 0, 1, 2, 3, 4
 #: state slots from the device's first state: EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y
 #: unused with TR = 0, LL_x with TB = 0); ST_TGR uses (vm, LL_x)
 EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
 EX_VM, EX_TGR = 0, 1
+#: SEXS: the lead-lag's low-pass state, the field voltage (the lag's output)
+EX_SX_LL, EX_SX_EFD = 0, 1
 NS_EXC = 5
 #: parameter columns (machine-indexed rows ``System.ep``)
 (
@@ -56,7 +61,8 @@ NS_EXC = 5
     EP_SATB,
     EP_VREF,
 ) = range(14)
-#: derived: 1/TR, 1/TA, 1/TB, 1/TE, 1/TF1, TC/TB (EXDC2) or TA/TB (ST_TGR), KF1/TF1
+#: SEXS: TA, TB, TE, K in KA, EMAX and EMIN in VRMAX and VRMIN
+#: derived: 1/TR, 1/TA, 1/TB, 1/TE, 1/TF1, TC/TB (EXDC2, IEEEX1) or TA/TB (ST_TGR, SEXS), KF1/TF1
 EP_ITR, EP_ITA, EP_ITB, EP_ITE, EP_ITF1, EP_LLR, EP_KF1TF1 = range(14, 21)
 NEP = 21
 
@@ -95,6 +101,17 @@ ST_TGR_SCHEMA = {
     "EFD_MAX": (FLOAT, REQUIRED, "any"),
     "EFD_MIN": (FLOAT, REQUIRED, "any"),
 }
+#: [sexs] (PSS/E SEXS; TA/TB and K in pu, time constants in s, EMIN and EMAX in pu of the machine's field)
+SEXS_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "TATB": (FLOAT, REQUIRED, "nonneg"),
+    "TB": (FLOAT, REQUIRED, "nonneg"),
+    "K": (FLOAT, REQUIRED, "pos"),
+    "TE": (FLOAT, REQUIRED, "pos"),
+    "EMIN": (FLOAT, REQUIRED, "any"),
+    "EMAX": (FLOAT, REQUIRED, "any"),
+}
 
 
 # -- compiled equations --------------------------------------------------------------------------------------------
@@ -110,6 +127,8 @@ def field_voltage(x, om, oe, k, mp, etype, ep, vs):
         vin = ep[k, EP_VREF] - x[oe + EX_VM] + vs
         y = ep[k, EP_LLR] * (vin - x[oe + EX_TGR]) + x[oe + EX_TGR]
         return min(max(ep[k, EP_KA] * y, ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+    if etype == ET_SEXS:
+        return x[oe + EX_SX_EFD]
     return mp[k, MP_VF0]
 
 
@@ -140,6 +159,16 @@ def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
         dx[oe + EX_TGR] = (vin - x[oe + EX_TGR]) * ep[k, EP_ITB]
         for s in range(EX_TGR + 1, NS_EXC):
             dx[oe + s] = 0.0
+    elif etype == ET_SEXS:
+        vi = ep[k, EP_VREF] - vmag + vs
+        ll_x = x[oe + EX_SX_LL]
+        ll_y = ep[k, EP_LLR] * (vi - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vi  # TB = 0: no lead-lag
+        efd = x[oe + EX_SX_EFD]
+        dx[oe + EX_SX_LL] = (vi - ll_x) * ep[k, EP_ITB]
+        dx[oe + EX_SX_EFD] = anti_windup(efd, (ep[k, EP_KA] * ll_y - efd) * ep[k, EP_ITE], ep[k, EP_VRMIN],
+                                         ep[k, EP_VRMAX])  # fmt: skip
+        for s in range(EX_SX_EFD + 1, NS_EXC):
+            dx[oe + s] = 0.0
     else:
         for s in range(NS_EXC):
             dx[oe + s] = 0.0
@@ -156,9 +185,12 @@ def exciter_lag(etype, ep, k):
 
 @njit
 def exciter_clamp(x, oe, k, etype, ep):
-    """Hold the regulator's anti-windup state inside [VRMIN, VRMAX] after an update (EXDC2, IEEEX1)."""
+    """Hold the non-windup states inside their limits after an update: EXDC2's and IEEEX1's regulator in
+    [VRMIN, VRMAX], SEXS's field voltage in [EMIN, EMAX]."""
     if etype == ET_EXDC2 or etype == ET_IEEEX1:
         x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+    elif etype == ET_SEXS:
+        x[oe + EX_SX_EFD] = min(max(x[oe + EX_SX_EFD], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
 
 
 # -- parameters, steady state and names ----------------------------------------------------------------------------
@@ -177,6 +209,12 @@ def _st_tgr_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -
     ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = r["KA"], r["TR"], r["TB"]
     ep[k, EP_TA] = r["TA"] if r["TA"] > 0 else r["TB"]  # TA = 0: no transient gain reduction
     ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
+
+
+def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s SEXS from its row ``r`` (per unit of the machine's field): TA = TA/TB * TB."""
+    ep[k, EP_TA], ep[k, EP_TB], ep[k, EP_KA], ep[k, EP_TE] = r["TATB"] * r["TB"], r["TB"], r["K"], r["TE"]
+    ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EMAX"], r["EMIN"]
 
 
 def _inv(a: np.ndarray) -> np.ndarray:
@@ -218,6 +256,12 @@ def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> n
         xe[EX_VM] = vm
         xe[EX_TGR] = vf0 / epk[EP_KA]
         epk[EP_VREF] = vm + vf0 / epk[EP_KA]
+    elif etype == ET_SEXS:
+        if not epk[EP_VRMIN] <= vf0 <= epk[EP_VRMAX]:
+            raise InitError(f"{where}: SEXS field voltage {vf0:.4f} outside [EMIN, EMAX]")
+        xe[EX_SX_LL] = vf0 / epk[EP_KA] if epk[EP_TB] > 0 else 0.0  # TB = 0: no lead-lag state
+        xe[EX_SX_EFD] = vf0
+        epk[EP_VREF] = vm + vf0 / epk[EP_KA]
     return xe
 
 
@@ -226,6 +270,9 @@ def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str
     if etype == ET_ST_TGR:
         labels = {EX_VM: "exc_vm", EX_TGR: "exc_tgr"}
         used = [EX_VM, EX_TGR]
+    elif etype == ET_SEXS:
+        labels = {EX_SX_LL: "sexs_ll", EX_SX_EFD: "sexs_efd"}
+        used = [EX_SX_EFD] + ([EX_SX_LL] if epk[EP_TB] > 0 else [])
     else:
         pre = "exdc2" if etype == ET_EXDC2 else "ieeex1"
         labels = {EX_VP: f"{pre}_vp", EX_LS: f"{pre}_ls", EX_LL: f"{pre}_ll", EX_LA: f"{pre}_la", EX_W: f"{pre}_w"}
@@ -244,6 +291,7 @@ FAMILY = Family(
         "exdc2": TableSpec(EXDC2_SCHEMA, _ON_MACHINE, ET_EXDC2, _dc_row),
         "ieeex1": TableSpec(IEEEX1_SCHEMA, _ON_MACHINE, ET_IEEEX1, _dc_row),
         "st_tgr": TableSpec(ST_TGR_SCHEMA, _ON_MACHINE, ET_ST_TGR, _st_tgr_row),
+        "sexs": TableSpec(SEXS_SCHEMA, _ON_MACHINE, ET_SEXS, _sexs_row),
     },
     one_per_machine="exciter",
     control=MachineControl(
