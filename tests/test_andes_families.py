@@ -17,7 +17,7 @@ VOLTAGE_TOL_PU = 0.02
 FREQ_TOL_REL = 0.02
 DAMPING_TOL = 0.005  # 0.5 percentage points
 #: case -> (fault bus, the ANDES state count: every state of ours a model uses is one of ANDES's)
-CASES = {"kundur_sexs": (8, 40)}
+CASES = {"kundur_sexs": (8, 40), "kundur_exst1": (8, 48), "kundur_esdc2a": (8, 52)}
 
 
 def _reference(case: str, bus: int):
@@ -56,28 +56,41 @@ def test_electromechanical_modes_match_andes_eigenvalues(case):
         return sorted(zip(f[keep], -lam.real[keep] / np.abs(lam[keep]), strict=True))
 
     ref_modes, our_modes = modes(lam_ref), modes(ours.eigenvalues)
-    assert len(ref_modes) == len(our_modes) == 3  # the inter-area mode and the two local modes
+    # the inter-area mode, the two local modes (and ESDC2A's four exciter modes near 1.7 Hz, 78 % damped)
+    assert len(ref_modes) == len(our_modes) >= 3
     for (f, z), (f_ref, z_ref) in zip(our_modes, ref_modes, strict=True):
         assert abs(f - f_ref) / f_ref < FREQ_TOL_REL
         assert abs(z - z_ref) < DAMPING_TOL
 
 
-def test_dyr_importer_reads_sexs_into_its_table(tmp_path):
-    """A SEXS record (PSS/E CONs TA/TB, TB, K, TE, EMIN, EMAX) replaces a machine's IEEEX1: the case gets a
-    [sexs] row with those values and initialises."""
+#: a DYR record of each new exciter, its table, the columns its CONs fill (PSS/E order) and a state of its model
+DYR_RECORDS = {
+    "SEXS": ("sexs", "0.1 10.0 100.0 0.05 -10.0 10.0", ("TATB", "TB", "K", "TE", "EMIN", "EMAX"), "sexs_efd"),
+    "ESDC2A": ("esdc2a", "0.01 80.0 0.04 1.0 1.0 7.3 -7.3 1.0 0.8 0.1 1.0 0.0 0.0 0.0 1.0 1.0",
+               ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF1"), "esdc2a_la"),
+    "EXST1": ("exst1", "0.02 0.2 0.0 1.0 1.0 50.0 0.05 8.0 -3.0 0.2 0.1 1.0",
+              ("TR", "VIMAX", "VIMIN", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KC", "KF", "TF"), "exst1_lr"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("model", sorted(DYR_RECORDS))
+def test_dyr_importer_reads_each_new_exciter_into_its_table(tmp_path, model):
+    """A record of the model replaces a machine's IEEEX1 in the 39-bus DYR file: the case gets a row of its table
+    with the record's values in PSS/E order, and initialises."""
     from test_importers import DYR, RAW
 
+    table, cons, cols, state = DYR_RECORDS[model]
     lines = [ln for ln in DYR.read_text().splitlines() if not ln.startswith("30 'IEEEX1'")]
-    lines.append("30 'SEXS' 1 0.1 10.0 100.0 0.05 -10.0 10.0 /")
+    lines.append(f"30 '{model}' 1 {cons} /")
     (tmp_path / "sx.raw").write_text(RAW.read_text())
     (tmp_path / "sx.dyr").write_text("\n".join(lines) + "\n")
     case = load_case(tmp_path / "sx.raw")
-    sexs = case["sexs"]
-    assert len(sexs) == 1 and int(sexs["machine"][0]) == int(sexs["id"][0])
-    assert [float(sexs[c][0]) for c in ("TATB", "TB", "K", "TE", "EMIN", "EMAX")] == [0.1, 10.0, 100.0, 0.05, -10.0,
-                                                                                        10.0]  # fmt: skip
+    tb = case[table]
+    assert len(tb) == 1 and int(tb["machine"][0]) == int(tb["id"][0])
+    values = [float(v) for v in cons.split()]
+    assert [float(tb[c][0]) for c in cols] == values[: len(cols)]
     system = build_system(case)
-    assert any(n.startswith("sexs_efd_G") for n in system.state_names)
+    assert any(n.startswith(f"{state}_G") for n in system.state_names)
 
 
 @pytest.mark.parametrize("case", sorted(CASES))

@@ -355,7 +355,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     for k in range(gen_a.shape[0]):  # the anti-windup states of the exciters and governors
         oe = control_state(fam, mctl, k, MC_EXC)
         if oe >= 0:
-            exciter_clamp(xout, oe, k, etype[k], ep)
+            exciter_clamp(xout, oe, k, etype[k], ep, abs(va[gen_a[k]]))
         og = control_state(fam, mctl, k, MC_GOV)
         if og >= 0:
             governor_clamp(xout, og, k, gp)

@@ -13,6 +13,8 @@ GENCLS   H D                                                                    
 IEEEX1   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            ieeex1
 EXDC2    TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            exdc2
 SEXS     TA/TB TB K TE EMIN EMAX                                                       sexs
+ESDC2A   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            esdc2a
+EXST1    TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF                               exst1
 TGOV1    R T1 VMAX VMIN T2 T3 Dt                                                       tgov1
 IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU VCL     ieeest
 =======  ============================================================================  ===========
@@ -53,6 +55,12 @@ _TGOV_UNITS = {
 }
 
 
+_ESDC2A = ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF1", "SWITCH", "E1", "SE1", "E2", "SE2")
+_ESDC2A_UNITS = {c: "s" for c in ("TR", "TA", "TB", "TC", "TE", "TF1")} | {
+    c: "pu" for c in ("KA", "VRMAX", "VRMIN", "KE", "KF", "E1", "SE1", "E2", "SE2")
+}
+
+
 @dataclass(frozen=True)
 class ControlModel:
     """A machine control a DYR record may hold: its engine table, its kind (a machine has one of each kind), its
@@ -76,6 +84,15 @@ CONTROL_MODELS = {
         ("TATB", "TB", "K", "TE", "EMIN", "EMAX"),
         {"TATB": "pu", "TB": "s", "K": "pu", "TE": "s", "EMIN": "pu", "EMAX": "pu"},
         "TA/TB -> TATB",
+    ),
+    "ESDC2A": ControlModel("esdc2a", "exciter", _ESDC2A, _ESDC2A_UNITS),
+    "EXST1": ControlModel(
+        "exst1",
+        "exciter",
+        ("TR", "VIMAX", "VIMIN", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KC", "KF", "TF"),
+        {c: "s" for c in ("TR", "TC", "TB", "TA", "TF")}
+        | {c: "pu" for c in ("VIMAX", "VIMIN", "KA", "VRMAX", "VRMIN", "KC", "KF")},
+        "its output limits VRMAX, VRMIN, KC kept, not applied",
     ),
     "TGOV1": ControlModel("tgov1", "governor", ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"), _TGOV_UNITS),
 }
@@ -239,7 +256,7 @@ def read_dyr(
                 path, line, f"{what}: a second {kind} for this machine (the first is at line {seen[(kind, m.mid)]})"
             )
         seen[(kind, m.mid)] = line
-        if model in ("IEEEX1", "EXDC2"):
+        if "SWITCH" in p:
             if p["SWITCH"] != 0:
                 rep.assume(f"{model} Switch is not used (the engine's exciter has no alternative input): {what}")
             if p["KE"] == 0:

@@ -1,5 +1,6 @@
-"""The exciter family: EXDC2, IEEEX1, Kundur's thyristor exciter ST_TGR and SEXS (case tables ``[exdc2]``,
-``[ieeex1]``, ``[st_tgr]``, ``[sexs]``; one device per machine that has one, at most one per machine).
+"""The exciter family: EXDC2, IEEEX1, ESDC2A, Kundur's thyristor exciter ST_TGR, SEXS and EXST1 (case tables
+``[exdc2]``, ``[ieeex1]``, ``[esdc2a]``, ``[st_tgr]``, ``[sexs]``, ``[exst1]``; one device per machine that has
+one, at most one per machine).
 
 * EXDC2 (IEEE Std 421.5-1992 DC2A as PSS/E and ANDES implement it, the field voltage multiplied by speed):
   sensing lag 1/(1 + s TR), lead-lag (1 + s TC)/(1 + s TB), regulator KA/(1 + s TA) with the anti-windup limits
@@ -11,11 +12,23 @@
   5.0 = VRMAX of G6 at Vt = 0.59. The plain limits are DC1A's and what ANDES computes.) A zero TR drops the
   sensing lag (LS_y = Vt) and a zero TB the lead-lag (its output is its input), as ANDES reads zero time
   constants.
+* ESDC2A (IEEE Std 421.5-2005 DC2A; ANDES 2.0 ``ESDC2A``): IEEEX1's blocks with the regulator limits scaled by
+  the terminal voltage, VRMIN Vt <= VR <= VRMAX Vt (VRMAX = 0 reads as unlimited, 999, as ANDES), and no speed
+  factor. As ANDES 2.0 computes it, the regulator's input takes the terminal voltage itself: the transducer
+  1/(1 + s TR) is a state of the model but feeds nothing. On kundur_esdc2a's bus-8 fault (TR = 0.01 s) the
+  speeds differ from ANDES's by 2.6e-5 pu with its reading and by 8.2e-5 pu with the transducer in the loop
+  (IEEE's DC2A); the validation is against ANDES, so its reading is kept.
 * ST_TGR: Kundur (1994) Example 12.6 / Fig. 12.13:
   Efd = KA * (1 + s TA)/(1 + s TB) * (Vref - Vt/(1 + s TR) + Vs), clamped to [EFD_MIN, EFD_MAX].
 * SEXS (the PSS/E simplified excitation system without its PI option; ANDES 2.0 ``SEXS``): no transducer,
   Efd = K/(1 + s TE) * (1 + s TA)/(1 + s TB) * (Vref - Vt + Vs), TA = TA/TB * TB, the lag's output held in
   [EMIN, EMAX] by a non-windup limit (IEEE Std 421.5-2016 Annex E.5). TB = 0 drops the lead-lag.
+* EXST1 (IEEE Std 421.5-1992 ST1A in the PSS/E EXST1 layout; ANDES 2.0 ``EXST1``): transducer 1/(1 + s TR), the
+  error Vref - Vm - Vf + Vs clipped to [VIMIN, VIMAX], lead-lag (1 + s TC)/(1 + s TB), regulator KA/(1 + s TA),
+  rate feedback s KF/(1 + s TF) from the regulator output, Efd = the regulator output. The output limits
+  Vt VRMAX - KC Ifd and Vt VRMIN - KC Ifd are not applied: they need the machine's field current, which the
+  exciter pass does not have, and ANDES 2.0 compares its washout output with them, so they never act there
+  either (its reference runs stay far inside them). KC, VRMAX and VRMIN are read and kept in the case.
 
 Inputs: the machine's terminal voltage magnitude, its speed (EXDC2) and its PSS output Vs; output: the field
 voltage of its machine (:func:`field_voltage`, read by the machine pass of :func:`..engine.kernel.derivs`).
@@ -36,13 +49,15 @@ from .schema import FLOAT, INT, REQUIRED, InitError
 
 # -- model codes, state slots and parameter columns -------------------------------------------------------------
 #: model codes (``System.etype``; 0: the machine has no exciter, its field voltage is the constant vf0)
-ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1, ET_SEXS = 0, 1, 2, 3, 4
-#: state slots from the device's first state: EXDC2 and IEEEX1 use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y
+ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1, ET_SEXS, ET_ESDC2A, ET_EXST1 = 0, 1, 2, 3, 4, 5, 6
+#: state slots from the device's first state: EXDC2, IEEEX1 and ESDC2A use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y
 #: unused with TR = 0, LL_x with TB = 0); ST_TGR uses (vm, LL_x)
 EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
 EX_VM, EX_TGR = 0, 1
 #: SEXS: the lead-lag's low-pass state, the field voltage (the lag's output)
 EX_SX_LL, EX_SX_EFD = 0, 1
+#: EXST1: the transducer, the lead-lag's low-pass state, the regulator (= Efd), the rate feedback's low-pass state
+EX_S1_LG, EX_S1_LL, EX_S1_LR, EX_S1_WF = 0, 1, 2, 3
 NS_EXC = 5
 #: parameter columns (machine-indexed rows ``System.ep``)
 (
@@ -64,7 +79,9 @@ NS_EXC = 5
 #: SEXS: TA, TB, TE, K in KA, EMAX and EMIN in VRMAX and VRMIN
 #: derived: 1/TR, 1/TA, 1/TB, 1/TE, 1/TF1, TC/TB (EXDC2, IEEEX1) or TA/TB (ST_TGR, SEXS), KF1/TF1
 EP_ITR, EP_ITA, EP_ITB, EP_ITE, EP_ITF1, EP_LLR, EP_KF1TF1 = range(14, 21)
-NEP = 21
+#: EXST1's input limits and rectifier loading factor (its KF, TF in KF1, TF1)
+EP_VIMAX, EP_VIMIN, EP_KC = range(21, 24)
+NEP = 24
 
 # -- case tables ---------------------------------------------------------------------------------------------------
 #: [exdc2] (PSS/E EXDC2; time constants in s, gains and limits in pu of the machine's field base)
@@ -112,6 +129,43 @@ SEXS_SCHEMA = {
     "EMIN": (FLOAT, REQUIRED, "any"),
     "EMAX": (FLOAT, REQUIRED, "any"),
 }
+#: [esdc2a] (ANDES 2.0 ESDC2A / IEEE DC2A: EXDC2's columns with PSS/E names KF, TF1; VRMAX, VRMIN multiply Vt)
+ESDC2A_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "TR": (FLOAT, REQUIRED, "nonneg"),
+    "KA": (FLOAT, REQUIRED, "pos"),
+    "TA": (FLOAT, REQUIRED, "pos"),
+    "TB": (FLOAT, REQUIRED, "nonneg"),
+    "TC": (FLOAT, REQUIRED, "nonneg"),
+    "VRMAX": (FLOAT, REQUIRED, "any"),
+    "VRMIN": (FLOAT, REQUIRED, "any"),
+    "KE": (FLOAT, REQUIRED, "any"),
+    "TE": (FLOAT, REQUIRED, "pos"),
+    "KF": (FLOAT, REQUIRED, "nonneg"),
+    "TF1": (FLOAT, REQUIRED, "pos"),
+    "E1": (FLOAT, 0.0, "nonneg"),
+    "SE1": (FLOAT, 0.0, "nonneg"),
+    "E2": (FLOAT, 0.0, "nonneg"),
+    "SE2": (FLOAT, 0.0, "nonneg"),
+}
+#: [exst1] (PSS/E EXST1 / ANDES 2.0 EXST1; time constants in s, gains and limits in pu of the machine's field)
+EXST1_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "TR": (FLOAT, REQUIRED, "nonneg"),
+    "VIMAX": (FLOAT, REQUIRED, "any"),
+    "VIMIN": (FLOAT, REQUIRED, "any"),
+    "TC": (FLOAT, REQUIRED, "nonneg"),
+    "TB": (FLOAT, REQUIRED, "nonneg"),
+    "KA": (FLOAT, REQUIRED, "pos"),
+    "TA": (FLOAT, REQUIRED, "pos"),
+    "VRMAX": (FLOAT, REQUIRED, "any"),
+    "VRMIN": (FLOAT, REQUIRED, "any"),
+    "KC": (FLOAT, REQUIRED, "nonneg"),
+    "KF": (FLOAT, REQUIRED, "nonneg"),
+    "TF": (FLOAT, REQUIRED, "pos"),
+}
 
 
 # -- compiled equations --------------------------------------------------------------------------------------------
@@ -121,8 +175,10 @@ def field_voltage(x, om, oe, k, mp, etype, ep, vs):
     IEEEX1 vp, ST_TGR clamp(KA * lead-lag output); without an exciter the constant vf0."""
     if etype == ET_EXDC2:
         return x[om + S_OMEGA] * x[oe + EX_VP]
-    if etype == ET_IEEEX1:
+    if etype == ET_IEEEX1 or etype == ET_ESDC2A:
         return x[oe + EX_VP]
+    if etype == ET_EXST1:
+        return x[oe + EX_S1_LR]
     if etype == ET_ST_TGR:
         vin = ep[k, EP_VREF] - x[oe + EX_VM] + vs
         y = ep[k, EP_LLR] * (vin - x[oe + EX_TGR]) + x[oe + EX_TGR]
@@ -136,11 +192,15 @@ def field_voltage(x, om, oe, k, mp, etype, ep, vs):
 def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
     """Derivatives of machine ``k``'s exciter (states at ``oe``) at terminal voltage ``vmag`` and PSS output
     ``vs``."""
-    if etype == ET_EXDC2 or etype == ET_IEEEX1:
+    if etype == ET_EXDC2 or etype == ET_IEEEX1 or etype == ET_ESDC2A:
         vp = x[oe + EX_VP]
         ls = x[oe + EX_LS] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no sensing lag
         w_y = ep[k, EP_KF1TF1] * (vp - x[oe + EX_W])
-        vi = ep[k, EP_VREF] - ls - w_y + vs
+        vsense = vmag if etype == ET_ESDC2A else ls  # ESDC2A: the terminal voltage itself (module docstring)
+        vi = ep[k, EP_VREF] - vsense - w_y + vs
+        lo, hi = ep[k, EP_VRMIN], ep[k, EP_VRMAX]
+        if etype == ET_ESDC2A:
+            lo, hi = lo * vmag, hi * vmag
         ll_x = x[oe + EX_LL]
         ll_y = ep[k, EP_LLR] * (vi - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vi  # TB = 0: no lead-lag
         la = x[oe + EX_LA]
@@ -150,7 +210,7 @@ def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
         dx[oe + EX_LS] = (vmag - ls) * ep[k, EP_ITR]
         dx[oe + EX_W] = (vp - x[oe + EX_W]) * ep[k, EP_ITF1]
         dx[oe + EX_LL] = (vi - ll_x) * ep[k, EP_ITB]
-        dx[oe + EX_LA] = anti_windup(la, (ep[k, EP_KA] * ll_y - la) * ep[k, EP_ITA], ep[k, EP_VRMIN], ep[k, EP_VRMAX])
+        dx[oe + EX_LA] = anti_windup(la, (ep[k, EP_KA] * ll_y - la) * ep[k, EP_ITA], lo, hi)
         dx[oe + EX_VP] = (la - ep[k, EP_KE] * vp - se * vp) * ep[k, EP_ITE]
     elif etype == ET_ST_TGR:
         vm = x[oe + EX_VM]
@@ -169,6 +229,19 @@ def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
                                          ep[k, EP_VRMAX])  # fmt: skip
         for s in range(EX_SX_EFD + 1, NS_EXC):
             dx[oe + s] = 0.0
+    elif etype == ET_EXST1:
+        lg = x[oe + EX_S1_LG] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no transducer
+        lr = x[oe + EX_S1_LR]
+        wf_y = ep[k, EP_KF1TF1] * (lr - x[oe + EX_S1_WF])
+        vl = min(max(ep[k, EP_VREF] - lg - wf_y + vs, ep[k, EP_VIMIN]), ep[k, EP_VIMAX])
+        ll_x = x[oe + EX_S1_LL]
+        ll_y = ep[k, EP_LLR] * (vl - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vl  # TB = 0: no lead-lag
+        dx[oe + EX_S1_LG] = (vmag - lg) * ep[k, EP_ITR]
+        dx[oe + EX_S1_LL] = (vl - ll_x) * ep[k, EP_ITB]
+        dx[oe + EX_S1_LR] = (ep[k, EP_KA] * ll_y - lr) * ep[k, EP_ITA]
+        dx[oe + EX_S1_WF] = (lr - x[oe + EX_S1_WF]) * ep[k, EP_ITF1]
+        for s in range(EX_S1_WF + 1, NS_EXC):
+            dx[oe + s] = 0.0
     else:
         for s in range(NS_EXC):
             dx[oe + s] = 0.0
@@ -184,11 +257,14 @@ def exciter_lag(etype, ep, k):
 
 
 @njit
-def exciter_clamp(x, oe, k, etype, ep):
-    """Hold the non-windup states inside their limits after an update: EXDC2's and IEEEX1's regulator in
-    [VRMIN, VRMAX], SEXS's field voltage in [EMIN, EMAX]."""
+def exciter_clamp(x, oe, k, etype, ep, vmag):
+    """Hold the non-windup states inside their limits after an update (``vmag``: the terminal voltage of the
+    network last solved): EXDC2's and IEEEX1's regulator in [VRMIN, VRMAX], ESDC2A's in [VRMIN Vt, VRMAX Vt],
+    SEXS's field voltage in [EMIN, EMAX]."""
     if etype == ET_EXDC2 or etype == ET_IEEEX1:
         x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+    elif etype == ET_ESDC2A:
+        x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN] * vmag), ep[k, EP_VRMAX] * vmag)
     elif etype == ET_SEXS:
         x[oe + EX_SX_EFD] = min(max(x[oe + EX_SX_EFD], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
 
@@ -211,6 +287,24 @@ def _st_tgr_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -
     ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
 
 
+def _esdc2a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s ESDC2A from its row ``r`` (per unit of the machine's field); VRMAX = 0 is unlimited (999),
+    as ANDES reads it."""
+    for col, idx in (("TR", EP_TR), ("TA", EP_TA), ("TC", EP_TC), ("TB", EP_TB), ("TE", EP_TE), ("TF1", EP_TF1),
+                     ("KF", EP_KF1), ("KA", EP_KA), ("KE", EP_KE), ("VRMIN", EP_VRMIN)):  # fmt: skip
+        ep[k, idx] = r[col]
+    ep[k, EP_VRMAX] = r["VRMAX"] if r["VRMAX"] != 0 else 999.0
+    ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(r["E1"], r["SE1"], r["E2"], r["SE2"])
+
+
+def _exst1_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s EXST1 from its row ``r`` (per unit of the machine's field)."""
+    for col, idx in (("TR", EP_TR), ("VIMAX", EP_VIMAX), ("VIMIN", EP_VIMIN), ("TC", EP_TC), ("TB", EP_TB),
+                     ("KA", EP_KA), ("TA", EP_TA), ("VRMAX", EP_VRMAX), ("VRMIN", EP_VRMIN), ("KC", EP_KC),
+                     ("KF", EP_KF1), ("TF", EP_TF1)):  # fmt: skip
+        ep[k, idx] = r[col]
+
+
 def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
     """Machine ``k``'s SEXS from its row ``r`` (per unit of the machine's field): TA = TA/TB * TB."""
     ep[k, EP_TA], ep[k, EP_TB], ep[k, EP_KA], ep[k, EP_TE] = r["TATB"] * r["TB"], r["TB"], r["K"], r["TE"]
@@ -226,7 +320,7 @@ def derive(etype: np.ndarray, ep: np.ndarray) -> None:
     leading axes. Call again after changing a base column."""
     for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
         ep[..., dst] = _inv(ep[..., src])
-    lead = np.where((etype == ET_EXDC2) | (etype == ET_IEEEX1), ep[..., EP_TC], ep[..., EP_TA])
+    lead = np.where(np.isin(etype, (ET_EXDC2, ET_IEEEX1, ET_ESDC2A, ET_EXST1)), ep[..., EP_TC], ep[..., EP_TA])
     ep[..., EP_LLR] = lead * _inv(ep[..., EP_TB])
     ep[..., EP_KF1TF1] = ep[..., EP_KF1] * _inv(ep[..., EP_TF1])
 
@@ -237,13 +331,14 @@ def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> n
     limits."""
     vf0, vm = op["vf0"], op["vt"]
     xe = np.zeros(NS_EXC)
-    if etype == ET_EXDC2 or etype == ET_IEEEX1:
+    if etype == ET_EXDC2 or etype == ET_IEEEX1 or etype == ET_ESDC2A:
         a, bsat = epk[EP_SATA], epk[EP_SATB]
         se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
         vr0 = (epk[EP_KE] + se0) * vf0
-        if not epk[EP_VRMIN] <= vr0 <= epk[EP_VRMAX]:
-            name = "EXDC2" if etype == ET_EXDC2 else "IEEEX1"
-            raise InitError(f"{where}: {name} regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
+        scale = vm if etype == ET_ESDC2A else 1.0
+        if not epk[EP_VRMIN] * scale <= vr0 <= epk[EP_VRMAX] * scale:
+            name = {ET_EXDC2: "EXDC2", ET_IEEEX1: "IEEEX1", ET_ESDC2A: "ESDC2A"}[etype]
+            raise InitError(f"{where}: {name} regulator output {vr0:.4f} outside its limits")
         xe[EX_VP] = vf0
         xe[EX_LS] = vm if epk[EP_TR] > 0 else 0.0  # TR = 0: no sensing-lag state
         xe[EX_LL] = vr0 / epk[EP_KA] if epk[EP_TB] > 0 else 0.0  # TB = 0: no lead-lag state
@@ -256,6 +351,15 @@ def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> n
         xe[EX_VM] = vm
         xe[EX_TGR] = vf0 / epk[EP_KA]
         epk[EP_VREF] = vm + vf0 / epk[EP_KA]
+    elif etype == ET_EXST1:
+        vi0 = vf0 / epk[EP_KA]
+        if not epk[EP_VIMIN] <= vi0 <= epk[EP_VIMAX]:
+            raise InitError(f"{where}: EXST1 regulator input {vi0:.4f} outside [VIMIN, VIMAX]")
+        xe[EX_S1_LG] = vm if epk[EP_TR] > 0 else 0.0
+        xe[EX_S1_LL] = vi0 if epk[EP_TB] > 0 else 0.0
+        xe[EX_S1_LR] = vf0
+        xe[EX_S1_WF] = vf0
+        epk[EP_VREF] = vm + vi0
     elif etype == ET_SEXS:
         if not epk[EP_VRMIN] <= vf0 <= epk[EP_VRMAX]:
             raise InitError(f"{where}: SEXS field voltage {vf0:.4f} outside [EMIN, EMAX]")
@@ -273,8 +377,11 @@ def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str
     elif etype == ET_SEXS:
         labels = {EX_SX_LL: "sexs_ll", EX_SX_EFD: "sexs_efd"}
         used = [EX_SX_EFD] + ([EX_SX_LL] if epk[EP_TB] > 0 else [])
+    elif etype == ET_EXST1:
+        labels = {EX_S1_LG: "exst1_lg", EX_S1_LL: "exst1_ll", EX_S1_LR: "exst1_lr", EX_S1_WF: "exst1_wf"}
+        used = [EX_S1_LR, EX_S1_WF] + ([EX_S1_LG] if epk[EP_TR] > 0 else []) + ([EX_S1_LL] if epk[EP_TB] > 0 else [])
     else:
-        pre = "exdc2" if etype == ET_EXDC2 else "ieeex1"
+        pre = {ET_EXDC2: "exdc2", ET_IEEEX1: "ieeex1", ET_ESDC2A: "esdc2a"}[etype]
         labels = {EX_VP: f"{pre}_vp", EX_LS: f"{pre}_ls", EX_LL: f"{pre}_ll", EX_LA: f"{pre}_la", EX_W: f"{pre}_w"}
         used = [EX_VP, EX_LA, EX_W] + ([EX_LS] if epk[EP_TR] > 0 else []) + ([EX_LL] if epk[EP_TB] > 0 else [])
     mask = np.zeros(NS_EXC, bool)
@@ -292,6 +399,8 @@ FAMILY = Family(
         "ieeex1": TableSpec(IEEEX1_SCHEMA, _ON_MACHINE, ET_IEEEX1, _dc_row),
         "st_tgr": TableSpec(ST_TGR_SCHEMA, _ON_MACHINE, ET_ST_TGR, _st_tgr_row),
         "sexs": TableSpec(SEXS_SCHEMA, _ON_MACHINE, ET_SEXS, _sexs_row),
+        "esdc2a": TableSpec(ESDC2A_SCHEMA, _ON_MACHINE, ET_ESDC2A, _esdc2a_row),
+        "exst1": TableSpec(EXST1_SCHEMA, _ON_MACHINE, ET_EXST1, _exst1_row),
     },
     one_per_machine="exciter",
     control=MachineControl(
