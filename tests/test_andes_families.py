@@ -10,14 +10,16 @@ from conftest import read_csv
 
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 from wind_grid_envs.sim.case import load_case
+from wind_grid_envs.sim.models.exciters import ESST3A_ALGEBRAIC_S
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
 SPEED_TOL_PU = 2e-4
 VOLTAGE_TOL_PU = 0.02
 FREQ_TOL_REL = 0.02
 DAMPING_TOL = 0.005  # 0.5 percentage points
-#: case -> (fault bus, the ANDES state count: every state of ours a model uses is one of ANDES's)
-CASES = {"kundur_sexs": (8, 40), "kundur_exst1": (8, 48), "kundur_esdc2a": (8, 52)}
+#: case -> (fault bus, our state count). Every state of ours is one of ANDES's; ANDES has one more per ESST3A whose
+#: inner loop we take at its quasi-steady state (models/exciters.py), each an eigenvalue faster than -1/1 ms
+CASES = {"kundur_sexs": (8, 40), "kundur_exst1": (8, 48), "kundur_esdc2a": (8, 52), "kundur_esst3a": (8, 44)}
 
 
 def _reference(case: str, bus: int):
@@ -48,7 +50,9 @@ def test_electromechanical_modes_match_andes_eigenvalues(case):
     ref = read_csv(f"{case}_eigenvalues.csv")
     lam_ref = ref["re"] + 1j * ref["im"]
     ours = modal_analysis(build_system(case))
-    assert len(ours.eigenvalues) == len(lam_ref) == n_states
+    assert len(ours.eigenvalues) == n_states <= len(lam_ref)
+    fast = np.sort(lam_ref.real)[: len(lam_ref) - n_states]  # ANDES's algebraic-here inner loops
+    assert np.all(fast < -1.0 / ESST3A_ALGEBRAIC_S)
 
     def modes(lam):
         f = np.abs(lam.imag) / (2 * np.pi)
@@ -70,6 +74,9 @@ DYR_RECORDS = {
                ("TR", "KA", "TA", "TB", "TC", "VRMAX", "VRMIN", "KE", "TE", "KF", "TF1"), "esdc2a_la"),
     "EXST1": ("exst1", "0.02 0.2 0.0 1.0 1.0 50.0 0.05 8.0 -3.0 0.2 0.1 1.0",
               ("TR", "VIMAX", "VIMIN", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KC", "KF", "TF"), "exst1_lr"),
+    "ESST3A": ("esst3a", "0.02 0.2 -0.2 8.0 1.0 5.0 20.0 0.0 99.0 -99.0 1.0 3.67 0.435 5.48 0.01 0.0098 3.86 3.33 "
+               "0.4 99.0 0.0", ("TR", "VIMAX", "VIMIN", "KM", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KG", "KP"),
+               "esst3a_vm"),
 }  # fmt: skip
 
 
@@ -89,6 +96,10 @@ def test_dyr_importer_reads_each_new_exciter_into_its_table(tmp_path, model):
     assert len(tb) == 1 and int(tb["machine"][0]) == int(tb["id"][0])
     values = [float(v) for v in cons.split()]
     assert [float(tb[c][0]) for c in cols] == values[: len(cols)]
+    if model == "ESST3A":  # KI and XL move to the system-base current: times SBASE / MBASE
+        sn = float(case["genrou"]["sn_mva"][list(case["genrou"]["id"]).index(int(tb["machine"][0]))])
+        assert float(tb["KI"][0]) == pytest.approx(0.435 * case.base_mva / sn)
+        assert float(tb["XL"][0]) == pytest.approx(0.0098 * case.base_mva / sn)
     system = build_system(case)
     assert any(n.startswith(f"{state}_G") for n in system.state_names)
 

@@ -189,7 +189,8 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
         j = mctl[k, MC_EXC]
         if j >= 0:
             oe = o0 + j * NS_EXC
-            exciter_eval(x, oe, k, dx, abs(va[gen_a[k]]), etype[k], ep, y_pss[k])
+            exciter_eval(x, oe, k * NS_MACH, k, dx, va[gen_a[k]], etype[k], ep, y_pss[k], mtype[k], mp, trig[k],
+                         trig[ng + k], buf)  # fmt: skip
             if gen_on[k] == 0.0:
                 for s in range(NS_EXC):
                     dx[oe + s] = 0.0
@@ -209,7 +210,8 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
                 dx[o + s] = 0.0
             continue
         vt = va[gen_a[k]]
-        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, y_pss[k])
+        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, y_pss[k], vt, mtype[k],
+                           trig[k], trig[ng + k], buf)  # fmt: skip
         genrou_eval(x, o, k, mtype[k], mp, vt, vf, trig[k], trig[ng + k], buf)
         tm = mech_torque(x, o, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
         w = x[o + S_OMEGA]
@@ -724,7 +726,8 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va, fa
         o = k * NS_MACH
         op = control_state(fam, mctl, k, MC_PSS)
         vs = pss_output(x, o, op, k, pp) if op >= 0 else 0.0
-        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, vs)
+        vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, vs, va[gen_a[k]],
+                           mtype[k], trig[k], trig[ng + k], buf)  # fmt: skip
         genrou_eval(x, o, k, mtype[k], mp, va[gen_a[k]], vf, trig[k], trig[ng + k], buf)
         out[k, 0] = buf[2]
         out[k, 1] = buf[3]

@@ -14,6 +14,8 @@ IEEEX1   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)     
 EXDC2    TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            exdc2
 SEXS     TA/TB TB K TE EMIN EMAX                                                       sexs
 ESDC2A   TR KA TA TB TC VRMAX VRMIN KE TE KF TF1 Switch E1 SE(E1) E2 SE(E2)            esdc2a
+ESST3A   TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX KC XL VGMAX THETAP    esst3a
+         TM VMMAX VMMIN (KI, XL times SBASE / MBASE: the engine applies them to the system-base current)
 EXST1    TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF                               exst1
 TGOV1    R T1 VMAX VMIN T2 T3 Dt                                                       tgov1
 IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU VCL     ieeest
@@ -61,6 +63,15 @@ _ESDC2A_UNITS = {c: "s" for c in ("TR", "TA", "TB", "TC", "TE", "TF1")} | {
 }
 
 
+_ESST3A = ("TR", "VIMAX", "VIMIN", "KM", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KG", "KP", "KI", "VBMAX", "KC",
+           "XL", "VGMAX", "THETAP", "TM", "VMMAX", "VMMIN")  # fmt: skip
+_ESST3A_UNITS = (
+    {c: "s" for c in ("TR", "TC", "TB", "TA", "TM")}
+    | {"THETAP": "deg"}
+    | {c: "pu" for c in _ESST3A if c not in ("TR", "TC", "TB", "TA", "TM", "THETAP")}
+)
+
+
 @dataclass(frozen=True)
 class ControlModel:
     """A machine control a DYR record may hold: its engine table, its kind (a machine has one of each kind), its
@@ -72,6 +83,9 @@ class ControlModel:
     params: tuple[str, ...]
     units: dict[str, str]
     note: str = ""
+    #: columns PSS/E applies to the machine-base current that the engine applies to the system-base one, as ANDES
+    #: does: multiplied by SBASE / MBASE on import (a current on MBASE is I_sys SBASE / MBASE)
+    per_system_current: tuple[str, ...] = ()
 
 
 #: the machine controls the importer reads, by PSS/E model name (IEEEST, with its ICONs, is read on its own)
@@ -94,6 +108,7 @@ CONTROL_MODELS = {
         | {c: "pu" for c in ("VIMAX", "VIMIN", "KA", "VRMAX", "VRMIN", "KC", "KF")},
         "its output limits VRMAX, VRMIN, KC kept, not applied",
     ),
+    "ESST3A": ControlModel("esst3a", "exciter", _ESST3A, _ESST3A_UNITS, "KI, XL times SBASE / MBASE", ("KI", "XL")),
     "TGOV1": ControlModel("tgov1", "governor", ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"), _TGOV_UNITS),
 }
 #: each model's parameters in its PSS/E order (ICONs first for IEEEST)
@@ -155,7 +170,7 @@ def _num(path, line, model, name, tok) -> float:
 
 
 def read_dyr(
-    path: Path, machines: dict, genrou: TableBuilder, gencls: TableBuilder, rep: ImportReport
+    path: Path, machines: dict, genrou: TableBuilder, gencls: TableBuilder, rep: ImportReport, sbase: float = 100.0
 ) -> list[TableBuilder]:
     """Fill the machine tables from the DYR ``path`` for the RAW ``machines`` ({(bus, id): Machine}); return the
     control tables (one per :data:`CONTROL_MODELS` entry, then ieeest)."""
@@ -262,7 +277,9 @@ def read_dyr(
             if p["KE"] == 0:
                 rep.assume(f"{model} KE = 0 is kept as 0 (PSS/E would set KE so that VR starts at zero): {what}")
         if model in CONTROL_MODELS:
-            tabs[model].add(origin, id=m.mid, machine=m.mid, **{c: p[c] for c in _columns(CONTROL_MODELS[model])})
+            cm = CONTROL_MODELS[model]
+            vals = {c: p[c] * (sbase / m.mbase if c in cm.per_system_current else 1.0) for c in _columns(cm)}
+            tabs[model].add(origin, id=m.mid, machine=m.mid, **vals)
         else:
             ics, ib = p["ICS"], p["IB"]
             if ics not in (1.0, 2.0, 3.0, 4.0, 5.0):

@@ -317,7 +317,7 @@ def read_raw(
     genrou_t, gencls_t = machine_tables(f"imported from {Path(dyr).name if dyr else fname}")
     ctrl: list[TableBuilder] = []
     if dyr is not None:
-        ctrl = dyr_mod.read_dyr(Path(dyr), b.machines, genrou_t, gencls_t, rep)
+        ctrl = dyr_mod.read_dyr(Path(dyr), b.machines, genrou_t, gencls_t, rep, sbase)
         src_dyn = f" and the PSS/E DYR file {Path(dyr).name}"
     else:
         src_dyn = ""

@@ -1,6 +1,6 @@
-"""The exciter family: EXDC2, IEEEX1, ESDC2A, Kundur's thyristor exciter ST_TGR, SEXS and EXST1 (case tables
-``[exdc2]``, ``[ieeex1]``, ``[esdc2a]``, ``[st_tgr]``, ``[sexs]``, ``[exst1]``; one device per machine that has
-one, at most one per machine).
+"""The exciter family: EXDC2, IEEEX1, ESDC2A, Kundur's thyristor exciter ST_TGR, SEXS, EXST1 and ESST3A (case
+tables ``[exdc2]``, ``[ieeex1]``, ``[esdc2a]``, ``[st_tgr]``, ``[sexs]``, ``[exst1]``, ``[esst3a]``; one device
+per machine that has one, at most one per machine).
 
 * EXDC2 (IEEE Std 421.5-1992 DC2A as PSS/E and ANDES implement it, the field voltage multiplied by speed):
   sensing lag 1/(1 + s TR), lead-lag (1 + s TC)/(1 + s TB), regulator KA/(1 + s TA) with the anti-windup limits
@@ -29,6 +29,18 @@ one, at most one per machine).
   Vt VRMAX - KC Ifd and Vt VRMIN - KC Ifd are not applied: they need the machine's field current, which the
   exciter pass does not have, and ANDES 2.0 compares its washout output with them, so they never act there
   either (its reference runs stay far inside them). KC, VRMAX and VRMIN are read and kept in the case.
+* ESST3A (IEEE Std 421.5-2005 ST3A; ANDES 2.0 ``ESST3A``): transducer 1/(1 + s TR); the error Vref - Vm + Vs
+  clipped to [VIMIN, VIMAX]; lead-lag (1 + s TC)/(1 + s TB); regulator VR = KA/(1 + s TA) with the non-windup
+  limits [VRMIN, VRMAX] (TA = 0: VR = clip(KA VA), algebraic); the inner field-voltage loop
+  VM = KM/(1 + s TM) (VR - VG), non-windup [VMMIN, VMMAX], VG = min(KG Efd, VGMAX); the power source
+  VE = |KP e^(j THETAP) Vt + j (KI + KP e^(j THETAP) XL) It| (THETAP in degrees, the terminal current It on the
+  system base, as ANDES reads them), IN = KC Ifd / VE with Ifd the machine's XadIfd, the rectifier's FEX(IN)
+  (IEEE 421.5 Annex D), VB = min(VE FEX, VBMAX); Efd = VB VM. Where the inner loop is far faster than any step
+  (its closed-loop time constant TM / (1 + KM KG VB) below :data:`ESST3A_ALGEBRAIC_S` at the operating point:
+  Kundur's data, KM = 500, TM = 0.1 s, put it at 46 us, an eigenvalue of -2.2e4 1/s that explicit RK4 cannot
+  step at 2 ms) VM is taken at its quasi-steady state, VM = clip(KM (VR - VG)) with VG = KG VB VM solved in
+  closed form, and its slot is masked; ANDES's implicit trapezoid keeps it a state (and rings at that pole for
+  ~0.15 s after each event).
 
 Inputs: the machine's terminal voltage magnitude, its speed (EXDC2) and its PSS output Vs; output: the field
 voltage of its machine (:func:`field_voltage`, read by the machine pass of :func:`..engine.kernel.derivs`).
@@ -39,17 +51,20 @@ its first state (``NS_EXC`` slots, :data:`.layout.EX_VP` ...; ST_TGR uses two, t
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..jit import njit
 from .blocks import anti_windup, quad_saturation
 from .family import REF_MACHINE, Family, MachineControl, TableSpec
 from .layout import MC_EXC, MP_VF0, S_OMEGA
+from .machines import genrou_eval
 from .schema import FLOAT, INT, REQUIRED, InitError
 
 # -- model codes, state slots and parameter columns -------------------------------------------------------------
 #: model codes (``System.etype``; 0: the machine has no exciter, its field voltage is the constant vf0)
-ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1, ET_SEXS, ET_ESDC2A, ET_EXST1 = 0, 1, 2, 3, 4, 5, 6
+ET_NONE, ET_EXDC2, ET_ST_TGR, ET_IEEEX1, ET_SEXS, ET_ESDC2A, ET_EXST1, ET_ESST3A = 0, 1, 2, 3, 4, 5, 6, 7
 #: state slots from the device's first state: EXDC2, IEEEX1 and ESDC2A use all five (vp, LS_y, LL_x, LA_y, W_x; LS_y
 #: unused with TR = 0, LL_x with TB = 0); ST_TGR uses (vm, LL_x)
 EX_VP, EX_LS, EX_LL, EX_LA, EX_W = 0, 1, 2, 3, 4
@@ -58,6 +73,10 @@ EX_VM, EX_TGR = 0, 1
 EX_SX_LL, EX_SX_EFD = 0, 1
 #: EXST1: the transducer, the lead-lag's low-pass state, the regulator (= Efd), the rate feedback's low-pass state
 EX_S1_LG, EX_S1_LL, EX_S1_LR, EX_S1_WF = 0, 1, 2, 3
+#: ESST3A: the transducer, the lead-lag's low-pass state, the regulator VR, the inner loop VM
+EX_S3_LG, EX_S3_LL, EX_S3_VR, EX_S3_VM = 0, 1, 2, 3
+#: an ESST3A inner loop whose closed-loop time constant at the operating point is below this is algebraic, s
+ESST3A_ALGEBRAIC_S = 1e-3
 NS_EXC = 5
 #: parameter columns (machine-indexed rows ``System.ep``)
 (
@@ -81,7 +100,11 @@ NS_EXC = 5
 EP_ITR, EP_ITA, EP_ITB, EP_ITE, EP_ITF1, EP_LLR, EP_KF1TF1 = range(14, 21)
 #: EXST1's input limits and rectifier loading factor (its KF, TF in KF1, TF1)
 EP_VIMAX, EP_VIMIN, EP_KC = range(21, 24)
-NEP = 24
+#: ESST3A's further columns (TR, TC, TB, KA, TA, VRMAX, VRMIN, VIMAX, VIMIN, KC as above; THETAP in degrees), then
+#: derived: 1/TM, the inner loop algebraic (1.0) or a state (0.0), KP cos(THETAP), KP sin(THETAP)
+EP_KM, EP_KG, EP_KP, EP_KI, EP_VBMAX, EP_XL, EP_VGMAX, EP_THETAP, EP_TM, EP_VMMAX, EP_VMMIN = range(24, 35)
+EP_ITM, EP_VM_ALG, EP_KPC_RE, EP_KPC_IM = range(35, 39)
+NEP = 39
 
 # -- case tables ---------------------------------------------------------------------------------------------------
 #: [exdc2] (PSS/E EXDC2; time constants in s, gains and limits in pu of the machine's field base)
@@ -166,13 +189,97 @@ EXST1_SCHEMA = {
     "KF": (FLOAT, REQUIRED, "nonneg"),
     "TF": (FLOAT, REQUIRED, "pos"),
 }
+#: [esst3a] (ANDES 2.0 ESST3A / IEEE ST3A; time constants in s, gains and limits in pu of the machine's field,
+#: THETAP in degrees)
+ESST3A_SCHEMA = {
+    "id": (INT, REQUIRED, "any"),
+    "machine": (INT, REQUIRED, "any"),
+    "TR": (FLOAT, REQUIRED, "nonneg"),
+    "VIMAX": (FLOAT, REQUIRED, "any"),
+    "VIMIN": (FLOAT, REQUIRED, "any"),
+    "KM": (FLOAT, REQUIRED, "pos"),
+    "TC": (FLOAT, REQUIRED, "nonneg"),
+    "TB": (FLOAT, REQUIRED, "nonneg"),
+    "KA": (FLOAT, REQUIRED, "pos"),
+    "TA": (FLOAT, REQUIRED, "nonneg"),
+    "VRMAX": (FLOAT, REQUIRED, "any"),
+    "VRMIN": (FLOAT, REQUIRED, "any"),
+    "KG": (FLOAT, REQUIRED, "nonneg"),
+    "KP": (FLOAT, REQUIRED, "pos"),
+    "KI": (FLOAT, REQUIRED, "any"),
+    "VBMAX": (FLOAT, REQUIRED, "pos"),
+    "KC": (FLOAT, REQUIRED, "nonneg"),
+    "XL": (FLOAT, REQUIRED, "any"),
+    "VGMAX": (FLOAT, REQUIRED, "any"),
+    "THETAP": (FLOAT, REQUIRED, "any"),
+    "TM": (FLOAT, REQUIRED, "pos"),
+    "VMMAX": (FLOAT, REQUIRED, "any"),
+    "VMMIN": (FLOAT, REQUIRED, "any"),
+}
 
 
 # -- compiled equations --------------------------------------------------------------------------------------------
 @njit
-def field_voltage(x, om, oe, k, mp, etype, ep, vs):
-    """Field voltage vf of machine ``k`` (its states at ``om``, its exciter's at ``oe``): EXDC2 omega * vp,
-    IEEEX1 vp, ST_TGR clamp(KA * lead-lag output); without an exciter the constant vf0."""
+def rectifier_fex(i_n):
+    """The rectifier regulation FEX of the normalised load current IN (IEEE Std 421.5 Annex D)."""
+    if i_n <= 0.0:
+        return 1.0
+    if i_n <= 0.433:
+        return 1.0 - 0.577 * i_n
+    if i_n <= 0.75:
+        return math.sqrt(0.75 - i_n * i_n)
+    if i_n <= 1.0:
+        return 1.732 * (1.0 - i_n)
+    return 0.0
+
+
+@njit
+def _esst3a_vb(x, om, k, mtype, mp, ep, vt, sd, cd, buf):
+    """ESST3A's power-source voltage VB = min(VE FEX(KC XadIfd / VE), VBMAX) of machine ``k`` at terminal voltage
+    ``vt`` (network frame), from the machine's stator algebra (``buf``: scratch for :func:`.machines.genrou_eval`,
+    its field voltage not used)."""
+    genrou_eval(x, om, k, mtype, mp, vt, 0.0, sd, cd, buf)
+    vdq = vt * complex(sd, cd)
+    kpc = complex(ep[k, EP_KPC_RE], ep[k, EP_KPC_IM])
+    ve = abs(kpc * vdq + 1j * (ep[k, EP_KI] + kpc * ep[k, EP_XL]) * complex(buf[0], buf[1]))
+    i_n = ep[k, EP_KC] * buf[9] / ve if ve > 0.0 else 2.0
+    return min(ve * rectifier_fex(i_n), ep[k, EP_VBMAX])
+
+
+@njit
+def _esst3a_vm(vr, vb, k, ep):
+    """ESST3A's inner loop at its quasi-steady state: VM = KM (VR - VG), VG = min(KG VB VM, VGMAX), clipped to
+    [VMMIN, VMMAX]."""
+    vm = ep[k, EP_KM] * vr / (1.0 + ep[k, EP_KM] * ep[k, EP_KG] * vb)
+    if ep[k, EP_KG] * vb * vm > ep[k, EP_VGMAX]:
+        vm = ep[k, EP_KM] * (vr - ep[k, EP_VGMAX])
+    return min(max(vm, ep[k, EP_VMMIN]), ep[k, EP_VMMAX])
+
+
+@njit
+def _esst3a_va(x, oe, k, ep, vmag, vs):
+    """ESST3A's lead-lag output VA and its input (the clipped error) at terminal voltage magnitude ``vmag``."""
+    lg = x[oe + EX_S3_LG] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no transducer
+    vil = min(max(ep[k, EP_VREF] - lg + vs, ep[k, EP_VIMIN]), ep[k, EP_VIMAX])
+    ll_x = x[oe + EX_S3_LL]
+    va = ep[k, EP_LLR] * (vil - ll_x) + ll_x if ep[k, EP_ITB] != 0.0 else vil  # TB = 0: no lead-lag
+    return va, vil
+
+
+@njit
+def _esst3a_vr(x, oe, k, ep, va):
+    """ESST3A's regulator output: its state, or clip(KA VA) when TA = 0."""
+    if ep[k, EP_ITA] != 0.0:
+        return x[oe + EX_S3_VR]
+    return min(max(ep[k, EP_KA] * va, ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+
+
+@njit
+def field_voltage(x, om, oe, k, mp, etype, ep, vs, vt, mtype, sd, cd, buf):
+    """Field voltage vf of machine ``k`` (its states at ``om``, its exciter's at ``oe``; ``vt`` its terminal
+    voltage, network frame, ``sd``, ``cd`` the sine and cosine of its rotor angle, ``buf`` scratch of 10):
+    EXDC2 omega * vp, IEEEX1 and ESDC2A vp, ST_TGR clamp(KA * lead-lag output), SEXS and EXST1 their lag's output,
+    ESST3A VB VM; without an exciter the constant vf0."""
     if etype == ET_EXDC2:
         return x[om + S_OMEGA] * x[oe + EX_VP]
     if etype == ET_IEEEX1 or etype == ET_ESDC2A:
@@ -185,13 +292,21 @@ def field_voltage(x, om, oe, k, mp, etype, ep, vs):
         return min(max(ep[k, EP_KA] * y, ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
     if etype == ET_SEXS:
         return x[oe + EX_SX_EFD]
+    if etype == ET_ESST3A:
+        vb = _esst3a_vb(x, om, k, mtype, mp, ep, vt, sd, cd, buf)
+        if ep[k, EP_VM_ALG] == 0.0:
+            return vb * x[oe + EX_S3_VM]
+        va, _ = _esst3a_va(x, oe, k, ep, abs(vt), vs)
+        return vb * _esst3a_vm(_esst3a_vr(x, oe, k, ep, va), vb, k, ep)
     return mp[k, MP_VF0]
 
 
 @njit
-def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
-    """Derivatives of machine ``k``'s exciter (states at ``oe``) at terminal voltage ``vmag`` and PSS output
-    ``vs``."""
+def exciter_eval(x, oe, om, k, dx, vt, etype, ep, vs, mtype, mp, sd, cd, buf):
+    """Derivatives of machine ``k``'s exciter (states at ``oe``, its machine's at ``om``) at terminal voltage
+    ``vt`` (network frame) and PSS output ``vs`` (``sd``, ``cd``: the rotor angle's sine and cosine; ``buf``:
+    scratch of 10)."""
+    vmag = abs(vt)
     if etype == ET_EXDC2 or etype == ET_IEEEX1 or etype == ET_ESDC2A:
         vp = x[oe + EX_VP]
         ls = x[oe + EX_LS] if ep[k, EP_ITR] != 0.0 else vmag  # TR = 0: no sensing lag
@@ -242,6 +357,23 @@ def exciter_eval(x, oe, k, dx, vmag, etype, ep, vs):
         dx[oe + EX_S1_WF] = (lr - x[oe + EX_S1_WF]) * ep[k, EP_ITF1]
         for s in range(EX_S1_WF + 1, NS_EXC):
             dx[oe + s] = 0.0
+    elif etype == ET_ESST3A:
+        va, vil = _esst3a_va(x, oe, k, ep, vmag, vs)
+        dx[oe + EX_S3_LG] = (vmag - x[oe + EX_S3_LG]) * ep[k, EP_ITR]
+        dx[oe + EX_S3_LL] = (vil - x[oe + EX_S3_LL]) * ep[k, EP_ITB]
+        vr = x[oe + EX_S3_VR]
+        dx[oe + EX_S3_VR] = anti_windup(vr, (ep[k, EP_KA] * va - vr) * ep[k, EP_ITA], ep[k, EP_VRMIN], ep[k, EP_VRMAX])
+        if ep[k, EP_VM_ALG] == 0.0:
+            vr = _esst3a_vr(x, oe, k, ep, va)
+            vb = _esst3a_vb(x, om, k, mtype, mp, ep, vt, sd, cd, buf)
+            vm = x[oe + EX_S3_VM]
+            vg = min(ep[k, EP_KG] * vb * vm, ep[k, EP_VGMAX])
+            dx[oe + EX_S3_VM] = anti_windup(vm, (ep[k, EP_KM] * (vr - vg) - vm) * ep[k, EP_ITM], ep[k, EP_VMMIN],
+                                            ep[k, EP_VMMAX])  # fmt: skip
+        else:
+            dx[oe + EX_S3_VM] = 0.0
+        for s in range(EX_S3_VM + 1, NS_EXC):
+            dx[oe + s] = 0.0
     else:
         for s in range(NS_EXC):
             dx[oe + s] = 0.0
@@ -265,6 +397,11 @@ def exciter_clamp(x, oe, k, etype, ep, vmag):
         x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
     elif etype == ET_ESDC2A:
         x[oe + EX_LA] = min(max(x[oe + EX_LA], ep[k, EP_VRMIN] * vmag), ep[k, EP_VRMAX] * vmag)
+    elif etype == ET_ESST3A:
+        if ep[k, EP_ITA] != 0.0:
+            x[oe + EX_S3_VR] = min(max(x[oe + EX_S3_VR], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
+        if ep[k, EP_VM_ALG] == 0.0:
+            x[oe + EX_S3_VM] = min(max(x[oe + EX_S3_VM], ep[k, EP_VMMIN]), ep[k, EP_VMMAX])
     elif etype == ET_SEXS:
         x[oe + EX_SX_EFD] = min(max(x[oe + EX_SX_EFD], ep[k, EP_VRMIN]), ep[k, EP_VRMAX])
 
@@ -305,6 +442,16 @@ def _exst1_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) ->
         ep[k, idx] = r[col]
 
 
+def _esst3a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+    """Machine ``k``'s ESST3A from its row ``r`` (per unit of the machine's field; THETAP in degrees)."""
+    for col, idx in (("TR", EP_TR), ("VIMAX", EP_VIMAX), ("VIMIN", EP_VIMIN), ("KM", EP_KM), ("TC", EP_TC),
+                     ("TB", EP_TB), ("KA", EP_KA), ("TA", EP_TA), ("VRMAX", EP_VRMAX), ("VRMIN", EP_VRMIN),
+                     ("KG", EP_KG), ("KP", EP_KP), ("KI", EP_KI), ("VBMAX", EP_VBMAX), ("KC", EP_KC), ("XL", EP_XL),
+                     ("VGMAX", EP_VGMAX), ("THETAP", EP_THETAP), ("TM", EP_TM), ("VMMAX", EP_VMMAX),
+                     ("VMMIN", EP_VMMIN)):  # fmt: skip
+        ep[k, idx] = r[col]
+
+
 def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
     """Machine ``k``'s SEXS from its row ``r`` (per unit of the machine's field): TA = TA/TB * TB."""
     ep[k, EP_TA], ep[k, EP_TB], ep[k, EP_KA], ep[k, EP_TE] = r["TATB"] * r["TB"], r["TB"], r["K"], r["TE"]
@@ -320,8 +467,12 @@ def derive(etype: np.ndarray, ep: np.ndarray) -> None:
     leading axes. Call again after changing a base column."""
     for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
         ep[..., dst] = _inv(ep[..., src])
-    lead = np.where(np.isin(etype, (ET_EXDC2, ET_IEEEX1, ET_ESDC2A, ET_EXST1)), ep[..., EP_TC], ep[..., EP_TA])
+    lead = np.where(np.isin(etype, (ET_EXDC2, ET_IEEEX1, ET_ESDC2A, ET_EXST1, ET_ESST3A)), ep[..., EP_TC],
+                    ep[..., EP_TA])  # fmt: skip
     ep[..., EP_LLR] = lead * _inv(ep[..., EP_TB])
+    ep[..., EP_ITM] = _inv(ep[..., EP_TM])
+    theta = np.radians(ep[..., EP_THETAP])
+    ep[..., EP_KPC_RE], ep[..., EP_KPC_IM] = ep[..., EP_KP] * np.cos(theta), ep[..., EP_KP] * np.sin(theta)
     ep[..., EP_KF1TF1] = ep[..., EP_KF1] * _inv(ep[..., EP_TF1])
 
 
@@ -331,6 +482,8 @@ def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> n
     limits."""
     vf0, vm = op["vf0"], op["vt"]
     xe = np.zeros(NS_EXC)
+    if etype == ET_ESST3A:
+        return _esst3a_steady_state(epk, op, where)
     if etype == ET_EXDC2 or etype == ET_IEEEX1 or etype == ET_ESDC2A:
         a, bsat = epk[EP_SATA], epk[EP_SATB]
         se0 = bsat * (vf0 - a) ** 2 / vf0 if (vf0 > a and bsat != 0) else 0.0
@@ -369,6 +522,36 @@ def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> n
     return xe
 
 
+def _esst3a_steady_state(epk: np.ndarray, op: dict, where: str) -> np.ndarray:
+    """ESST3A's states at its machine's operating point (``op``: vf0, the terminal voltage and current phasors
+    ``v``, ``i`` on the system base); decides whether its inner loop is algebraic (:data:`ESST3A_ALGEBRAIC_S`)
+    and sets V_ref."""
+    vf0, v, i = op["vf0"], op["v"], op["i"]
+    theta = math.radians(epk[EP_THETAP])
+    kpc = epk[EP_KP] * complex(math.cos(theta), math.sin(theta))
+    ve = abs(kpc * v + 1j * (epk[EP_KI] + kpc * epk[EP_XL]) * i)
+    vb = min(ve * float(rectifier_fex(epk[EP_KC] * vf0 / ve)), epk[EP_VBMAX]) if ve > 0 else 0.0
+    if not vb > 0:
+        raise InitError(f"{where}: ESST3A power source VB = {vb:.4f} at the operating point (no field voltage)")
+    vm0 = vf0 / vb
+    if not epk[EP_VMMIN] <= vm0 <= epk[EP_VMMAX]:
+        raise InitError(f"{where}: ESST3A inner-loop output {vm0:.4f} outside [VMMIN, VMMAX]")
+    vr0 = vm0 / epk[EP_KM] + min(epk[EP_KG] * vf0, epk[EP_VGMAX])
+    if not epk[EP_VRMIN] <= vr0 <= epk[EP_VRMAX]:
+        raise InitError(f"{where}: ESST3A regulator output {vr0:.4f} outside [VRMIN, VRMAX]")
+    va0 = vr0 / epk[EP_KA]
+    if not epk[EP_VIMIN] <= va0 <= epk[EP_VIMAX]:
+        raise InitError(f"{where}: ESST3A regulator input {va0:.4f} outside [VIMIN, VIMAX]")
+    epk[EP_VM_ALG] = 1.0 if epk[EP_TM] / (1.0 + epk[EP_KM] * epk[EP_KG] * vb) < ESST3A_ALGEBRAIC_S else 0.0
+    xe = np.zeros(NS_EXC)
+    xe[EX_S3_LG] = abs(v) if epk[EP_TR] > 0 else 0.0
+    xe[EX_S3_LL] = va0 if epk[EP_TB] > 0 else 0.0
+    xe[EX_S3_VR] = vr0 if epk[EP_TA] > 0 else 0.0
+    xe[EX_S3_VM] = vm0 if epk[EP_VM_ALG] == 0.0 else 0.0
+    epk[EP_VREF] = abs(v) + va0
+    return xe
+
+
 def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str], np.ndarray]:
     """Names (``<state>_G<machine>``) and linearisation mask of one exciter's ``NS_EXC`` slots."""
     if etype == ET_ST_TGR:
@@ -377,6 +560,10 @@ def exciter_state_names(etype: int, epk: np.ndarray, mid: int) -> tuple[list[str
     elif etype == ET_SEXS:
         labels = {EX_SX_LL: "sexs_ll", EX_SX_EFD: "sexs_efd"}
         used = [EX_SX_EFD] + ([EX_SX_LL] if epk[EP_TB] > 0 else [])
+    elif etype == ET_ESST3A:
+        labels = {EX_S3_LG: "esst3a_lg", EX_S3_LL: "esst3a_ll", EX_S3_VR: "esst3a_vr", EX_S3_VM: "esst3a_vm"}
+        used = ([EX_S3_LG] if epk[EP_TR] > 0 else []) + ([EX_S3_LL] if epk[EP_TB] > 0 else []) + (
+            [EX_S3_VR] if epk[EP_TA] > 0 else []) + ([EX_S3_VM] if epk[EP_VM_ALG] == 0.0 else [])  # fmt: skip
     elif etype == ET_EXST1:
         labels = {EX_S1_LG: "exst1_lg", EX_S1_LL: "exst1_ll", EX_S1_LR: "exst1_lr", EX_S1_WF: "exst1_wf"}
         used = [EX_S1_LR, EX_S1_WF] + ([EX_S1_LG] if epk[EP_TR] > 0 else []) + ([EX_S1_LL] if epk[EP_TB] > 0 else [])
@@ -401,6 +588,7 @@ FAMILY = Family(
         "sexs": TableSpec(SEXS_SCHEMA, _ON_MACHINE, ET_SEXS, _sexs_row),
         "esdc2a": TableSpec(ESDC2A_SCHEMA, _ON_MACHINE, ET_ESDC2A, _esdc2a_row),
         "exst1": TableSpec(EXST1_SCHEMA, _ON_MACHINE, ET_EXST1, _exst1_row),
+        "esst3a": TableSpec(ESST3A_SCHEMA, _ON_MACHINE, ET_ESST3A, _esst3a_row),
     },
     one_per_machine="exciter",
     control=MachineControl(

@@ -370,7 +370,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         tm0 = buf[4]
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
-        op = {"vf0": vf0, "tm0": tm0, "vt": abs(v)}
+        op = {"vf0": vf0, "tm0": tm0, "vt": abs(v), "v": complex(v), "i": complex(np.conj(s / v))}
         for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True):
             c = fam.control
             code = int(getattr(ms, c.codes)[k])
