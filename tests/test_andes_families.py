@@ -19,7 +19,13 @@ FREQ_TOL_REL = 0.02
 DAMPING_TOL = 0.005  # 0.5 percentage points
 #: case -> (fault bus, our state count). Every state of ours is one of ANDES's; ANDES has one more per ESST3A whose
 #: inner loop we take at its quasi-steady state (models/exciters.py), each an eigenvalue faster than -1/1 ms
-CASES = {"kundur_sexs": (8, 40), "kundur_exst1": (8, 48), "kundur_esdc2a": (8, 52), "kundur_esst3a": (8, 44)}
+CASES = {
+    "kundur_sexs": (8, 40),
+    "kundur_exst1": (8, 48),
+    "kundur_esdc2a": (8, 52),
+    "kundur_esst3a": (8, 44),
+    "kundur_ieeeg1": (8, 62),
+}
 
 
 def _reference(case: str, bus: int):
@@ -77,17 +83,20 @@ DYR_RECORDS = {
     "ESST3A": ("esst3a", "0.02 0.2 -0.2 8.0 1.0 5.0 20.0 0.0 99.0 -99.0 1.0 3.67 0.435 5.48 0.01 0.0098 3.86 3.33 "
                "0.4 99.0 0.0", ("TR", "VIMAX", "VIMIN", "KM", "TC", "TB", "KA", "TA", "VRMAX", "VRMIN", "KG", "KP"),
                "esst3a_vm"),
+    "IEEEG1": ("ieeeg1", "0 0 20.0 1.0 2.0 0.1 0.1 -0.1 1.0 0.0 0.4 0.4 0.0 10.0 0.6 0.0 0.05 0.0 0.0 0.1 0.0 0.0",
+               (), "ieeeg1_p"),
 }  # fmt: skip
 
 
 @pytest.mark.parametrize("model", sorted(DYR_RECORDS))
 def test_dyr_importer_reads_each_new_exciter_into_its_table(tmp_path, model):
-    """A record of the model replaces a machine's IEEEX1 in the 39-bus DYR file: the case gets a row of its table
-    with the record's values in PSS/E order, and initialises."""
+    """A record of the model replaces the machine's IEEEX1 (a governor: its TGOV1) in the 39-bus DYR file: the case
+    gets a row of its table with the record's values in PSS/E order, and initialises."""
     from test_importers import DYR, RAW
 
     table, cons, cols, state = DYR_RECORDS[model]
-    lines = [ln for ln in DYR.read_text().splitlines() if not ln.startswith("30 'IEEEX1'")]
+    replaced = "30 'TGOV1'" if table == "ieeeg1" else "30 'IEEEX1'"  # the machine's governor or exciter
+    lines = [ln for ln in DYR.read_text().splitlines() if not ln.startswith(replaced)]
     lines.append(f"30 '{model}' 1 {cons} /")
     (tmp_path / "sx.raw").write_text(RAW.read_text())
     (tmp_path / "sx.dyr").write_text("\n".join(lines) + "\n")
@@ -96,6 +105,11 @@ def test_dyr_importer_reads_each_new_exciter_into_its_table(tmp_path, model):
     assert len(tb) == 1 and int(tb["machine"][0]) == int(tb["id"][0])
     values = [float(v) for v in cons.split()]
     assert [float(tb[c][0]) for c in cols] == values[: len(cols)]
+    if model == "IEEEG1":  # after the ICONs JBUS = 0 (no second machine) and M: K .. K8, on MBASE
+        assert [float(tb[c][0]) for c in ("K", "T1", "T2", "T3", "UO", "UC", "PMAX")] == values[2:9]
+        assert int(tb["syn2"][0]) == 0 and float(tb["Tn"][0]) == float(
+            case["genrou"]["sn_mva"][list(case["genrou"]["id"]).index(int(tb["machine"][0]))]
+        )
     if model == "ESST3A":  # KI and XL move to the system-base current: times SBASE / MBASE
         sn = float(case["genrou"]["sn_mva"][list(case["genrou"]["id"]).index(int(tb["machine"][0]))])
         assert float(tb["KI"][0]) == pytest.approx(0.435 * case.base_mva / sn)

@@ -5,7 +5,7 @@ prefix, the native vector env and the PettingZoo env, and writes every recorded 
 ``case/<case>[:<variant>]/<state name>`` (each state's trajectory by its name, so a refactor may reorder the
 state vector), ``case/.../V`` (bus voltages), ``env/<id>/obs|reward|...`` and ``vec/<id>/...``. ``compare``
 reruns the same and reports every key whose array is not bit-identical (NaN equal to NaN), and every key
-gained or lost.
+gained or lost (a new case, or a family's new unused slots, is gained; nothing existing may change).
 
     python -m benchmarks.studies.state_snapshot save before.npz
     python -m benchmarks.studies.state_snapshot compare before.npz
@@ -50,7 +50,7 @@ def case_arrays(name: str, variant: str | None) -> dict[str, np.ndarray]:
     system = build_system(name, variant=variant)
     from wind_grid_envs.sim.studies.modal import input_matrix, state_matrix
 
-    out: dict[str, np.ndarray] = {"x0": system.x0, "va0": system.va0}
+    out: dict[str, np.ndarray] = {"va0": system.va0}  # x0 by name: each trajectory's first sample
     a, used = state_matrix(system)  # the linearisation, rows and columns by state name
     names = [system.state_names[i] for i in used]
     for i, n in enumerate(names):
@@ -164,8 +164,8 @@ def save(path: Path) -> None:
 
 def compare(path: Path) -> int:
     """0 if every array of the snapshot at ``path`` is reproduced bit for bit, else 1 (the differences listed)."""
-    with np.load(path) as z:
-        before = {k: z[k] for k in z.files}
+    with np.load(path) as z:  # (the positional x0 of older snapshots: compared by name through the trajectories)
+        before = {k: z[k] for k in z.files if not k.endswith("/x0")}
     now = collect()
     lost, gained = sorted(set(before) - set(now)), sorted(set(now) - set(before))
     changed = []

@@ -345,7 +345,11 @@ def _check_refs(case: Case) -> None:
         if not case.has(t):
             continue
         for col, kind in spec.refs.items():
+            optional = kind.endswith("?")
+            kind = kind.rstrip("?")
             for i, v in enumerate(case[t][col]):
+                if optional and v == 0:
+                    continue
                 if kind in ids:
                     key = str(v) if kind == REF_BRANCH else int(v)
                     if key not in ids[kind]:

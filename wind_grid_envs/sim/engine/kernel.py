@@ -199,7 +199,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
         j = mctl[k, MC_GOV]
         if j >= 0:
             og = o0 + j * NS_GOV
-            governor_eval(x, k * NS_MACH, og, k, gp, dx)
+            governor_eval(x, k * NS_MACH, og, k, gtype, gp, dx)
             if gen_on[k] == 0.0:
                 for s in range(NS_GOV):
                     dx[og + s] = 0.0
@@ -213,7 +213,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
         vf = field_voltage(x, o, control_state(fam, mctl, k, MC_EXC), k, mp, etype[k], ep, y_pss[k], vt, mtype[k],
                            trig[k], trig[ng + k], buf)  # fmt: skip
         genrou_eval(x, o, k, mtype[k], mp, vt, vf, trig[k], trig[ng + k], buf)
-        tm = mech_torque(x, o, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
+        tm = mech_torque(x, o, k, mp, gtype, gp, fam, mctl)
         w = x[o + S_OMEGA]
         dx[o + S_DELTA] = mp[k, MP_WB] * (w - 1.0)
         dx[o + S_OMEGA] = (tm - buf[4] - mp[k, MP_D] * (w - 1.0)) * mp[k, MP_IM]
@@ -360,7 +360,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
             exciter_clamp(xout, oe, k, etype[k], ep, abs(va[gen_a[k]]))
         og = control_state(fam, mctl, k, MC_GOV)
         if og >= 0:
-            governor_clamp(xout, og, k, gp)
+            governor_clamp(xout, og, k, gtype, gp)
     for j in range(fam[F_DFIG, FT_COUNT]):
         dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
     if fam[F_WECC, FT_COUNT] > 0:
@@ -732,7 +732,7 @@ def machine_signals(x, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, va, fa
         out[k, 0] = buf[2]
         out[k, 1] = buf[3]
         out[k, 2] = vf
-        out[k, 3] = mech_torque(x, o, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
+        out[k, 3] = mech_torque(x, o, k, mp, gtype, gp, fam, mctl)
         out[k, 4] = buf[0]
         out[k, 5] = buf[1]
     return out

@@ -18,6 +18,8 @@ ESST3A   TR VIMAX VIMIN KM TC TB KA TA VRMAX VRMIN KG KP KI VBMAX KC XL VGMAX TH
          TM VMMAX VMMIN (KI, XL times SBASE / MBASE: the engine applies them to the system-base current)
 EXST1    TR VIMAX VIMIN TC TB KA TA VRMAX VRMIN KC KF TF                               exst1
 TGOV1    R T1 VMAX VMIN T2 T3 Dt                                                       tgov1
+IEEEG1   JBUS M (ICONs) K T1 T2 T3 UO UC PMAX PMIN T4 K1 K2 T5 K3 K4 T6 K5 K6 T7 K7    ieeeg1
+         K8 (on MBASE: Tn = MBASE; a cross-compound unit, JBUS != 0, is reported and skipped)
 IEEEST   ICS IB (ICONs) A1 A2 A3 A4 A5 A6 T1 T2 T3 T4 T5 T6 KS LSMAX LSMIN VCU VCL     ieeest
 =======  ============================================================================  ===========
 
@@ -32,6 +34,7 @@ A record without its ``/``, with a wrong number of parameters or a non-number is
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -72,6 +75,13 @@ _ESST3A_UNITS = (
 )
 
 
+_IEEEG1 = ("JBUS", "M", "K", "T1", "T2", "T3", "UO", "UC", "PMAX", "PMIN", "T4", "K1", "K2", "T5", "K3", "K4", "T6",
+           "K5", "K6", "T7", "K7", "K8")  # fmt: skip
+_IEEEG1_UNITS = {c: "s" for c in ("T1", "T2", "T3", "T4", "T5", "T6", "T7")} | {
+    "K": "pu (MBASE)", "UO": "pu/s (system base)", "UC": "pu/s (system base)", "PMAX": "pu (MBASE)",
+    "PMIN": "pu (MBASE)", "Tn": "MVA", "wref0": "pu"} | {f"K{i}": "pu" for i in range(1, 9)}  # fmt: skip
+
+
 @dataclass(frozen=True)
 class ControlModel:
     """A machine control a DYR record may hold: its engine table, its kind (a machine has one of each kind), its
@@ -86,6 +96,11 @@ class ControlModel:
     #: columns PSS/E applies to the machine-base current that the engine applies to the system-base one, as ANDES
     #: does: multiplied by SBASE / MBASE on import (a current on MBASE is I_sys SBASE / MBASE)
     per_system_current: tuple[str, ...] = ()
+    #: ``unread(p)``: why a record with parameters ``p`` is skipped (reported), or None to read it
+    unread: Callable | None = None
+    #: ``extra(p, machine)``: the values of the table columns ``implied`` by the record, not among its CONs
+    extra: Callable | None = None
+    implied: tuple[str, ...] = ()
 
 
 #: the machine controls the importer reads, by PSS/E model name (IEEEST, with its ICONs, is read on its own)
@@ -109,6 +124,16 @@ CONTROL_MODELS = {
         "its output limits VRMAX, VRMIN, KC kept, not applied",
     ),
     "ESST3A": ControlModel("esst3a", "exciter", _ESST3A, _ESST3A_UNITS, "KI, XL times SBASE / MBASE", ("KI", "XL")),
+    "IEEEG1": ControlModel(
+        "ieeeg1",
+        "governor",
+        _IEEEG1,
+        _IEEEG1_UNITS,
+        "on MBASE: Tn = MBASE",
+        unread=lambda p: "a cross-compound IEEEG1 (JBUS != 0) is not read" if p["JBUS"] != 0 else None,
+        extra=lambda p, m: {"syn2": 0, "Tn": m.mbase, "wref0": 1.0},
+        implied=("syn2", "Tn", "wref0"),
+    ),
     "TGOV1": ControlModel("tgov1", "governor", ("R", "T1", "VMAX", "VMIN", "T2", "T3", "Dt"), _TGOV_UNITS),
 }
 #: each model's parameters in its PSS/E order (ICONs first for IEEEST)
@@ -133,7 +158,7 @@ PSS_UNITS = {c: "s" for c in PSS_COLUMNS[4:16]} | {
 
 def _columns(model: ControlModel) -> list[str]:
     """The columns of a control's table that its record fills (the schema's order, after id and machine)."""
-    return [c for c in SCHEMA[model.table] if c not in ("id", "machine") and c in model.params]
+    return [c for c in SCHEMA[model.table] if c not in ("id", "machine") and (c in model.params or c in model.implied)]
 
 
 def records(path: Path, text: str) -> list[tuple[int, list[Tok]]]:
@@ -278,7 +303,13 @@ def read_dyr(
                 rep.assume(f"{model} KE = 0 is kept as 0 (PSS/E would set KE so that VR starts at zero): {what}")
         if model in CONTROL_MODELS:
             cm = CONTROL_MODELS[model]
-            vals = {c: p[c] * (sbase / m.mbase if c in cm.per_system_current else 1.0) for c in _columns(cm)}
+            why = cm.unread(p) if cm.unread else None
+            if why:
+                rep.skip(fname, line, what, why)
+                continue
+            more = cm.extra(p, m) if cm.extra else {}
+            vals = {c: more[c] if c in more else p[c] * (sbase / m.mbase if c in cm.per_system_current else 1.0)
+                    for c in _columns(cm)}  # fmt: skip
             tabs[model].add(origin, id=m.mid, machine=m.mid, **vals)
         else:
             ics, ib = p["ICS"], p["IB"]

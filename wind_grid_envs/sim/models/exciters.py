@@ -407,7 +407,7 @@ def exciter_clamp(x, oe, k, etype, ep, vmag):
 
 
 # -- parameters, steady state and names ----------------------------------------------------------------------------
-def _dc_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _dc_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s EXDC2 or IEEEX1 from its row ``r`` (the machine's own base: DC exciters are per unit of its
     field, so ``ps`` does not enter)."""
     for col, idx in (("TR", EP_TR), ("TA", EP_TA), ("TC", EP_TC), ("TB", EP_TB), ("TE", EP_TE), ("TF1", EP_TF1),
@@ -417,14 +417,14 @@ def _dc_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> No
     ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(r["E1"], r["SE1"], r["E2"], r["SE2"])
 
 
-def _st_tgr_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _st_tgr_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s ST_TGR from its row ``r`` (per unit of the machine's field)."""
     ep[k, EP_KA], ep[k, EP_TR], ep[k, EP_TB] = r["KA"], r["TR"], r["TB"]
     ep[k, EP_TA] = r["TA"] if r["TA"] > 0 else r["TB"]  # TA = 0: no transient gain reduction
     ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EFD_MAX"], r["EFD_MIN"]
 
 
-def _esdc2a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _esdc2a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s ESDC2A from its row ``r`` (per unit of the machine's field); VRMAX = 0 is unlimited (999),
     as ANDES reads it."""
     for col, idx in (("TR", EP_TR), ("TA", EP_TA), ("TC", EP_TC), ("TB", EP_TB), ("TE", EP_TE), ("TF1", EP_TF1),
@@ -434,7 +434,7 @@ def _esdc2a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -
     ep[k, EP_SATA], ep[k, EP_SATB] = quad_saturation(r["E1"], r["SE1"], r["E2"], r["SE2"])
 
 
-def _exst1_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _exst1_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s EXST1 from its row ``r`` (per unit of the machine's field)."""
     for col, idx in (("TR", EP_TR), ("VIMAX", EP_VIMAX), ("VIMIN", EP_VIMIN), ("TC", EP_TC), ("TB", EP_TB),
                      ("KA", EP_KA), ("TA", EP_TA), ("VRMAX", EP_VRMAX), ("VRMIN", EP_VRMIN), ("KC", EP_KC),
@@ -442,7 +442,7 @@ def _exst1_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) ->
         ep[k, idx] = r[col]
 
 
-def _esst3a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _esst3a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s ESST3A from its row ``r`` (per unit of the machine's field; THETAP in degrees)."""
     for col, idx in (("TR", EP_TR), ("VIMAX", EP_VIMAX), ("VIMIN", EP_VIMIN), ("KM", EP_KM), ("TC", EP_TC),
                      ("TB", EP_TB), ("KA", EP_KA), ("TA", EP_TA), ("VRMAX", EP_VRMAX), ("VRMIN", EP_VRMIN),
@@ -452,7 +452,7 @@ def _esst3a_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -
         ep[k, idx] = r[col]
 
 
-def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray) -> None:
+def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s SEXS from its row ``r`` (per unit of the machine's field): TA = TA/TB * TB."""
     ep[k, EP_TA], ep[k, EP_TB], ep[k, EP_KA], ep[k, EP_TE] = r["TATB"] * r["TB"], r["TB"], r["K"], r["TE"]
     ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EMAX"], r["EMIN"]

@@ -27,11 +27,12 @@ class TableSpec:
 
     :param schema: column -> (type, default or REQUIRED, check) (:mod:`.schema`).
     :param refs: column -> what its values name (``REF_*``, or a parameter-set kind such as ``"dfig_types"``);
-        the case loader checks each value exists.
+        the case loader checks each value exists. A kind ending in ``?`` is optional: the value 0 names nothing.
     :param code: the model code a row gives its device (the family's code array), -1 for a family with one model.
-    :param assemble: a machine control's row assembly, ``assemble(row, k, ps, codes, params)``: machine ``k``'s
-        device from its ``row`` (``ps``: machine base / system base) into the family's parameter rows (the loop
-        sets its code).
+    :param assemble: a machine control's row assembly, ``assemble(row, k, ps, codes, params, ctx)``: machine
+        ``k``'s device from its ``row`` (``ps``: machine base / system base; ``ctx``: ``index`` machine id ->
+        position, ``sn_mva`` machine id -> rating, ``base_mva``) into the family's parameter rows (the loop sets
+        its code; a device driving a second machine may mark that machine's code).
     :param marks: (``System`` code attribute, code): the code a row sets on its machine in a control family that
         does not hold the device (an IEEEST row marks its machine's PSS code).
     """

@@ -36,7 +36,7 @@ from ..jit import njit
 from .busfreq import busfreq_eval, default_busfreq
 from .family import REF_MACHINE, Family, TableSpec
 from .governors import mech_torque
-from .layout import F_BUSFREQ, MC_GOV, NS_IEEEST, NS_MACH, S_OMEGA, control_state, first_state
+from .layout import F_BUSFREQ, NS_IEEEST, NS_MACH, S_OMEGA, first_state
 from .machines import genrou_eval
 from .pss import PT_IEEEST
 from .schema import FLOAT, INT, REQUIRED, CaseError
@@ -166,7 +166,7 @@ def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, t
         genrou_eval(x, om, k, mtype[k], mp, va[gen_a[k]], 0.0, trig[k], trig[ng + k], buf)
         te = buf[4]
     elif mode == MODE_PACC:
-        tm = mech_torque(x, om, control_state(fam, mctl, k, MC_GOV), k, mp, gtype[k], gp)
+        tm = mech_torque(x, om, k, mp, gtype, gp, fam, mctl)
     vmag = abs(va[ieeest_a[j, IA_BUS]])
     u = ieeest_input(x, om, mode, te, tm, vmag, df, ieeestp[j])
     return u, ieeest_eval(x, o, ieeestp[j], u, vmag, dx)

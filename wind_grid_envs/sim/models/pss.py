@@ -66,7 +66,7 @@ def pss_eval(x, om, op, k, pp, dx):
     return pss_output(x, om, op, k, pp)
 
 
-def pss_row(r: dict, k: int, ps: float, ptype: np.ndarray, pp: np.ndarray) -> None:
+def pss_row(r: dict, k: int, ps: float, ptype: np.ndarray, pp: np.ndarray, ctx: dict) -> None:
     """Machine ``k``'s PSS from its ``[pss_leadlag]`` row ``r`` into its parameter row."""
     for col, idx in (("KSTAB", PP_K), ("TW", PP_TW), ("T1", PP_T1), ("T2", PP_T2), ("T3", PP_T3), ("T4", PP_T4),
                      ("VS_MAX", PP_MAX), ("VS_MIN", PP_MIN)):  # fmt: skip

@@ -221,6 +221,8 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     machine_bus = np.zeros(ng, np.int64)
     wb = 2 * math.pi * case.freq_hz
     xl_above = []
+    ctx = {"index": {r[0]: k for k, r in enumerate(rows)}, "sn_mva": {r[0]: float(r[2]["sn_mva"]) for r in rows},
+           "base_mva": base}  # fmt: skip
     for k, (mid, mt, r) in enumerate(rows):
         b = gen_bus[int(r["gen"])]
         machine_bus[k] = b
@@ -272,7 +274,7 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             for _t, spec, by_machine in tables:
                 if mid in by_machine:
                     codes[c.codes][k] = spec.code
-                    spec.assemble(by_machine[mid], k, ps, codes[c.codes], params[c.params])
+                    spec.assemble(by_machine[mid], k, ps, codes[c.codes], params[c.params], ctx)
         for (attr, code), by_machine in marks:
             if mid in by_machine:
                 codes[attr][k] = code
@@ -352,6 +354,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
     mtype, mp, machine_bus = ms.mtype, ms.mp, ms.machine_bus
     x0 = np.zeros(ng * NS_MACH)
     x_ctl: list[list[np.ndarray]] = [[] for _ in CONTROL_FAMILIES]
+    ops: list[dict] = []
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         o = k * NS_MACH
         b = machine_bus[k]
@@ -370,12 +373,15 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         tm0 = buf[4]
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
-        op = {"vf0": vf0, "tm0": tm0, "vt": abs(v), "v": complex(v), "i": complex(np.conj(s / v))}
+        ops.append({"vf0": vf0, "tm0": tm0, "vt": abs(v), "v": complex(v), "i": complex(np.conj(s / v)),
+                    "where": where})  # fmt: skip
+    tm0_of = mp[:, MP_TM0].copy()  # every machine's, for a control driving two machines (IEEEG1)
+    for k, op in enumerate(ops):
         for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True):
             c = fam.control
             code = int(getattr(ms, c.codes)[k])
             if c.has_device(code):
-                xs.append(c.steady_state(code, getattr(ms, c.params)[k], op, where))
+                xs.append(c.steady_state(code, getattr(ms, c.params)[k], op | {"tm0_of": tm0_of}, op["where"]))
     derive_parameters(ms)
     return np.concatenate([x0, *(x for xs in x_ctl for x in xs)])
 
