@@ -1,8 +1,8 @@
 """More exciter and governor families against ANDES 2.0: Kundur's system with each model (ANDES's cases of the same
-names), a three-phase fault at bus 8 (1.0-1.1 s, x = 1e-4 pu) simulated at h = 2 ms, and the electromechanical
-modes. The references (tests/data) are ANDES 2.0.0 runs with its implicit trapezoid at 2 ms, sampled every 10 ms;
-ANDES inserts samples at the event times, so the comparison leaves out the samples within 11 ms of 1.0 s and
-1.1 s."""
+names) and the IEEE 14-bus system (ANDES's ieee14_full), a three-phase fault at bus 8 (bus 4 on the 14-bus system;
+1.0-1.1 s, x = 1e-4 pu) simulated at h = 2 ms, the electromechanical modes and the power flow. The references
+(tests/data) are ANDES 2.0.0 runs with its implicit trapezoid at 2 ms, sampled every 10 ms; ANDES inserts samples
+at the event times, so the comparison leaves out the samples within 11 ms of 1.0 s and 1.1 s."""
 
 import numpy as np
 import pytest
@@ -17,24 +17,26 @@ SPEED_TOL_PU = 2e-4
 VOLTAGE_TOL_PU = 0.02
 FREQ_TOL_REL = 0.02
 DAMPING_TOL = 0.005  # 0.5 percentage points
-#: case -> (fault bus, our state count). Every state of ours is one of ANDES's; ANDES has one more per ESST3A whose
-#: inner loop we take at its quasi-steady state (models/exciters.py), each an eigenvalue faster than -1/1 ms
+#: case -> (fault bus, our state count, ANDES's case). Every state of ours is one of ANDES's; ANDES has one more per
+#: ESST3A whose inner loop we take at its quasi-steady state (models/exciters.py), each an eigenvalue faster than
+#: -1/1 ms. ieee14 is ANDES's ieee14_full (GENROU, TGOV1, EXST1, ESST3A with TA = 0, BusFreq, shunts)
 CASES = {
-    "kundur_sexs": (8, 40),
-    "kundur_exst1": (8, 48),
-    "kundur_esdc2a": (8, 52),
-    "kundur_esst3a": (8, 44),
-    "kundur_ieeeg1": (8, 62),
+    "kundur_sexs": (8, 40, "kundur_sexs"),
+    "kundur_exst1": (8, 48, "kundur_exst1"),
+    "kundur_esdc2a": (8, 52, "kundur_esdc2a"),
+    "kundur_esst3a": (8, 44, "kundur_esst3a"),
+    "kundur_ieeeg1": (8, 62, "kundur_ieeeg1"),
+    "ieee14": (4, 62, "ieee14_full"),
 }
 
 
 def _reference(case: str, bus: int):
-    return read_csv(f"traj_{case}_fault{bus}_10ms.csv")
+    return read_csv(f"traj_{CASES[case][2]}_fault{bus}_10ms.csv")
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_bus_fault_matches_andes_in_speed_and_every_bus_voltage(case):
-    bus, _ = CASES[case]
+    bus, _, _ = CASES[case]
     ref = _reference(case, bus)
     sim = Simulation(build_system(case), events=[BusFault(bus, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002)
     cols = sim.run(tf=10.0, t_eval=ref["t"]).columns()
@@ -52,8 +54,8 @@ def test_bus_fault_matches_andes_in_speed_and_every_bus_voltage(case):
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_electromechanical_modes_match_andes_eigenvalues(case):
-    _, n_states = CASES[case]
-    ref = read_csv(f"{case}_eigenvalues.csv")
+    _, n_states, andes = CASES[case]
+    ref = read_csv(f"{andes}_eigenvalues.csv")
     lam_ref = ref["re"] + 1j * ref["im"]
     ours = modal_analysis(build_system(case))
     assert len(ours.eigenvalues) == n_states <= len(lam_ref)
@@ -66,7 +68,8 @@ def test_electromechanical_modes_match_andes_eigenvalues(case):
         return sorted(zip(f[keep], -lam.real[keep] / np.abs(lam[keep]), strict=True))
 
     ref_modes, our_modes = modes(lam_ref), modes(ours.eigenvalues)
-    # the inter-area mode, the two local modes (and ESDC2A's four exciter modes near 1.7 Hz, 78 % damped)
+    # Kundur: the inter-area mode, the two local modes (and ESDC2A's four exciter modes near 1.7 Hz, 78 %
+    # damped); IEEE 14: four modes, 0.95-1.23 Hz
     assert len(ref_modes) == len(our_modes) >= 3
     for (f, z), (f_ref, z_ref) in zip(our_modes, ref_modes, strict=True):
         assert abs(f - f_ref) / f_ref < FREQ_TOL_REL
@@ -120,7 +123,7 @@ def test_dyr_importer_reads_each_new_exciter_into_its_table(tmp_path, model):
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_power_flow_matches_andes(case):
-    ref = read_csv(f"{case}_pflow_bus.csv")
+    ref = read_csv(f"{CASES[case][2]}_pflow_bus.csv")
     system = build_system(case)
     names = ref.dtype.names
     for row in ref:
