@@ -14,7 +14,7 @@ for every convention), so the two return bit-identical weights. What differs is 
   after x, during the reference net's cycles the critic resumes after (x, u).
 
 The remaining cost is the bipolar sigmoid: at the caps one adaptation evaluates ~5,200 of them (13 per reference
-cycle, 6 per critic cycle, 21 per action cycle), each one libm ``tanh`` call (benchmarks/perf_agents.py prints
+cycle, 6 per critic cycle, 21 per action cycle), each one libm ``tanh`` call (benchmarks/studies/perf_agents.py prints
 the count and the measured time per call).
 """
 

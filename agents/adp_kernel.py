@@ -32,7 +32,7 @@ critic's cycles instead (one of each per cycle until both errors are below their
 "cooperative learning strategy" (Sec. III-B, workflow step 4: "above two steps are performed alternately until the
 stop criterion is satisfied"; how many critic updates make one of its cycles it leaves open: here one), which He
 2012 does not describe; the power-system settings use it (agents.settings), the cart-pole default is He's
-sequential order (both measured: benchmarks/adp_cartpole.py). J(t-1) is the critic's output
+sequential order (both measured: benchmarks/studies/adp_cartpole.py). J(t-1) is the critic's output
 at the previous step, after that step's updates. ``s_path=False`` drops the u -> s -> J path from the action
 gradient (an ablation).
 """

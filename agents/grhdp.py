@@ -41,7 +41,7 @@ class GrHDP(ADPAgent):
       start as published (``lr_clock="disturbance"`` starts it at the fault instead; an ablation).
     * **Initial weights**: He 2012 and Si & Wang do not state the range. ``init_range`` = 1.5 (uniform; HDP
       1.0) is the choice this project measured on the published cart-pole protocol
-      (``benchmarks/adp_cartpole.py``; its docstring lists what other ranges gave). Weights are not clipped
+      (``benchmarks/studies/adp_cartpole.py``; its docstring lists what other ranges gave). Weights are not clipped
       (neither paper clips them).
 
     Defaults are He 2012's cart-pole settings (Table 1): Nc/Na/Nr = 80/100/50, Tc/Ta/Tr = 0.05/0.005/0.05,

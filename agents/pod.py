@@ -1,6 +1,6 @@
 """POD: a conventional power-oscillation damper as an agent (washout, two lead-lags, output limit), tuned by the
 residue method on the env's linearised plant (settings in ``agents/pod_settings.toml``, made by
-``benchmarks/tune_pod.py``).
+``benchmarks/studies/tune_pod.py``).
 
 Each channel is the lead-lag stabiliser of Kundur (1994) section 12.5 / Example 12.6,
 H(s) = K sTw/(1 + sTw) (1 + sT1)/(1 + sT2) (1 + sT3)/(1 + sT4), from one measured deviation (the observation's

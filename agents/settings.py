@@ -1,7 +1,7 @@
 """The online ADP agents' settings for the paper's power systems, and how each differs from the published defaults.
 
 :class:`~agents.grhdp.GrHDP` and :class:`~agents.hdp.HDP` default to the settings their papers publish for the
-cart-pole (He, Ni & Fu 2012 Table 1; Si & Wang 2001), where ``benchmarks/adp_cartpole.py`` validates them. The
+cart-pole (He, Ni & Fu 2012 Table 1; Si & Wang 2001), where ``benchmarks/studies/adp_cartpole.py`` validates them. The
 paper applies them to power systems with other settings; :data:`POWER_SYSTEM` collects ours, the same for every
 scenario and for both agents (HDP ignores the reference entries), each entry with its reason. Everything not
 listed keeps the published value: learning rates 0.3 lowered by 0.05 every 5 steps from the trial's first step,

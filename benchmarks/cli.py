@@ -298,21 +298,21 @@ def perf(argv: list[str] | None = None) -> int:
     ap.add_argument("--num-envs", type=int, default=256, help="sub-envs of the vector-env benchmark (default 256)")
     args = ap.parse_args(argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    from . import lane_major_probe, perf_agents, perf_envs, perf_floor, perf_learners, perf_sim
+    from .studies import lane_major_probe, perf_agents, perf_envs, perf_floor, perf_learners, perf_sim
 
     num_envs = min(args.num_envs, 16) if args.quick else args.num_envs
     rows = []
-    print("== engine vs ANDES (benchmarks/perf_sim.py) ==")
+    print("== engine vs ANDES (benchmarks/studies/perf_sim.py) ==")
     rows += perf_sim.main(["--repeat", "1", "--batch", "16"] if args.quick else ["--repeat", "5"])
-    print("\n== environments (benchmarks/perf_envs.py) ==")
+    print("\n== environments (benchmarks/studies/perf_envs.py) ==")
     rows += perf_envs.main(["--num-envs", str(num_envs), "--steps", "20" if args.quick else "300"])
-    print("\n== agents (benchmarks/perf_agents.py) ==")
+    print("\n== agents (benchmarks/studies/perf_agents.py) ==")
     rows += perf_agents.main(["--steps", "20" if args.quick else "200"])
-    print("\n== a seed study of an online learner (benchmarks/perf_learners.py) ==")
+    print("\n== a seed study of an online learner (benchmarks/studies/perf_learners.py) ==")
     rows += perf_learners.main(["--seeds", "2", "--rounds", "1"] if args.quick else [])
-    print("\n== the floors behind the targets (benchmarks/perf_floor.py) ==")
+    print("\n== the floors behind the targets (benchmarks/studies/perf_floor.py) ==")
     rows += perf_floor.main([])
-    print("\n== a lane-major batch layout, probed (benchmarks/lane_major_probe.py) ==")
+    print("\n== a lane-major batch layout, probed (benchmarks/studies/lane_major_probe.py) ==")
     rows += lane_major_probe.main(["--batch", "256"])
     print("\n== summary ==")
     print(f"{'measure':58s} {'value':>14s} {'ratio':>10s}  target")

@@ -1,4 +1,4 @@
-"""The ADP agents on their published benchmark (He, Ni & Fu 2012; Si & Wang 2001): benchmarks/adp_cartpole.py,
+"""The ADP agents on their published benchmark (He, Ni & Fu 2012; Si & Wang 2001): benchmarks/studies/adp_cartpole.py,
 20 runs per agent (the benchmark runs 100) with a 250-trial budget (the benchmark's is 1,000; of seeds 0-19 every
 run that succeeded in the 100-run benchmark did so within 213 trials, and the two failed runs cost 4x less time
 here). The protocol is deterministic per seed, so the success rates below are the ones measured when this test was
@@ -8,7 +8,7 @@ from a different libm)."""
 import numpy as np
 import pytest
 
-from benchmarks.adp_cartpole import RunSpec, SignForceCartPole, run_many, summarise
+from benchmarks.studies.adp_cartpole import RunSpec, SignForceCartPole, run_many, summarise
 
 RUNS = 20
 MAX_TRIALS = 250
@@ -53,7 +53,7 @@ def test_the_benchmark_plant_is_gymnasiums_cart_pole_with_sign_forces_and_failur
 def test_the_friction_dynamics_reduce_to_gymnasiums_without_friction(monkeypatch):
     """The benchmark's cart-pole with the papers' friction terms (Barto, Sutton & Anderson 1983) is Gymnasium's
     cart-pole when the friction coefficients are zero, step for step; with them the trajectory differs."""
-    import benchmarks.adp_cartpole as cp
+    import benchmarks.studies.adp_cartpole as cp
 
     def trajectory(friction):
         env = cp.SignForceCartPole(friction=friction)

@@ -211,10 +211,10 @@ def test_each_net_adapts_only_within_its_own_cycles():
 @pytest.mark.parametrize("cooperative", [False, True])
 @pytest.mark.parametrize("cls", [GrHDP, HDP])
 def test_the_compiled_adaptation_equals_the_numpy_statement_of_the_update(cls, cooperative):
-    """benchmarks/perf_agents.py writes the update out with numpy arrays (errors, gradient paths, the order of
+    """benchmarks/studies/perf_agents.py writes the update out with numpy arrays (errors, gradient paths, the order of
     the three nets, the stopping rules, the summation order); the agent's fused kernel must give the same
     weights, bit for bit, step after step."""
-    from benchmarks.perf_agents import numpy_adapt
+    from benchmarks.studies.perf_agents import numpy_adapt
 
     ag = cls(observation_space=OBS, action_space=ACT, seed=3, cooperative=cooperative, tol_critic=1e-4,
              tol_reference=1e-4, tol_action=1e-5)  # fmt: skip

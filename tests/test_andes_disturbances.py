@@ -1,11 +1,11 @@
 """kundur_andes against ANDES 2.0 for faults and line trips across the network (tests/data/andes_kundur_full_*.csv,
-made by benchmarks/andes_references.py), with uniform steps and with the step schedule (issue 14 item 1)."""
+made by benchmarks/studies/andes_references.py), with uniform steps and with the step schedule (issue 14 item 1)."""
 
 import numpy as np
 import pytest
 from conftest import read_csv
 
-from benchmarks.andes_references import DISTURBANCES
+from benchmarks.studies.andes_references import DISTURBANCES
 from wind_grid_envs.sim import BusFault, LineTrip, Simulation
 from wind_grid_envs.sim.engine.simulation import DEFAULT_STEP_S
 

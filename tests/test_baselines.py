@@ -98,7 +98,7 @@ def test_pod_closed_loop_eigenvalues_meet_the_target_damping(case):
 
 @pytest.mark.parametrize("case", list(IDS))
 def test_tune_pod_reproduces_the_settings_file(case):
-    """benchmarks/tune_pod.py's design equals the committed agents/pod_settings.toml (physical units; to 1e-4,
+    """benchmarks/studies/tune_pod.py's design equals the committed agents/pod_settings.toml (physical units; to 1e-4,
     ten times the Nelder-Mead step tolerance of the refinement, as another BLAS may end it elsewhere in that
     box; on this machine the values agree to the file's 8 digits). Designs are compared as transfer functions:
     K sTW/(1 + sTW) (1 + sT1)(1 + sT3) / ((1 + sT2)(1 + sT4)) is the same with T1, T3 or T2, T4 swapped, and the
@@ -108,7 +108,7 @@ def test_tune_pod_reproduces_the_settings_file(case):
     def transfer_function(gain, tw, t1, t2, t3, t4, limit):
         return (gain, tw, *sorted((t1, t3)), *sorted((t2, t4)), limit)
 
-    from benchmarks.tune_pod import tune
+    from benchmarks.studies.tune_pod import tune
 
     r = tune(case)
     table = load_settings()[case]["channel"]

@@ -6,7 +6,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from benchmarks.step_schedule import scenario, worst_change
+from benchmarks.studies.step_schedule import scenario, worst_change
 from wind_grid_envs.sim import Simulation, SimulationError, build_system
 from wind_grid_envs.sim.engine.exponential import (
     ETD_E,

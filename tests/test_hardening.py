@@ -121,9 +121,9 @@ def test_a_full_disk_fails_loudly_keeps_finished_results_and_the_resume_complete
 
 
 def test_a_short_soak_keeps_memory_flat_and_every_step_finite():
-    """A scaled-down ``benchmarks/soak.py`` (the full 1,000,000-step soak is a benchmark): resident memory after
+    """A scaled-down ``benchmarks/studies/soak.py`` (the full 1,000,000-step soak is a benchmark): resident memory after
     warm-up grows by less than 20 MB over 20,000 vector-env steps and over 300 reset episodes."""
-    from benchmarks.soak import reset_soak, summary, vector_soak
+    from benchmarks.studies.soak import reset_soak, summary, vector_soak
 
     v = vector_soak(20_000, 64)  # raises on a non-finite observation or reward
     e = reset_soak(300)

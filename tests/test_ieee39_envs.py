@@ -126,12 +126,12 @@ def test_pettingzoo_env_refuses_malformed_actions_and_seeds_each_agents_space_on
 
 
 def test_pod_design_for_the_three_farms_reproduces_the_settings_and_damps_the_inter_area_mode():
-    """benchmarks/tune_pod.py's three channels (dP_G10 -> each farm's Delta Q_ref, one at a time with the others
+    """benchmarks/studies/tune_pod.py's three channels (dP_G10 -> each farm's Delta Q_ref, one at a time with the others
     in place) equal agents/pod_settings.toml [ieee39], and the sampled closed loop takes the 0.649 Hz mode from
     17.8 % to 25 %."""
     from agents.linear_control import closed_loop_mode, damping
     from agents.pod import action_unit_channels, channel_from_settings, load_settings
-    from benchmarks.tune_pod import tune
+    from benchmarks.studies.tune_pod import tune
 
     r = tune("ieee39")
     table = load_settings()["ieee39"]
@@ -309,7 +309,7 @@ def test_a_variant_appending_to_a_table_keeps_what_the_variant_it_extends_set_th
 
 
 def test_the_statcom_placement_study_puts_the_largest_residue_at_the_case_files_bus():
-    from benchmarks import ieee39_statcom_placement as study
+    from benchmarks.studies import ieee39_statcom_placement as study
 
     rows = {r["bus"]: r for r in study.main(["--buses", "16,26"])}
     assert rows[16]["residue"] > rows[26]["residue"]  # measured 5.5e-4 and 4.1e-4 pu speed / s

@@ -1,6 +1,7 @@
-"""The lane-major layout probe (benchmarks/lane_major_probe.py) computes the engine's network part bit for bit."""
+"""The lane-major layout probe (benchmarks/studies/lane_major_probe.py) computes the engine's network part bit for
+bit."""
 
-from benchmarks import lane_major_probe
+from benchmarks.studies import lane_major_probe
 
 
 def test_the_lane_major_probe_gives_the_engines_bits(capsys):

@@ -71,7 +71,7 @@ def test_pod_input_at_the_steady_state_is_the_envs_reference_signal(case):
 @pytest.mark.parametrize("case", list(IDS))
 def test_linearisation_with_the_pod_device_has_the_predicted_closed_loop_modes(case):
     """modal.linearise of the ``pod`` variant against agents.linear_control's continuous closed loop of the env's
-    PI-only LinearModel with the POD's H(s) (benchmarks/tune_pod.py's 'closed-loop modes (continuous ...)'):
+    PI-only LinearModel with the POD's H(s) (benchmarks/studies/tune_pod.py's 'closed-loop modes (continuous ...)'):
     two central-difference linearisations of the same equations (relative step 1e-6, so rounding errors of
     about 1e-16 / 1e-6 = 1e-10 in the matrix entries). Measured: the target mode within 1.4e-11 (S1), 1.3e-10
     (S2), 3.0e-11 (Zhangdong) relative; every mode within 1.2e-9 of max(|lambda|, 1)."""

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from benchmarks.step_schedule import CHOSEN, random_inputs, scenario, worst_change
+from benchmarks.studies.step_schedule import CHOSEN, random_inputs, scenario, worst_change
 from wind_grid_envs.sim import BusFault, LineTrip, Simulation, SimulationError, build_system
 
 WIND_CASES = ["two_area_wind_s1", "two_area_wind_s2", "zhangdong"]
-#: the schedule measured by benchmarks/step_schedule.py to keep every check below 0.5 % on every wind case
+#: the schedule measured by benchmarks/studies/step_schedule.py to keep every check below 0.5 % on every wind case
 COARSE, WINDOW_S = CHOSEN
 
 

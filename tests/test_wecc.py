@@ -225,7 +225,7 @@ def test_two_area_wecc_episode_survives_the_scenario_fault_without_control():
 
 
 def test_wecc_vs_dfig_script_writes_the_figure_and_the_peaks(tmp_path):
-    from benchmarks.wecc_vs_dfig import main
+    from benchmarks.studies.wecc_vs_dfig import main
 
     rows = main(["--out", str(tmp_path), "--tf", "7"])
     assert (tmp_path / "wecc_vs_dfig.png").stat().st_size > 10_000

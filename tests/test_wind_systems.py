@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import pypower_case
 
-from benchmarks.step_schedule import scenario, worst_change
+from benchmarks.studies.step_schedule import scenario, worst_change
 from wind_grid_envs.analysis import dominant_mode, settling_time
 from wind_grid_envs.sim import (
     BusFault,

@@ -4,7 +4,7 @@ Versions (Gymnasium's convention: an env whose dynamics change gets a new versio
 
 * ``-v1`` (the DFIG two-area and Zhangdong ids): the simulator's step schedule (their cases' default), steps of
   ``h`` within 0.1 s after every fault, clearing or switching and 2 ``h`` elsewhere (:data:`STEP_SCHEDULE`), measured by
-  ``benchmarks/step_schedule.py`` on these three cases: halving every step changes no recorded signal by more
+  ``benchmarks/studies/step_schedule.py`` on these three cases: halving every step changes no recorded signal by more
   than 0.31 % of its range, also under random supplementary inputs (tests/test_step_schedule.py);
 * ``-v0``: uniform steps of ``h``, as first published, kept so that published ``-v0`` results reproduce. The WECC
   and IEEE 39-bus ids are ``-v0`` only: the schedule has not been measured on their plants.

@@ -183,7 +183,7 @@ class WindGridEnv(gym.Env):
     * ``coarse_step_multiple``, ``event_window_s``: the simulator's step schedule (steps of ``h`` within the
       window after each fault or switching, ``coarse_step_multiple`` x ``h`` elsewhere;
       :class:`wind_grid_envs.sim.Simulation`; default: the case file's, uniform steps today). ``2, 0.1`` is the
-      schedule measured by benchmarks/step_schedule.py to stay within 0.5 % of the uniform run.
+      schedule measured by benchmarks/studies/step_schedule.py to stay within 0.5 % of the uniform run.
     * ``delay_steps``: communication delay of the action, in control steps (the paper's practical concern).
     * ``noise_std``: Gaussian measurement noise on the observed signals, pu (seeded by ``reset(seed=...)``).
     * ``fault_bus``, ``fault_duration_s``: move the paper's fault or change its duration (checked at make).

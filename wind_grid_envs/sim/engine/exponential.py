@@ -18,7 +18,7 @@ with phi_k(z) = sum_n z^n / (n + k)! (phi1 = (e^z - 1)/z, ...). The lag's own re
 equilibrium of the full system stays one (each stage reproduces it); for lambda = 0 the scheme is classical RK4,
 which the other states use as they are (same arithmetic as :func:`.kernel.rk4_step` without lags).
 
-Measured (``python benchmarks/step_schedule.py``): it does not let the wind cases take 10 ms steps. With 4 x
+Measured (``python benchmarks/studies/step_schedule.py``): it does not let the wind cases take 10 ms steps. With 4 x
 2.5 ms outside 0.1 s after events, under random control inputs, Scenario II's worst signal moves by 2.0 % of its
 range with RK4 and by 2.0 % with this step (Scenario I 0.48 / 0.87 %); at 2 x 2.5 ms 0.30 / 0.42 %. The worst
 signal is the thyristor exciters' field voltage, E_fd = K_A (V_ref - v_m + v_s) with K_A = 200 and no transient

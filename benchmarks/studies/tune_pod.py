@@ -1,7 +1,7 @@
 """The engineer's baselines, tuned and checked: the POD by the residue method on each paper scenario's linearised
 plant, its closed-loop eigenvalues, and the post-fault costs of PI, POD and the LQR oracle side by side.
 
-    OMP_NUM_THREADS=1 python benchmarks/tune_pod.py [--write] [--json out.json]
+    OMP_NUM_THREADS=1 python benchmarks/studies/tune_pod.py [--write] [--json out.json]
 
 ``--write`` rewrites ``agents/pod_settings.toml`` with the tuned values (the file the ``POD`` agent reads). Takes
 about a minute on one core.
@@ -160,7 +160,7 @@ def settings_toml(results: list[dict]) -> str:
     """The settings file: every value with its unit and where it came from."""
     lines = [
         "# POD settings per case (agents.POD reads the table of env.unwrapped.scenario.case).",
-        "# Made by benchmarks/tune_pod.py --write (residue method on env.linear_model(), the pre-fault",
+        "# Made by benchmarks/studies/tune_pod.py --write (residue method on env.linear_model(), the pre-fault",
         "# linearisation; control interval 0.02 s; Tustin discretisation in the agent). Units:",
         "#   gain: pu of the output per pu of the input; output dq_ref in pu of the farm rating, dv_ref in pu;",
         "#   inputs in the units of the WindGridEnv docstring (p12: pu of one unit's rating; v_*: pu; p_b15: pu",
@@ -189,7 +189,7 @@ def settings_toml(results: list[dict]) -> str:
             env_lim = "dv_max_pu" if ch["output"] == "dv_ref" else "dq_max_pu"
             lim_src = (f"the env's whole action range ({env_lim} = {lim:g} pu)" if p.limit == 1.0 else
                        f"chosen, {100 * p.limit:g} % of the action range ({env_lim} = {lim:g} pu): the channel's "
-                       "whole range costs bus-15 voltage (benchmarks/tune_pod.py)")  # fmt: skip
+                       "whole range costs bus-15 voltage (benchmarks/studies/tune_pod.py)")  # fmt: skip
             lines += [
                 f"[[{case}.channel]]",
                 f'input = "{ch["input"]}"  # observation signal {OBS_LAYOUT[_kind(case)][ch["input"]]} (index, scale)',

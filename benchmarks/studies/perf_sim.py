@@ -12,7 +12,7 @@ equal or better accuracy.
   (shared/reference/andes/summary.md: 771 ms per simulated s and 17.3 ms per 20 ms step at h = 2 ms) are used and
   labelled "quoted".
 
-Usage: ``python benchmarks/perf_sim.py [--repeat 5] [--batch 256] [--andes]`` (``--repeat 1 --batch 8``: a smoke
+Usage: ``python benchmarks/studies/perf_sim.py [--repeat 5] [--batch 256] [--andes]`` (``--repeat 1 --batch 8``: a smoke
 run of every configuration in a few seconds; its ratios mean little)
 """
 
@@ -25,10 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks import step_schedule
+from benchmarks.studies import step_schedule
 from wind_grid_envs.sim import BusFault, Simulation, build_system
 
-REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_kundur_full_fault8_h0.002.csv"
+REF = Path(__file__).resolve().parents[2] / "tests" / "data" / "traj_kundur_full_fault8_h0.002.csv"
 ANDES_QUOTED = {"ms_per_sim_s": 771.0, "ms_per_20ms": 17.27}  # summary.md sections 3 and 6, h = 2 ms
 ANDES_WIND_QUOTED_MS_PER_20MS = 75.5  # summary.md section 6: kundur_wtdta1 (WECC wind chain), h = 2 ms
 TF = 20.0
@@ -139,7 +139,7 @@ def _best_call_s(sim: Simulation, tf: float, repeat: int) -> float:
     return best
 
 
-WECC_REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_kundur_wtdta1_fault8_h0.002.csv"
+WECC_REF = Path(__file__).resolve().parents[2] / "tests" / "data" / "traj_kundur_wtdta1_fault8_h0.002.csv"
 
 
 def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
@@ -167,7 +167,7 @@ def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
     return {"us_per_20ms": us_inc, "x_andes": andes_ms * 1e3 / us_inc, "dw": dw, "dp_pct": dp}
 
 
-IEEE39_REF = Path(__file__).resolve().parent.parent / "tests" / "data" / "traj_ieee39_fault16_10ms.csv"
+IEEE39_REF = Path(__file__).resolve().parents[2] / "tests" / "data" / "traj_ieee39_fault16_10ms.csv"
 #: issue 16: "ANDES took about 1.9 s per simulated second here" (ieee39_full, bus-16 fault, h = 2 ms)
 ANDES_IEEE39_QUOTED_MS_PER_SIM_S = 1900.0
 IEEE39_FAULT = [BusFault(16, 1.0, 1.1, r=0.0, x=1e-4)]
@@ -219,7 +219,7 @@ def ieee39_case(repeat: int, andes_ms_per_s: float) -> dict[str, float]:
     return {"ms_per_sim_s": ms_s, "x_andes": andes_ms_per_s / ms_s, "dw": dw}
 
 
-#: the step schedule measured by benchmarks/step_schedule.py (coarse multiple, window after each event in s)
+#: the step schedule measured by benchmarks/studies/step_schedule.py (coarse multiple, window after each event in s)
 WIND_SCHEDULE = step_schedule.CHOSEN
 
 

@@ -5,7 +5,7 @@
 * the native vector env (``gym.make_vec(..., vectorization_mode="vector_entry_point")``) with N envs, both steps;
 * Gymnasium's ``SyncVectorEnv`` of the same env with the same N, for the ratio.
 
-Usage: ``python benchmarks/perf_envs.py [--num-envs 256] [--steps 300]``
+Usage: ``python benchmarks/studies/perf_envs.py [--num-envs 256] [--steps 300]``
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ import gymnasium as gym
 import numpy as np
 
 import wind_grid_envs  # noqa: F401
-from benchmarks import step_schedule
+from benchmarks.studies import step_schedule
 
 ENV_ID = "WindGrid/TwoArea-v0"
 
 
-#: the step schedule measured by benchmarks/step_schedule.py, as env kwargs
+#: the step schedule measured by benchmarks/studies/step_schedule.py, as env kwargs
 SCHEDULE = dict(zip(("coarse_step_multiple", "event_window_s"), step_schedule.CHOSEN, strict=True))
 
 

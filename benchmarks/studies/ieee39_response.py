@@ -4,7 +4,7 @@ the learned control, GrHDP as independent learners (one per farm; trial 2 of the
 carried on from trial 1, as the comparison reports). Plots the area 1 -> 2 tie power, G10's export, the G5 - G10
 angle and the farms' voltages and Delta Q_ref, and writes a CSV of each controller's post-fault cost and peaks.
 
-Usage: ``python benchmarks/ieee39_response.py [--out docs/figures] [--seed 0]``
+Usage: ``python benchmarks/studies/ieee39_response.py [--out docs/figures] [--seed 0]``
 """
 
 from __future__ import annotations

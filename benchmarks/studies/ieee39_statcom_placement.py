@@ -7,7 +7,7 @@ statcom_s1's at the two-area bus 4, Vs0 = the bus's power-flow voltage. Printed:
 speed difference, from the linearisation at the operating point. The case file's choice, bus 16 at 200 MVA, is
 the largest residue of these.
 
-    python benchmarks/ieee39_statcom_placement.py [--buses 16,17,21,24,26] [--mva 200]
+    python benchmarks/studies/ieee39_statcom_placement.py [--buses 16,17,21,24,26] [--mva 200]
 """
 
 from __future__ import annotations

@@ -4,12 +4,12 @@ interval needs, what a compiled call costs to enter, and the ceilings those impl
 * one ``derivs`` evaluation (network solution plus every device's equations) of each wind case at its operating
   point, in a compiled loop, and the network solution alone;
 * evaluations per 20 ms control interval away from events: 4 per RK4 step, 8 steps of 2.5 ms (uniform) or 4 of
-  5 ms (the step schedule ``benchmarks.step_schedule.CHOSEN``);
+  5 ms (the step schedule ``benchmarks.studies.step_schedule.CHOSEN``);
 * the ceiling on real-time factor at B = 1 that the two imply (20 ms / (evaluations x cost)), against 1,000x;
 * numba's dispatch cost per array argument (a compiled no-op with 1 and 44 arguments) and the env step's
   compiled call (``envs/update.py: env_step``, about 56 arrays), against the 50 us per step of 20,000 steps/s.
 
-Usage: ``python benchmarks/perf_floor.py``
+Usage: ``python benchmarks/studies/perf_floor.py``
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import time
 import numpy as np
 from numba import njit
 
-from benchmarks.step_schedule import CHOSEN
+from benchmarks.studies.step_schedule import CHOSEN
 from wind_grid_envs.sim import Simulation, build_system
 from wind_grid_envs.sim.engine import kernel
 from wind_grid_envs.sim.models.layout import DeviceArrays

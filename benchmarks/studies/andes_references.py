@@ -14,7 +14,8 @@ saved times are off the 10 ms grid; they are exact times, and the tests evaluate
 The extraction is checked against the shipped bus-8 reference (``tests/data/traj_kundur_full_fault8_h0.002.csv``,
 made independently): the same disturbance run here must agree with it (printed).
 
-Usage (in a venv with ``pip install -e .[validation]``): ``python benchmarks/andes_references.py [--out tests/data]``
+Usage (in a venv with ``pip install -e .[validation]``):
+``python benchmarks/studies/andes_references.py [--out tests/data]``
 """
 
 from __future__ import annotations

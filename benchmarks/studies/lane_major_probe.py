@@ -13,7 +13,7 @@ row of ``wind-grid-bench perf``. The voltage-dependent
 loads' Newton iteration, the devices' equations (branches on limits, libm exp/atan2/hypot) are not in the probe:
 they vectorise less well than this part, so its ratio bounds what the layout can give for a whole evaluation.
 
-Usage: ``python benchmarks/lane_major_probe.py [--batch 256]``
+Usage: ``python benchmarks/studies/lane_major_probe.py [--batch 256]``
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ and step time.
 Prints the resident set size (RSS, from /proc/self/status) and the time per step in each tenth of the run, the
 RSS growth from the first to the last tenth, and the ratio of the last tenth's step time to the first's (creep).
 
-Usage: ``OMP_NUM_THREADS=1 python benchmarks/soak.py [--steps 1000000] [--num-envs 256] [--episodes 10000]``
+Usage: ``OMP_NUM_THREADS=1 python benchmarks/studies/soak.py [--steps 1000000] [--num-envs 256] [--episodes 10000]``
 """
 
 from __future__ import annotations

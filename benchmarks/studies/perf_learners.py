@@ -29,7 +29,7 @@ def timed_compare(scenario: str, seeds: int, out: Path, batch: bool = True) -> f
     cmd = [sys.executable, "-m", "benchmarks", "compare", "--agents", "model-hdp", "--scenarios", scenario,
            "--seeds", str(seeds), "--workers", "1", "--out", str(out)] + ([] if batch else ["--no-batch"])  # fmt: skip
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=root, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0

@@ -1,6 +1,6 @@
 """The Scenario II study behind ``two_area_wind_s2``'s dispatch and the numbers in its notes.
 
-    OMP_NUM_THREADS=1 python benchmarks/scenario2_study.py [--dispatch-mw 265,270,280,290,295,296,297,300]
+    OMP_NUM_THREADS=1 python benchmarks/studies/scenario2_study.py [--dispatch-mw 265,270,280,290,295,296,297,300]
 
 1. Transfer sweep on the per-unit reading (the default case): G1 = G2 = P, the slack G3 balancing. Each row: the
    tie transfer P12 at the power-flow solution, G3's loading, the lowest load-bus voltage, the STATCOM's reactive

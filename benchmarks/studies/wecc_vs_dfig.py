@@ -3,7 +3,7 @@
 side by side (issue 15): the farm's P, Q and terminal voltage, its generator speed, the tie power and the G1-G3
 angle. Writes the figure and a CSV of the peaks the docs quote (docs/wecc_vs_dfig.md).
 
-Usage: ``python benchmarks/wecc_vs_dfig.py [--out docs/figures] [--tf 15]``
+Usage: ``python benchmarks/studies/wecc_vs_dfig.py [--out docs/figures] [--tf 15]``
 """
 
 from __future__ import annotations

@@ -5,7 +5,7 @@ The numpy reference implements the same equations (agents/adp_kernel.py docstrin
 the kernel's (max weight difference printed). The paper reports 0.1 ms per full adaptation in MATLAB on a 3.2 GHz
 Xeon; the target here is <= 50 us median with the default n_hidden.
 
-Usage: ``python benchmarks/perf_agents.py [--steps 200]``
+Usage: ``python benchmarks/studies/perf_agents.py [--steps 200]``
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ For each wind case and schedule it prints:
   are not events, so their transients are integrated with the coarse step;
 * the wall time of the scenario run relative to uniform steps of the case's default, best of three, in one run.
 
-Usage: ``python benchmarks/step_schedule.py [--cases two_area_wind_s1,...] [--schedules 1:0,4:0.1,...]``
+Usage: ``python benchmarks/studies/step_schedule.py [--cases two_area_wind_s1,...] [--schedules 1:0,4:0.1,...]``
 (each schedule ``n:W`` or ``n:W:exponential``: the coarse multiple of the case's default step, the window in s,
 and optionally the exponential step of the converters' lags, ``Simulation(stiff_step="exponential")``).
 """

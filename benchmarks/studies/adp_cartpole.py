@@ -71,7 +71,7 @@ states, 200-300 trial budget unless stated; "x/n" = runs that balanced the pole,
   ``ls-grhdp`` (not published agents): 0 / 10 runs noise-free each; they learn only from non-terminal held
   transitions, and the reward is 0 until the failure, so they have nothing to learn from.
 
-Usage: ``python benchmarks/adp_cartpole.py [--runs 100] [--agents grhdp hdp] [--noise none actuator5 sensor5]``
+Usage: ``python benchmarks/studies/adp_cartpole.py [--runs 100] [--agents grhdp hdp] [--noise none actuator5 sensor5]``
 """
 
 from __future__ import annotations

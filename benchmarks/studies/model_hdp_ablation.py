@@ -8,7 +8,7 @@ POD's cost cut reached, and the spread of the learned gain over seeds (Frobenius
 observation unit). The "K = k trials" rows give the sample cost: the noise-free k-th trial after k - 1
 exploring ones.
 
-``python benchmarks/model_hdp_ablation.py`` (about 10 minutes on 2 cores) writes docs/results/model_hdp.md;
+``python benchmarks/studies/model_hdp_ablation.py`` (about 10 minutes on 2 cores) writes docs/results/model_hdp.md;
 ``--seeds 2 --rows default --out /tmp/x.md`` is a smoke run.
 """
 
@@ -23,7 +23,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
@@ -91,7 +91,7 @@ def cell_text(res: dict, pi: float, pod: float) -> str:
 
 def markdown(table: dict, refs: dict, seeds: int, wall_s: float) -> str:
     lines = ["# Model-HDP: levers and sample cost", "",
-             f"Made by `python benchmarks/model_hdp_ablation.py` ({seeds} seeds per cell, {wall_s:.0f} s on "
+             f"Made by `python benchmarks/studies/model_hdp_ablation.py` ({seeds} seeds per cell, {wall_s:.0f} s on "
              f"{os.cpu_count()} cores). Each cell: the mean post-fault cost against the PI loops alone, the seeds "
              "better than PI, the worst seed's cost / PI cost, the share of the POD's cost cut reached, and the "
              "learned gain's Frobenius norm over seeds, median [min-max]. One setting for every scenario: the "
