@@ -1,4 +1,4 @@
-"""Independent learners: one online ADP agent (GrHDP or HDP) per wind farm of a multi-farm env (issue 16).
+"""Independent learners: one online ADP agent (GrHDP or HDP) per wind farm of a multi-farm env.
 
 The paper's GrHDP controls one farm. On the IEEE 39-bus env with three farms (``WindGrid/IEEE39Wind-v0``, env
 kind ``ieee39_wind``), each farm gets its own GrHDP, as independent learners do in multi-agent RL (Tan 1993,

@@ -29,7 +29,7 @@ OBS_LAYOUT = {
     "two_area": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},
     "two_area_wecc": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},  # the same observations
     "zhangdong": {"v_b15": (0, 0.2), "p_b15": (3, 0.5)},
-    # the 39-bus farms (issue 16): each farm's V and P, the area 1 -> 2 tie and G10's export
+    # the 39-bus farms: each farm's V and P, the area 1 -> 2 tie and G10's export
     "ieee39_wind": {
         "v_w1": (0, 0.2),
         "p_w1": (3, 0.5),

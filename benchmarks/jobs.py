@@ -7,10 +7,10 @@ Scenarios (``wind-grid-bench compare --scenarios``):
 * ``zhangdong``: ``WindGrid/Zhangdong-v1``;
 * ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v1`` (metrics are
   averaged over them; ``stable`` means all of them stayed stable);
-* ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant, issue 15), not in
+* ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant), not in
   the default set (``--scenarios two-area-wecc``): the family-trained SB3 agents meet it untrained (they train on
   the DFIG family), a transfer test; the online learners, POD (its own tuning) and LQR work on it as on the others.
-* ``ieee39``: ``WindGrid/IEEE39Wind-v0`` (the 39-bus system with three DFIG farms, the bus-16 fault; issue 16),
+* ``ieee39``: ``WindGrid/IEEE39Wind-v0`` (the 39-bus system with three DFIG farms, the bus-16 fault),
   not in the default set: GrHDP and HDP as independent learners, one per farm (:mod:`agents.independent`), the
   POD with one channel per farm (its tuning in agents/pod_settings.toml), the LQR on all three inputs, and the
   family SB3 agents trained on ``WindGrid/IEEE39WindRandom-v0``.

@@ -1,4 +1,4 @@
-"""Shared fixtures. Reference data live in tests/data (copied from shared/reference/andes; ANDES 2.0 numbers)."""
+"""Shared fixtures. Reference data live in tests/data (ANDES 2.0.0 runs; ANDES 2.0 numbers)."""
 
 import os
 import subprocess

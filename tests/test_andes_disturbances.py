@@ -1,5 +1,5 @@
 """kundur_andes against ANDES 2.0 for faults and line trips across the network (tests/data/andes_kundur_full_*.csv,
-made by benchmarks/studies/andes_references.py), with uniform steps and with the step schedule (issue 14 item 1)."""
+made by benchmarks/studies/andes_references.py), with uniform steps and with the step schedule."""
 
 import numpy as np
 import pytest

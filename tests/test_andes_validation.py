@@ -1,4 +1,4 @@
-"""Time-domain and modal validation of kundur_andes against ANDES 2.0 (tests/data, copied from shared/reference)."""
+"""Time-domain and modal validation of kundur_andes against ANDES 2.0 (tests/data, ANDES 2.0.0 runs)."""
 
 import numpy as np
 import pytest

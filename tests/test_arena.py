@@ -1,5 +1,5 @@
 """The packed system arena (sim/engine/arena.py): the kernels take every model family's arrays as three packed
-arrays and one table, so their signatures name no family (issue 14 item 3)."""
+arrays and one table, so their signatures name no family."""
 
 import copy
 import inspect

@@ -1,4 +1,4 @@
-"""The engineer's baselines (issue 13): the linearisation's input and output matrices against the simulator, the
+"""The engineer's baselines: the linearisation's input and output matrices against the simulator, the
 POD's closed-loop eigenvalues against its target, POD and LQR against PI on the paper's scenarios, the LQR's
 handling of the lagged reward terms, the env's oracle option."""
 

@@ -59,7 +59,7 @@ def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_co
 
 
 def test_quick_compare_trains_sb3_in_both_modes_with_a_learning_curve_each(quick_comparison):
-    """The SB3 smoke run in both training modes (issue 13): PPO on the random train split (family) and on each paper
+    """The SB3 smoke run in both training modes: PPO on the random train split (family) and on each paper
     scenario itself (scenario), each with its learning curve; the report's compute table lists both."""
     out, proc = quick_comparison
     assert proc.returncode == 0, proc.stderr[-3000:]

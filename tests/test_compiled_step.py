@@ -1,4 +1,4 @@
-"""The env step in one compiled call (issue 14 item 4): the same numbers as the numpy implementation it
+"""The env step in one compiled call: the same numbers as the numpy implementation it
 replaced (``EnvCore.step_numpy``), bit for bit, and bad actions refused before anything changes."""
 
 import subprocess

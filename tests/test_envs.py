@@ -1,4 +1,4 @@
-"""Gymnasium, SB3 and PettingZoo environments (issue 4 acceptance)."""
+"""Gymnasium, SB3 and PettingZoo environments."""
 
 import re
 

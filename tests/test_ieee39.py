@@ -1,6 +1,6 @@
-"""The IEEE 39-bus case and its families (IEEEX1, TGOV1N, IEEEST, BusFreq) against ANDES 2.0 (issue 16).
+"""The IEEE 39-bus case and its families (IEEEX1, TGOV1N, IEEEST, BusFreq) against ANDES 2.0.
 
-References (tests/data, copied from shared/reference/andes): ``ieee39/`` (ieee39_full: power flow, eigenvalues,
+References (tests/data, ANDES 2.0.0 runs): ``ieee39/`` (ieee39_full: power flow, eigenvalues,
 the bus-16 fault at h = 2 ms, sampled every 10 ms) and ``kundur_ieeest`` (one IEEEST with every filter stage
 active, on G1 of kundur_full, and a BusFreq: the bus-8 fault at h = 2 ms and its 61 eigenvalues)."""
 

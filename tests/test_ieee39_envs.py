@@ -1,4 +1,4 @@
-"""WindGrid/IEEE39Wind-v0 and its random family, the per-farm PettingZoo env (issue 16 item 5)."""
+"""WindGrid/IEEE39Wind-v0 and its random family, the per-farm PettingZoo env."""
 
 import gymnasium as gym
 import numpy as np
@@ -164,7 +164,7 @@ def test_independent_grhdp_learners_run_the_episode_and_report_the_wide_area_met
     assert again["metrics"]["cost"] == m["cost"]  # deterministic for a seed
 
 
-# -- the optional STATCOM (issue 16 item 5: case variant wind_statcom, statcom=True) ----------------------------------
+# -- the optional STATCOM ----------------------------------
 def test_the_optional_statcom_adds_a_last_action_that_moves_its_reactive_power():
     from gymnasium.utils.env_checker import check_env
 

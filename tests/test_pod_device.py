@@ -1,4 +1,4 @@
-"""The POD as a device of the case file (``[pod_leadlag]``, ``wind_grid_envs/sim/models/pod.py``; issue 13): the paper
+"""The POD as a device of the case file (``[pod_leadlag]``, ``wind_grid_envs/sim/models/pod.py``): the paper
 cases' ``pod`` variants hold their flat start, their linearisation has the closed-loop modes that
 ``agents.linear_control`` predicts from the PI-only plant and the POD's transfer function, the Scenario I fault
 with the device matches the env with ``agents.POD`` acting up to the sampling, the tie-power input follows a trip,

@@ -1,4 +1,4 @@
-"""Every Python snippet and every shell command of README.md runs (issue 11: "a newcomer's first hour").
+"""Every Python snippet and every shell command of README.md runs ("a newcomer's first hour").
 
 What runs where:
 

@@ -1,4 +1,4 @@
-"""The step schedule: fine RK4 steps within a window after every event, coarse ones elsewhere (issue 14 item 1)."""
+"""The step schedule: fine RK4 steps within a window after every event, coarse ones elsewhere."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""One task object per env family (issue 14 item 3): the envs ask it instead of branching on the family."""
+"""One task object per env family: the envs ask it instead of branching on the family."""
 
 import gymnasium as gym
 import numpy as np

@@ -1,5 +1,5 @@
-"""The WECC generic type-3 wind chain (sim/models/wecc/, issue 15) against ANDES 2.0's kundur_wtdta1 (tests/data,
-copied from shared/reference/andes; summary.md section 8): the chain alone driven by ANDES's voltages, then the
+"""The WECC generic type-3 wind chain (sim/models/wecc/) against ANDES 2.0's kundur_wtdta1 (tests/data,
+ANDES 2.0.0 runs; summary.md section 8): the chain alone driven by ANDES's voltages, then the
 whole case closed loop, for the bus-8 fault and the shipped Line_8 toggle.
 
 ANDES artefacts the comparisons leave out (summary.md 8.5): in ANDES's 2 ms run a diverged Newton iterate at

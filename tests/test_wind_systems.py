@@ -1,4 +1,4 @@
-"""The paper's three systems with the DFIG farm and the STATCOM (issue 3 acceptance)."""
+"""The paper's three systems with the DFIG farm and the STATCOM."""
 
 import copy
 
@@ -396,7 +396,7 @@ def test_variant_set_items_must_name_an_existing_row_and_column():
         parse_case(raw, variant="infinite_bus")
 
 
-# -- Scenario II: the per-unit reading (default) and the ohmic variant (issue 12, acceptance 5) ------------------
+# -- Scenario II: the per-unit reading (default) and the ohmic variant ------------------
 
 
 def _unit_ratio(c1, c2) -> float:
@@ -458,7 +458,7 @@ def test_ohmic_variant_is_the_earlier_reading_on_kundurs_network_in_ohms():
     m = modal_analysis(system)
     i = m.inter_area(1, 3)
     print(f"ohmic variant: inter-area mode {m.freq_hz[i]:.3f} Hz at {m.damping_ratio[i] * 100:.2f} %")
-    # the earlier reading's mode (its notes and the README before issue 12): 0.869 Hz at 17.3 %
+    # the earlier reading's mode (its notes and the README before the per-unit reading): 0.869 Hz at 17.3 %
     assert m.freq_hz[i] == pytest.approx(0.869, abs=0.002)
     assert m.damping_ratio[i] == pytest.approx(0.1728, abs=0.001)
 
@@ -485,9 +485,9 @@ def test_scenario_ii_dispatch_is_the_largest_whole_mw_with_a_5_percent_transfer_
 
 def test_scenario_ii_tie_power_mode_is_slower_and_decays_more_slowly_but_has_a_higher_damping_ratio():
     """The PI-only inter-area (tie-power) mode of Scenario II against Scenario I, from the eigenvalues and from the
-    matrix-pencil fit of the PI-only scenario's P12. Issue 12 asks for a less damped mode: in this reading it is
-    slower and its envelope decays more slowly (real part closer to zero), but its damping ratio is higher (case
-    notes). The ohmic variant is stiffer than both."""
+    matrix-pencil fit of the PI-only scenario's P12. The paper's "much more vulnerable" was first read as a less
+    damped mode: in this reading it is slower and its envelope decays more slowly (real part closer to zero), but
+    its damping ratio is higher (case notes). The ohmic variant is stiffer than both."""
     res = {}
     for name, variant in (("two_area_wind_s1", None), ("two_area_wind_s2", None), ("two_area_wind_s2", "ohmic")):
         system = build_system(name, variant=variant)

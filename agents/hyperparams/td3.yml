@@ -41,8 +41,8 @@ WindGrid/TwoArea-v0: &scenario
   learning_starts: 1000
 WindGrid/TwoAreaWeak-v0: *scenario
 WindGrid/Zhangdong-v0: *scenario
-WindGrid/TwoAreaWECC-v0: *scenario  # Scenario I with the WECC plant: the same spaces and reward (issue 15)
-WindGrid/IEEE39Wind-v0: *scenario  # the 39-bus farms (issue 16): the fixed-scenario entry (not tuned for 3 actions, 24 observations)
+WindGrid/TwoAreaWECC-v0: *scenario  # Scenario I with the WECC plant: the same spaces and reward
+WindGrid/IEEE39Wind-v0: *scenario  # the 39-bus farms: the fixed-scenario entry (not tuned for 3 actions, 24 observations)
 WindGrid/IEEE39WindRandom-v0: *two_area  # its random faults: the random-family entry (not tuned)
 # the -v1 ids (the simulator's step schedule): the same settings as their -v0
 WindGrid/TwoAreaRandom-v1: *two_area

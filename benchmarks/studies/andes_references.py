@@ -1,7 +1,7 @@
 """ANDES 2.0 reference trajectories of ``kundur_full`` for disturbances across the network (faults at several
 buses, line trips, a fault cleared by tripping its line), written to ``tests/data`` for
-tests/test_andes_disturbances.py (issue 14 item 1: the engine's ANDES agreement, uniform and with the step
-schedule, for faults and trips anywhere, not only at bus 8).
+tests/test_andes_disturbances.py (the engine's ANDES agreement, uniform and with the step schedule, for faults
+and trips anywhere, not only at bus 8).
 
 ANDES is GPL: it is only ever run here, as an external program, in the ``validation`` extra; none of its code is
 copied. Each run: ANDES's fixed-step implicit trapezoid at h = 2 ms (its default integrator), PQ loads as

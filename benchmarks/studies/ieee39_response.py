@@ -1,5 +1,5 @@
 """The IEEE 39-bus system with three DFIG farms (``WindGrid/IEEE39Wind-v0``, the bus-16 fault 1.0-1.1 s) with and
-without supplementary control (issue 16 item 6): the PI loops alone, the three-channel POD, the LQR oracle, and
+without supplementary control: the PI loops alone, the three-channel POD, the LQR oracle, and
 the learned control, GrHDP as independent learners (one per farm; trial 2 of the online protocol, the weights
 carried on from trial 1, as the comparison reports). Plots the area 1 -> 2 tie power, G10's export, the G5 - G10
 angle and the farms' voltages and Delta Q_ref, and writes a CSV of each controller's post-fault cost and peaks.

@@ -1,4 +1,4 @@
-"""Where the IEEE 39-bus wind case's optional STATCOM goes (variant ``wind_statcom``, issue 16 item 5).
+"""Where the IEEE 39-bus wind case's optional STATCOM goes (variant ``wind_statcom``).
 
 For each candidate bus and rating: the STATCOM of ``wind_statcom`` moved there, its ac-voltage loop re-scaled so
 that kp X_th and ki X_th (X_th: the bus's Thevenin reactance on the STATCOM's base, sub-transient machines) are

@@ -1,4 +1,4 @@
-"""What a lane-major batch layout (the batch index innermost, issue 14 item 2) buys on this machine, measured on
+"""What a lane-major batch layout (the batch index innermost) buys on this machine, measured on
 the engine's most regular part: the linear network solution of one derivative evaluation (every machine's
 sin/cos of its rotor angle, its Norton current E'' y, then V_a = Z_aa I_a), for a batch of Scenario I systems.
 

@@ -1,4 +1,4 @@
-"""The measured floors behind the issue-14 targets: what one evaluation of the model costs, how many a control
+"""The measured floors behind the engine's speed targets: what one evaluation of the model costs, how many a control
 interval needs, what a compiled call costs to enter, and the ceilings those imply (printed next to the targets).
 
 * one ``derivs`` evaluation (network solution plus every device's equations) of each wind case at its operating

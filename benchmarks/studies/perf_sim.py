@@ -9,7 +9,7 @@ equal or better accuracy.
 * wall time per 20 ms control step (one ``advance`` call per 20 ms, as an RL env steps), B = 1 and B = 256;
 * ANDES 2.0 on the same case at h = 2 ms (``TDS.run`` restarted every 20 ms, as ``andes.rl`` does), when the
   optional ``validation`` extra is installed. Otherwise the ANDES figures measured on this machine
-  (shared/reference/andes/summary.md: 771 ms per simulated s and 17.3 ms per 20 ms step at h = 2 ms) are used and
+  (ANDES 2.0's timing of its reference runs: 771 ms per simulated s and 17.3 ms per 20 ms step at h = 2 ms) are used and
   labelled "quoted".
 
 Usage: ``python benchmarks/studies/perf_sim.py [--repeat 5] [--batch 256] [--andes]`` (``--repeat 1 --batch 8``: a smoke
@@ -143,7 +143,7 @@ WECC_REF = Path(__file__).resolve().parents[2] / "tests" / "data" / "traj_kundur
 
 
 def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
-    """kundur_wtdta1 (the WECC chain replacing G4, issue 15) with the bus-8 fault at ANDES's h = 2 ms: its ANDES
+    """kundur_wtdta1 (the WECC chain replacing G4) with the bus-8 fault at ANDES's h = 2 ms: its ANDES
     agreement, and the wall time per 20 ms step (500 steps through the fault, B = 1) and of one 15 s call, next
     to ANDES's ms per 20 ms step measured in the same run (``andes_ms``)."""
     system = build_system("kundur_wtdta1")
@@ -168,7 +168,8 @@ def wecc_case(repeat: int, andes_ms: float) -> dict[str, float]:
 
 
 IEEE39_REF = Path(__file__).resolve().parents[2] / "tests" / "data" / "traj_ieee39_fault16_10ms.csv"
-#: issue 16: "ANDES took about 1.9 s per simulated second here" (ieee39_full, bus-16 fault, h = 2 ms)
+#: ANDES 2.0's timing of its ieee39_full reference run on this machine: about 1.9 s per simulated second (bus-16
+#: fault, h = 2 ms)
 ANDES_IEEE39_QUOTED_MS_PER_SIM_S = 1900.0
 IEEE39_FAULT = [BusFault(16, 1.0, 1.1, r=0.0, x=1e-4)]
 
@@ -198,7 +199,7 @@ def andes_ieee39_measure(repeat: int, tf: float = 3.0):
 
 
 def ieee39_case(repeat: int, andes_ms_per_s: float) -> dict[str, float]:
-    """ieee39 (10 GENROU + IEEEX1 + TGOV1N + IEEEST, 10 BusFreq; issue 16) with the bus-16 fault at ANDES's
+    """ieee39 (10 GENROU + IEEEX1 + TGOV1N + IEEEST, 10 BusFreq) with the bus-16 fault at ANDES's
     h = 2 ms: its ANDES agreement and the wall time of one 15 s call (best of ``repeat``), next to ANDES's ms per
     simulated second (``andes_ms_per_s``)."""
     import warnings
@@ -313,7 +314,7 @@ def main(argv=None) -> list[tuple]:
     print(f"\nANDES 2.0 kundur_wtdta1 (WECC wind chain), h = 2 ms ({andes_w_label}): {andes_w:.2f} ms per 20 ms step")
     wecc = wecc_case(args.repeat, andes_w)
     andes_39 = andes_ieee39_measure(max(1, args.repeat // 2))
-    andes_39_label = "measured now" if andes_39 is not None else "quoted (issue 16)"
+    andes_39_label = "measured now" if andes_39 is not None else "quoted"
     andes_39 = andes_39 if andes_39 is not None else ANDES_IEEE39_QUOTED_MS_PER_SIM_S
     print(f"\nANDES 2.0 ieee39_full, bus-16 fault, h = 2 ms ({andes_39_label}): {andes_39:.0f} ms per simulated s")
     ieee39 = ieee39_case(args.repeat, andes_39)

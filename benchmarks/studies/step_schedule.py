@@ -10,7 +10,7 @@ takes the fine step within W after every event and n times it elsewhere, ending 
 
 For each wind case and schedule it prints:
 
-* the acceptance check of issue 14 item 1: the worst change of any recorded signal, as a fraction of the
+* the acceptance check of the schedule: the worst change of any recorded signal, as a fraction of the
   signal's range, when every step of the schedule is halved (the scenario fault, PI only, 10 ms samples);
 * the same against a uniform 0.625 ms reference run;
 * the worst change against the uniform reference under random supplementary inputs, piecewise constant over

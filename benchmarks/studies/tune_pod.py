@@ -51,7 +51,7 @@ from wind_grid_envs.sim.studies.modal import modal_analysis
 SCENARIOS = {"two_area_wind_s1": "WindGrid/TwoArea-v0", "two_area_wind_s2": "WindGrid/TwoAreaWeak-v0",
              "zhangdong": "WindGrid/Zhangdong-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0",
              "ieee39": "WindGrid/IEEE39Wind-v0"}  # fmt: skip
-#: the 39-bus farms' channels (issue 16): the inter-area mode's damping raised by one farm at a time, each channel
+#: the 39-bus farms' channels: the inter-area mode's damping raised by one farm at a time, each channel
 #: designed with the previous ones in place (dP_G10 -> each farm's Delta Q_ref)
 IEEE39_STEPS = (0.21, 0.23, 0.25)
 TW_S = 10.0  # washout, s (Kundur 1994, Example 12.6: TW = 10 s)
@@ -175,7 +175,7 @@ def settings_toml(results: list[dict]) -> str:
                   f'target_mode = "{r["mode_name"]}"  # open loop {_fmt_mode(r["mode_open"])}',
                   f"mode_open = [{r['mode_open'].real:.8g}, {r['mode_open'].imag:.8g}]  # 1/s, (Re, Im) of the "
                   "target mode's eigenvalue, pre-fault linearisation, PI only",
-                  f"target_damping = {r['target_zeta']}  # damping ratio, chosen (issue 13: >= 0.15)",
+                  f"target_damping = {r['target_zeta']}  # damping ratio, chosen (target >= 0.15)",
                   f'closed_loop_mode = "{_fmt_mode(r["mode_closed_sampled"])}"  # with every channel', ""]  # fmt: skip
         for ch, (p, j, _i, _s) in zip(r["channels"], r["chans"], strict=True):
             lim = r["limits"][j]

@@ -1,6 +1,6 @@
 """Scenario I's fault (three-phase at B9, 5.0-5.1 s, PI loops only) with the detailed DFIG farm
 (``two_area_wind_s1``) and with the WECC generic type-3 plant at the same operating point (``two_area_wecc``),
-side by side (issue 15): the farm's P, Q and terminal voltage, its generator speed, the tie power and the G1-G3
+side by side: the farm's P, Q and terminal voltage, its generator speed, the tie power and the G1-G3
 angle. Writes the figure and a CSV of the peaks the docs quote (docs/wecc_vs_dfig.md).
 
 Usage: ``python benchmarks/studies/wecc_vs_dfig.py [--out docs/figures] [--tf 15]``

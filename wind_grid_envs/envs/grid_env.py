@@ -62,10 +62,10 @@ class WindGridEnv(gym.Env):
     The plant is the compiled phasor-domain simulator of ``wind_grid_envs.sim`` running one of the systems of
     Tang, He, Wen and Liu, "Power System Stability Control for a Wind Farm Based on Adaptive Dynamic Programming":
     Kundur's two-area system with G4 replaced by a DFIG farm and a STATCOM (Scenarios I and II), or the Zhangdong
-    wind-farm system (Sec. V); or the IEEE 39-bus system with three DFIG farms (issue 16, ``IEEE39Wind-v0``: a
-    wide-area version of the task, one action per farm). Every control interval the agent adds a supplementary
-    signal to the farm's reactive-power reference (and the STATCOM's voltage reference) on top of their PI loops
-    (paper Fig. 6). The fault is applied half a second after the start.
+    wind-farm system (Sec. V); or the IEEE 39-bus system with three DFIG farms (``IEEE39Wind-v0``: a wide-area
+    version of the task, one action per farm). Every control interval the agent adds a supplementary signal to the
+    farm's reactive-power reference (and the STATCOM's voltage reference) on top of their PI loops (paper Fig. 6).
+    The fault is applied half a second after the start.
 
     ## Action space
     ``Box(-1, 1, (n,), float32)``, scaled inside the env:

@@ -1,5 +1,5 @@
 """Compiled env step of the env core: actions in, one control interval of the engine, measurements,
-deviations, lag history, observation and reward out, for the whole batch in one call (issue 14 item 4).
+deviations, lag history, observation and reward out, for the whole batch in one call.
 
 Kept out of ``sim`` (it is env logic) but compiled, because numpy on arrays of a few elements costs more than the
 simulation step. Each slot is processed in a fixed order, so results are bit-identical for any batch size.

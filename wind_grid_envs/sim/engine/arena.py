@@ -1,5 +1,5 @@
 """The packed system arena: every model family's parameters, codes and index maps in three flat arrays and one
-table of blocks, so the kernels' signatures do not depend on which families a system has (issue 14 item 3).
+table of blocks, so the kernels' signatures do not depend on which families a system has.
 
 A block is one family's array, as the models use it: e.g. the machines' parameters ``mp`` (n_machine, NMP), the
 farms' ``dp`` (n_dfig, NDP), the impedance matrices ``zaa`` (n_topology, n_active, n_active). Per-system blocks

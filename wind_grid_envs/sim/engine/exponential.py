@@ -1,4 +1,4 @@
-"""Exponential time differencing for the fast first-order linear lags (issue 14 item 1), an option.
+"""Exponential time differencing for the fast first-order linear lags, an option.
 
 The wind cases' fastest dynamics include first-order linear lags of a single state: the GSC's choke-current
 loop (dI/dt = -(k_p + R_g) w_b / L_g I + ..., about -200 1/s), the STATCOM's voltage measurement (-1/T_m) and

@@ -8,7 +8,8 @@ frame the converter injects I = (i_d - j i_q) e^{j theta}, so P = V i_d and Q = 
 * dc-voltage regulator: PI on (V_dc - V_dc,ref) gives i_d,ref (charging the capacitor draws active power);
 * PI anti-windup by back-calculation with a 20 ms tracking time constant (continuous, so the response
   converges with the step size);
-* inner current regulator: first-order lag T_i (acceptable in RMS, DESIGN.md section 3) on each axis;
+* inner current regulator: first-order lag T_i on each axis (acceptable in RMS: far faster than the
+  electromechanical dynamics);
 * current limit at the converter rating, reactive priority with 10 % of the rating reserved for the active
   current that keeps the dc link charged: |i_q,ref| <= I_max sqrt(1 - 0.1^2), |i_d,ref| <= sqrt(I_max^2 - i_q,ref^2).
   (Without the reserve the active-current limit has an infinite slope where i_q reaches I_max; the response

@@ -1,4 +1,4 @@
-"""The WECC second-generation generic type-3 wind plant (issue 15): REGCA1 + REECA1 + REPCA1 + WTDTA1 + WTARA1 +
+"""The WECC second-generation generic type-3 wind plant: REGCA1 + REECA1 + REPCA1 + WTDTA1 + WTARA1 +
 WTPTA1 + WTTQA1, one module per block, assembled into one device of the engine's device table (:mod:`.chain`).
 
 Sources: WECC Renewable Energy Modeling Task Force, "WECC Second Generation Wind Turbine Models" (2014), and the
