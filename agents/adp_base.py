@@ -200,8 +200,9 @@ class ADPAgent:
         """Adapt with the reward r(t) of the transition into ``obs`` = x(t) and return the next action u(t).
 
         The first step of a trial only acts (there is no J(t-1) yet). Every later step runs the three updates
-        of :func:`agents.adp_kernel.adapt`, the failure step (``terminated``) included: the papers adapt there
-        like anywhere else, and that is where r = -1 reaches the weights. After a ``terminated`` step J(t-1) is
+        of :func:`agents.adp_fused.adapt_fused` (the equations: :mod:`agents.adp_kernel`), the failure step
+        (``terminated``) included: the papers adapt there like anywhere else, and that is where r = -1 reaches
+        the weights. After a ``terminated`` step J(t-1) is
         forgotten, so a next step (a reset env's first observation) only acts, even without :meth:`reset_trial`
         (which also restarts the schedule; call it at every episode start)."""
         x = self._x(obs)

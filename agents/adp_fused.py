@@ -1,8 +1,9 @@
 """The online adaptation of GrHDP and direct HDP as one allocation-free, fused compiled loop.
 
-Same equations, same order of updates and the same floating-point operations in the same order as
-:func:`agents.adp_kernel.adapt` (the reference kernel; its docstring cites He, Ni & Fu 2012 and Si & Wang 2001
-for every convention), so the two return bit-identical weights. What differs is only the work done:
+The equations and the order of updates are :mod:`agents.adp_kernel`'s docstring (it cites He, Ni & Fu 2012 and
+Si & Wang 2001 for every convention); :func:`agents.adp_core.numpy_adapt` states them in numpy with the same
+floating-point operations in the same order, and the two return bit-identical weights (tests/test_agents.py).
+What this kernel adds is only economy of work:
 
 * no array is allocated: the caller passes a workspace (:func:`workspace_size`);
 * a gradient is folded into its weight update (w <- w - step (dz g) without storing dz g), and only the input
@@ -77,7 +78,7 @@ def _resume(w1, inp, start, stop, prefix, acc, h):
 
 @njit(cache=True, error_model="numpy")
 def _action_forward(wa1, wa2, x, ha, u, cin):
-    """u = A(x) (reference: the action net's part of forward_all), copied into the critic's inputs after x.
+    """u = A(x) (the action net's part of a forward pass), copied into the critic's inputs after x.
 
     Row by row with the sum in a register: its weights change every cycle, so no partial sum is kept (measured
     faster here than :func:`_hidden`'s column order)."""
@@ -133,7 +134,10 @@ def _descend_one_output(w1, w2, inp, h, dz2, step, dz1):
 @njit(cache=True, error_model="numpy")
 def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c, lr_a, lr_f, lr_c, n_a, n_f, n_c,
                 tol_a, tol_f, tol_c, cooperative, s_path, counts, work, u):  # fmt: skip
-    """:func:`agents.adp_kernel.adapt` without allocations: the same update, bit for bit (module docstring).
+    """One online adaptation step at time t: the reference net (GrHDP), the critic, then the action net, each until
+    E = e^2 / 2 <= its threshold or its cap (module docstring; :func:`agents.adp_core.numpy_adapt` bit for bit).
+    ``j_prev`` = J(t-1), ``r`` = r(t) (at a failure step too); ``counts`` receives the iterations run
+    [reference, critic, action].
 
     ``work``: float64 buffer of :func:`workspace_size`; ``u``: receives u(t) after the updates. Returns J(t)."""
     nx = x.shape[0]
@@ -173,7 +177,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
     for i in range(nx):
         cin[i] = x[i]
 
-    # ---- forward pass at x (reference: forward_all) -------------------------------------------------------------
+    # ---- forward pass at x --------------------------------------------------------------------------------------
     _action_forward(wa1, wa2, x, ha, u, cin)
     s = 0.0
     if use_ref:
@@ -242,7 +246,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
             dz2f = g_s * (0.5 * (1.0 - s * s))
             for k in range(m):
                 g_u[k] += _input_grad(wf1, wf2, hf, dz2f, nx + k)
-        # action net backward and descent (reference: net_backward then _descend); dh from the old W2
+        # action net backward and descent; dh from the old W2
         step = lr_a * e_a
         for k in range(m):
             za[k] = g_u[k] * (0.5 * (1.0 - u[k] * u[k]))
@@ -259,7 +263,7 @@ def adapt_fused(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c,
             for j in range(nh_a):
                 wa2[k, j] -= step * (za[k] * ha[j])
         it_a += 1
-        # forward pass (reference: forward_all), the critic and reference net resuming after x
+        # forward pass, the critic and reference net resuming after x
         _action_forward(wa1, wa2, x, ha, u, cin)
         if use_ref:
             _resume(wf1, cin, nx, n_fin, pf, zf, hf)

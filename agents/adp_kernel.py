@@ -1,4 +1,6 @@
-"""Compiled forward passes, gradients and the per-step online adaptation of GrHDP and direct HDP.
+"""Compiled forward passes and gradients of GrHDP's and direct HDP's networks, and the equations of their online
+adaptation (this docstring), which :func:`agents.adp_fused.adapt_fused` computes and :mod:`agents.adp_core` states
+in numpy (its test oracle).
 
 Sources: He, Ni & Fu 2012, "A three-network architecture for on-line learning and optimization based on adaptive
 dynamic programming", Neurocomputing 78, 3-13 (GrHDP; the paper's [27]); Si & Wang 2001, "On-line learning
@@ -110,17 +112,6 @@ def net_input_grad(w1, w2, inp, hid, out, bipolar_out, g_out, dz2, g_in):
 
 
 @njit(cache=True, error_model="numpy")
-def _descend(w1, w2, g1, g2, step):
-    """w <- w - step * g for both layers of a net (a plain gradient step)."""
-    for a in range(w1.shape[0]):
-        for b in range(w1.shape[1]):
-            w1[a, b] -= step * g1[a, b]
-    for a in range(w2.shape[0]):
-        for b in range(w2.shape[1]):
-            w2[a, b] -= step * g2[a, b]
-
-
-@njit(cache=True, error_model="numpy")
 def forward_all(wa1, wa2, wf1, wf2, wc1, wc2, x, use_ref, ha, u, fin, hf, s, cin, hc, j):
     """u = A(x); s = R(x, u) (GrHDP); J = C(x, u[, s]). Buffers are filled in place."""
     nx = x.shape[0]
@@ -153,90 +144,6 @@ def forward_new(wa1, wa2, wf1, wf2, wc1, wc2, x, use_ref):
     jv = np.empty(1)
     forward_all(wa1, wa2, wf1, wf2, wc1, wc2, x, use_ref, ha, u, fin, hf, s, cin, hc, jv)
     return ha, u, fin, hf, s, cin, hc, jv
-
-
-@njit(cache=True, error_model="numpy")
-def adapt(wa1, wa2, wf1, wf2, wc1, wc2, x, r, j_prev, use_ref, alpha, u_c, lr_a, lr_f, lr_c, n_a, n_f, n_c,
-          tol_a, tol_f, tol_c, cooperative, s_path, counts):  # fmt: skip
-    """One online adaptation step at time t (module docstring): the reference net (GrHDP), the critic, then the
-    action net, each until E = e^2 / 2 <= its threshold or its cap is reached.
-
-    ``j_prev`` = J(t-1); ``r`` = r(t), the reinforcement of the transition into x(t) (at a failure step too: the
-    updates are the same there, which is where r = -1 enters). Returns (J(t), u(t)) after the updates;
-    ``counts`` receives the iterations run [reference, critic, action].
-    """
-    nx = x.shape[0]
-    m = wa2.shape[0]
-    ha, u, fin, hf, s, cin, hc, jv = forward_new(wa1, wa2, wf1, wf2, wc1, wc2, x, use_ref)
-    g_c1 = np.empty_like(wc1)
-    g_c2 = np.empty_like(wc2)
-    g_cin = np.empty(cin.shape[0])
-    g_f1 = np.empty_like(wf1)
-    g_f2 = np.empty_like(wf2)
-    g_fin = np.empty(fin.shape[0])
-    g_a1 = np.empty_like(wa1)
-    g_a2 = np.empty_like(wa2)
-    g_x = np.empty(nx)
-    one = np.ones(1)
-    g_s = np.empty(1)
-    g_u = np.empty(m)
-    dz2 = np.empty(max(m, 1))
-    # --- reference net (GrHDP) and critic. Reference: e_f = alpha J(t) - [J(t-1) - r(t)], He eqs. (4), (13)-(16);
-    # critic: e_c = alpha J(t) - [J(t-1) - s(t)] (HDP: r(t)), He eqs. (5), (20)-(23), Si & Wang eq. (2).
-    # cooperative: one reference update then one critic update per internal cycle, until both are below their
-    # thresholds; otherwise the reference net's cycles first, then the critic's.
-    it_f = 0
-    it_c = 0
-    n_pass = 1 if cooperative else 2
-    for p in range(n_pass):
-        while True:
-            progressed = False
-            if use_ref and (cooperative or p == 0) and it_f < n_f:
-                e_f = alpha * jv[0] - (j_prev - r)
-                if 0.5 * e_f * e_f > tol_f:
-                    net_input_grad(wc1, wc2, cin, hc, jv, False, one, dz2, g_cin)  # dJ/d(critic inputs)
-                    g_s[0] = g_cin[nx + m]  # dJ/ds
-                    net_backward(wf1, wf2, fin, hf, s, True, g_s, g_f1, g_f2, g_fin, dz2)  # (dJ/ds)(ds/dw_f)
-                    _descend(wf1, wf2, g_f1, g_f2, lr_f * alpha * e_f)
-                    it_f += 1
-                    progressed = True
-                    net_forward(wf1, wf2, fin, hf, s, True)
-                    cin[nx + m] = s[0]
-                    net_forward(wc1, wc2, cin, hc, jv, False)
-            if (cooperative or p == 1 or not use_ref) and it_c < n_c:
-                e_c = alpha * jv[0] - (j_prev - (s[0] if use_ref else r))
-                if 0.5 * e_c * e_c > tol_c:
-                    net_backward(wc1, wc2, cin, hc, jv, False, one, g_c1, g_c2, g_cin, dz2)
-                    _descend(wc1, wc2, g_c1, g_c2, lr_c * alpha * e_c)
-                    it_c += 1
-                    progressed = True
-                    net_forward(wc1, wc2, cin, hc, jv, False)
-            if not progressed:
-                break
-        if not use_ref:
-            break
-    # --- action net: e_a = J(t) - U_c through the total dJ/du, He eq. (3), (6); Si & Wang eqs. (7)-(8) ---
-    it_a = 0
-    while it_a < n_a:
-        e_a = jv[0] - u_c
-        if 0.5 * e_a * e_a <= tol_a:
-            break
-        net_input_grad(wc1, wc2, cin, hc, jv, False, one, dz2, g_cin)
-        for k in range(m):
-            g_u[k] = g_cin[nx + k]
-        if use_ref and s_path:
-            g_s[0] = g_cin[nx + m]
-            net_input_grad(wf1, wf2, fin, hf, s, True, g_s, dz2, g_fin)
-            for k in range(m):
-                g_u[k] += g_fin[nx + k]
-        net_backward(wa1, wa2, x, ha, u, True, g_u, g_a1, g_a2, g_x, dz2)
-        _descend(wa1, wa2, g_a1, g_a2, lr_a * e_a)
-        it_a += 1
-        forward_all(wa1, wa2, wf1, wf2, wc1, wc2, x, use_ref, ha, u, fin, hf, s, cin, hc, jv)
-    counts[0] = it_f
-    counts[1] = it_c
-    counts[2] = it_a
-    return jv[0], u
 
 
 @njit(cache=True, error_model="numpy")

@@ -247,13 +247,15 @@ def _kernel_pair(use_ref, seed):
 @pytest.mark.parametrize("cooperative", [False, True])
 @pytest.mark.parametrize("use_ref", [True, False])
 @pytest.mark.parametrize("tol", [0.0, 1e-3])
-def test_the_fused_adaptation_is_bit_identical_to_the_reference_kernel(use_ref, cooperative, s_path, tol):
-    """agents.adp_fused.adapt_fused (no allocations, partial sums resumed) against agents.adp_kernel.adapt:
-    the same J, u, iteration counts and weights, bit for bit, over 25 steps, with every option and with
-    thresholds that stop the cycles early as well as at the caps."""
+def test_the_compiled_adaptation_is_bit_identical_to_its_numpy_statement(use_ref, cooperative, s_path, tol):
+    """agents.adp_fused.adapt_fused (no allocations, partial sums resumed) against agents.adp_core.numpy_adapt,
+    the update written one numpy statement per equation: the same J, u, iteration counts and weights, bit for bit,
+    over 25 steps, with every option and with thresholds that stop the cycles early as well as at the caps."""
+    from agents.adp_core import numpy_adapt
     from agents.adp_fused import adapt_fused, workspace_size
 
     w_ref, w_new, rng = _kernel_pair(use_ref, seed=7)
+    names = ("wa1", "wa2", "wf1", "wf2", "wc1", "wc2")
     work, u = np.empty(workspace_size(9, 2, 6, 6, 6, use_ref)), np.empty(2)
     c_ref, c_new = np.zeros(3, np.int64), np.zeros(3, np.int64)
     lr = (0.3, 0.3, 0.3) if tol else (0.01, 0.01, 0.01)
@@ -261,9 +263,11 @@ def test_the_fused_adaptation_is_bit_identical_to_the_reference_kernel(use_ref, 
     for k in range(25):
         x, r = rng.normal(0, 0.5, 9), -abs(rng.normal(0, 1))
         common = (x, r, None, use_ref, 0.95, 0.0, *lr, 150, 100, 120, tol, tol, tol, cooperative, s_path)
-        a_ref = (*common[:2], j_ref, *common[3:])
         a_new = (*common[:2], j_new, *common[3:])
-        j_ref, u_ref = K.adapt(*w_ref, *a_ref, c_ref)
+        wd = dict(zip(names, w_ref, strict=True))
+        j_ref, u_ref = numpy_adapt(wd, x, r, j_ref, use_ref, 0.95, (lr[0], lr[1], lr[2]), (150, 100, 120),
+                                   (tol, tol, tol), cooperative, s_path, 0.0, c_ref)  # fmt: skip
+        w_ref = [wd[n] for n in names]
         j_new = adapt_fused(*w_new, *a_new, c_new, work, u)
         assert j_ref == j_new and np.array_equal(u_ref, u) and np.array_equal(c_ref, c_new), k
         for a, b in zip(w_ref, w_new, strict=True):

@@ -1,9 +1,9 @@
 """Per-control-step adaptation latency of GrHDP and HDP at the iteration caps (thresholds 0, so every iteration
 runs: Nr/Nc/Na = 100/120/150), compiled kernel beside a pure-numpy reference of the same update, as a ratio.
 
-The numpy reference implements the same equations (agents/adp_kernel.py docstring) and its result is compared with
-the kernel's (max weight difference printed). The paper reports 0.1 ms per full adaptation in MATLAB on a 3.2 GHz
-Xeon; the target here is <= 50 us median with the default n_hidden.
+The numpy reference (agents/adp_core.py) states the same equations (agents/adp_kernel.py docstring) and its result
+is compared with the kernel's (max weight difference printed). The paper reports 0.1 ms per full adaptation in
+MATLAB on a 3.2 GHz Xeon; the target here is <= 50 us median with the default n_hidden.
 
 Usage: ``python benchmarks/studies/perf_agents.py [--steps 200]``
 """
@@ -20,7 +20,7 @@ from gymnasium import spaces
 from numba import njit
 
 from agents import HDP, GrHDP
-from agents import adp_kernel as K
+from agents.adp_core import numpy_adapt
 from agents.adp_fused import adapt_fused
 
 #: the paper's power-system caps (Sec. VI: Nr/Na/Nc = 100/150/120), where its 0.1 ms figure was measured
@@ -28,102 +28,6 @@ POWER_SYSTEM_CAPS = dict(n_reference_iters=100, n_action_iters=150, n_critic_ite
 #: steps over which kernel and numpy reference are compared: with every threshold 0 and rates of 0.3 the updates
 #: are chaotic after ~15 steps (HDP), so rounding differences of 1e-16 grow to O(1) by step 20
 AGREE_STEPS = 10
-
-
-def phi(z):
-    """tanh(z / 2) = (1 - e^-z) / (1 + e^-z), one libm call per element as the kernel makes it (numpy's own
-    vectorised np.tanh rounds differently from libm's in ~28 % of arguments on AVX-512 machines)."""
-    return np.array([math.tanh(v) for v in 0.5 * z])
-
-
-def matvec(w, v):
-    """W v summed over the inputs in index order from 0.0, as the kernel sums (a BLAS dot product reorders the
-    sum, which moves the result by rounding)."""
-    z = np.zeros(w.shape[0])
-    for j in range(w.shape[1]):
-        z = z + w[:, j] * v[j]
-    return z
-
-
-def fwd(w1, w2, inp, bipolar):
-    """One net without bias terms (agents/adp_kernel.py)."""
-    h = phi(matvec(w1, inp))
-    z = matvec(w2, h)
-    return h, (phi(z) if bipolar else z)
-
-
-def back(w1, w2, inp, h, out, bipolar, g_out):
-    dz2 = g_out * (0.5 * (1.0 - out * out) if bipolar else 1.0)
-    dz1 = matvec(w2.T, dz2) * 0.5 * (1.0 - h * h)
-    return np.outer(dz1, inp), np.outer(dz2, h), matvec(w1.T, dz1)
-
-
-def numpy_adapt(w, x, r, j_prev, use_ref, alpha, lr, caps, tols, cooperative=False, s_path=True):
-    """The kernel's update (agents.adp_kernel.adapt) written with numpy arrays, for timing and agreement."""
-    nx = len(x)
-
-    def forward():
-        ha, u = fwd(w["wa1"], w["wa2"], x, True)
-        fin = np.concatenate([x, u])
-        hf, s = fwd(w["wf1"], w["wf2"], fin, True) if use_ref else (None, np.zeros(1))
-        cin = np.concatenate([x, u, s]) if use_ref else fin
-        hc, j = fwd(w["wc1"], w["wc2"], cin, False)
-        return ha, u, fin, hf, s, cin, hc, j
-
-    ha, u, fin, hf, s, cin, hc, j = forward()
-    m = len(u)
-    n_a, n_f, n_c = caps
-    it_f = it_c = 0
-
-    def ref_update():
-        nonlocal it_f, ha, u, fin, hf, s, cin, hc, j
-        e_f = alpha * j[0] - (j_prev - r)
-        if not (use_ref and it_f < n_f and 0.5 * e_f**2 > tols[1]):
-            return False
-        _, _, g_cin = back(w["wc1"], w["wc2"], cin, hc, j, False, np.ones(1))
-        g1, g2, _ = back(w["wf1"], w["wf2"], fin, hf, s, True, g_cin[nx + m : nx + m + 1])
-        w["wf1"] = w["wf1"] - lr[1] * alpha * e_f * g1
-        w["wf2"] = w["wf2"] - lr[1] * alpha * e_f * g2
-        it_f += 1
-        ha, u, fin, hf, s, cin, hc, j = forward()
-        return True
-
-    def critic_update():
-        nonlocal it_c, ha, u, fin, hf, s, cin, hc, j
-        e_c = alpha * j[0] - (j_prev - (s[0] if use_ref else r))
-        if not (it_c < n_c and 0.5 * e_c**2 > tols[2]):
-            return False
-        g1, g2, _ = back(w["wc1"], w["wc2"], cin, hc, j, False, np.ones(1))
-        w["wc1"] = w["wc1"] - lr[2] * alpha * e_c * g1
-        w["wc2"] = w["wc2"] - lr[2] * alpha * e_c * g2
-        it_c += 1
-        ha, u, fin, hf, s, cin, hc, j = forward()
-        return True
-
-    if cooperative:
-        while True:
-            a, b = ref_update(), critic_update()
-            if not (a or b):
-                break
-    else:
-        while ref_update():
-            pass
-        while critic_update():
-            pass
-    for _ in range(n_a):
-        e_a = j[0]
-        if 0.5 * e_a**2 <= tols[0]:
-            break
-        _, _, g_cin = back(w["wc1"], w["wc2"], cin, hc, j, False, np.ones(1))
-        g_u = g_cin[nx : nx + m].copy()
-        if use_ref and s_path:
-            _, _, g_fin = back(w["wf1"], w["wf2"], fin, hf, s, True, g_cin[nx + m : nx + m + 1])
-            g_u += g_fin[nx : nx + m]
-        g1, g2, _ = back(w["wa1"], w["wa2"], x, ha, u, True, g_u)
-        w["wa1"] = w["wa1"] - lr[0] * e_a * g1
-        w["wa2"] = w["wa2"] - lr[0] * e_a * g2
-        ha, u, fin, hf, s, cin, hc, j = forward()
-    return j[0], u
 
 
 @njit(cache=True)
@@ -167,9 +71,9 @@ def _args(ag, x, r, j_prev):
 
 
 def measure(cls, steps):
-    """Time the agent's step, the previous kernel (agents.adp_kernel.adapt) against the fused one
-    (agents.adp_fused.adapt_fused) interleaved on the same inputs, and the numpy reference; check that all three
-    give the same weights bit for bit."""
+    """Time the agent's step, the compiled kernel (agents.adp_fused.adapt_fused) and its numpy statement
+    (agents.adp_core.numpy_adapt) on the same inputs and schedule; the largest weight difference between the agent
+    and the numpy statement after ``AGREE_STEPS`` steps (0.0: bit for bit)."""
     obs, act = spaces.Box(-10, 10, (9,), np.float32), spaces.Box(-1, 1, (2,), np.float32)
     kw = dict(tol_action=0.0, tol_critic=0.0, tol_reference=0.0, seed=0, **POWER_SYSTEM_CAPS)
     rng = np.random.default_rng(0)
@@ -183,27 +87,19 @@ def measure(cls, steps):
         t = time.perf_counter()
         ag.step(xs[k], rs[k])
         t_agent.append(time.perf_counter() - t)
-    # previous vs fused kernel, side by side on copies of the same weights, every step compared bit for bit
-    old, new = cls(observation_space=obs, action_space=act, **kw), cls(observation_space=obs, action_space=act, **kw)
-    old.step(xs[0], 0.0)
+    # the fused kernel alone, timed, and its iteration counts
+    new = cls(observation_space=obs, action_space=act, **kw)
     new.step(xs[0], 0.0)
-    j_old = j_new = old._j_prev
-    c_old, c_new = np.zeros(3, np.int64), np.zeros(3, np.int64)
+    j_new = new._j_prev
+    c_new = np.zeros(3, np.int64)
     work, u_new = new._workspace()
-    t_old, t_new, identical = [], [], True
+    t_new = []
     for k in range(1, steps + 1):
-        a_old = _args(old, xs[k], rs[k], j_old)
-        t = time.perf_counter()
-        j_old, u_old = K.adapt(*a_old, c_old)
-        t_old.append(time.perf_counter() - t)
         a_new = _args(new, xs[k], rs[k], j_new)
         t = time.perf_counter()
         j_new = adapt_fused(*a_new, c_new, work, u_new)
         t_new.append(time.perf_counter() - t)
-        old.trial_steps += 1
         new.trial_steps += 1
-        identical &= j_old == j_new and np.array_equal(u_old, u_new) and np.array_equal(c_old, c_new)
-        identical &= all(np.array_equal(old.w[n], new.w[n]) for n in old.w)
     # the numpy reference of the same update, on the same inputs and schedule
     ref = cls(observation_space=obs, action_space=act, **kw)
     wref = {k: v.copy() for k, v in ref.w.items()}
@@ -225,8 +121,8 @@ def measure(cls, steps):
         check.step(xs[k], rs[k])
     diff = max(float(np.max(np.abs(check.w[n] - wref[n]))) for n in wref)
     med = statistics.median
-    return dict(agent=med(t_agent), old=med(t_old), fused=med(t_new), numpy=med(times_np), diff_numpy=diff,
-                identical=bool(identical), counts=c_new.copy(), tanh_calls=tanh_calls(new, c_new))  # fmt: skip
+    return dict(agent=med(t_agent), fused=med(t_new), numpy=med(times_np), diff_numpy=diff, counts=c_new.copy(),
+                tanh_calls=tanh_calls(new, c_new))  # fmt: skip
 
 
 def main(argv=None) -> list[tuple]:
@@ -242,8 +138,7 @@ def main(argv=None) -> list[tuple]:
         floor = r["tanh_calls"] * t_tanh * 1e-3
         print(
             f"{cls.__name__:6s} iterations ref/critic/action {tuple(int(c) for c in r['counts'])}\n"
-            f"  kernel: previous {r['old'] * 1e6:7.1f} us, fused {r['fused'] * 1e6:7.1f} us median, ratio "
-            f"{r['old'] / r['fused']:4.2f}x; bit-identical over {args.steps} steps: {r['identical']}\n"
+            f"  kernel (agents.adp_fused) {r['fused'] * 1e6:7.1f} us median\n"
             f"  agent step (fused kernel + Python) {r['agent'] * 1e6:7.1f} us median; numpy reference "
             f"{r['numpy'] * 1e6:9.1f} us ({r['numpy'] / r['agent']:5.1f}x the agent), max weight difference "
             f"{r['diff_numpy']:.1e}\n"
@@ -253,7 +148,7 @@ def main(argv=None) -> list[tuple]:
             (
                 f"{cls.__name__} adaptation at the caps (us, median)",
                 f"{r['agent'] * 1e6:.1f}",
-                f"{r['old'] / r['fused']:.2f}x previous kernel",
+                f"{r['numpy'] / r['agent']:.0f}x faster than numpy",
                 "<= 50 us",
             )
         )
