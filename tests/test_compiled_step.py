@@ -105,8 +105,38 @@ def test_the_compiled_step_runs_when_numba_loads_it_from_its_disk_cache():
 
 def test_the_engine_arguments_the_compiled_step_reads_are_the_ones_the_kernel_takes_there():
     sim = gym.make("WindGrid/TwoArea-v0").unwrapped.core.sim
-    adv = sim.kernel_args(sim._t_end_buf)
-    assert adv[ADV_STATUS] is sim.status and adv[ADV_T_END] is sim._t_end_buf
+    adv = sim.kernel_args(sim.t_end_target)
+    assert adv[ADV_STATUS] is sim.status and adv[ADV_T_END] is sim.t_end_target
     assert adv[ADV_TAB] is sim.arena.tab and adv[ADV_FPAR] is sim.arena.fpar
     # the farm's and the STATCOM's references the step writes are those blocks of the arena
     assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.sp, sim.arena.fpar)
+
+
+def test_the_kernel_argument_names_are_the_advance_kernels_signatures():
+    """The env step finds the engine's arguments by name (simulation.KERNEL_ARG_NAMES), not by inspecting the
+    kernel; the names are the compiled kernels' own, in order."""
+    import inspect
+
+    from wind_grid_envs.sim.engine import kernel
+    from wind_grid_envs.sim.engine.simulation import KERNEL_ARG_NAMES
+
+    for k in (kernel.advance_serial, kernel.advance_parallel):
+        assert tuple(inspect.signature(k.py_func).parameters) == KERNEL_ARG_NAMES
+
+
+def test_actions_reach_the_engine_through_its_named_input_ports():
+    """Each action element drives the input port the task names (Simulation.input_port): the farm's (or WECC
+    plant's) Delta Q_ref and the STATCOM's Delta V_ref; an unknown port or device is refused by name."""
+    from wind_grid_envs.sim.engine.simulation import SimulationError
+
+    for env_id, names in (("WindGrid/TwoArea-v1", ("dp", "sp")), ("WindGrid/TwoAreaWECC-v0", ("wp", "sp"))):
+        core = gym.make(env_id).unwrapped.core
+        core.reset([0])
+        core.step(np.array([[0.5, -0.5]]), [np.random.default_rng(0)])
+        for (name, row, col), blk, a in zip(core._act_targets, names, (0.5, -0.5), strict=True):
+            assert name == blk and getattr(core.sim, name)[0, row, col] == a * core.act_scale[names.index(blk)]
+    sim = core.sim
+    with pytest.raises(SimulationError, match="unknown input 'dq'"):
+        sim.input_port("dq")
+    with pytest.raises(SimulationError, match="device must be an index in \\[0, 1\\)"):
+        sim.input_port("statcom_dv_ref", 1)

@@ -82,8 +82,9 @@ class EnvCore:
         #: the physical value of action +1 of each element, pu (the task's: Delta Q_ref limits, Delta V_ref limits)
         self.act_scale = np.asarray(self.task.action_scales(self.n_act, self.dq_max, self.dv_max), dtype=np.float64)
         self._envf = np.array([self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT, *self.act_scale])
-        targets = [t if len(t) == 3 else (t[0], 0, t[1]) for t in self.task.action_targets(self.n_act)]
-        self._act_targets = [(arena.BLOCKS[blk][0], row, col) for blk, row, col in targets]  # (block, row, column)
+        # each action element's input port (the engine's named supplementary inputs, Simulation.input_port)
+        targets = [self.sim.input_port(name, j) for name, j in self.task.action_inputs(self.n_act)]
+        self._act_targets = [(arena.BLOCK_NAMES[blk], row, col) for blk, row, col in targets]  # (block, row, column)
         flat = [v for target in targets for v in target]
         self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column, *flat], np.int64)
         # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in the task's linear outputs' order)
@@ -179,24 +180,24 @@ class EnvCore:
         terminated = np.empty(self.B, np.bool_)
         truncated = np.empty(self.B, np.bool_)
         clipped = np.empty(self.B, np.int64)
-        adv, meas_args = sim.kernel_args(sim._t_end_buf), sim.measure_args()
+        adv, meas_args = sim.kernel_args(sim.t_end_target), sim.measure_args()
         if not sim.parallel:
             bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
                            self.hist_obs, noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward,
                            terminated, truncated, adv, meas_args)  # fmt: skip
         else:  # the threaded kernels, called from Python (see env_step)
-            bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim._t_end_buf,
+            bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim.t_end_target,
                              sim.arena.tab, sim.arena.fpar)  # fmt: skip
             if bad < 0:
-                sim._kernel(*adv)
-                sim._measure(*meas_args)
-                end_step(sim._mout, sim.status, self._envf, self._envi, self.k, self.ref, self.hist, self.hist_obs,
-                         noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward, terminated,
-                         truncated)  # fmt: skip
+                sim.advance_kernel(*adv)
+                sim.measure_kernel(*meas_args)
+                end_step(sim.measurements, sim.status, self._envf, self._envi, self.k, self.ref, self.hist,
+                         self.hist_obs, noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward,
+                         terminated, truncated)  # fmt: skip
         if bad >= 0:
             b, i = divmod(int(bad), self.n_act)
             raise NonFiniteActionError(b, i, float(a[b, i]))
-        return obs, reward, terminated, truncated, sim._mout.copy(), self._reasons(terminated), clipped
+        return obs, reward, terminated, truncated, sim.measurements.copy(), self._reasons(terminated), clipped
 
     def _noise(self, rngs) -> np.ndarray:
         if self.noise_std > 0:

@@ -15,9 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim.engine import kernel as K
-from ..sim.engine.arena import B_DP, B_SP, B_WP
 from ..sim.models import wecc as W
-from ..sim.models.layout import DP_DQREF, DS_IR, DS_PE, DS_QE, DS_V, SP_DVREF, SS_Q
+from ..sim.models.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
 
 
 class TwoAreaTask:
@@ -50,10 +49,10 @@ class TwoAreaTask:
     current_key = "i_rotor_pu"
 
     @staticmethod
-    def action_targets(n_act: int) -> list[tuple[int, int]]:
-        """(arena block, column) each action element drives (in the block's first row; a task may give (block,
-        row, column)): the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
-        return [(B_DP, DP_DQREF), (B_SP, SP_DVREF)][:n_act]
+    def action_inputs(n_act: int) -> list[tuple[str, int]]:
+        """The engine input (:data:`..sim.engine.simulation.SUPPLEMENTARY_INPUTS`) and device each action element
+        drives: the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
+        return [("dfig_dq_ref", 0), ("statcom_dv_ref", 0)][:n_act]
 
     #: info keys of the applied actions (pu), in the action's order
     action_keys = ("dq_ref_pu", "dv_ref_pu")
@@ -158,8 +157,8 @@ class TwoAreaWECCTask(TwoAreaTask):
     current_key = "i_conv_pu"
 
     @staticmethod
-    def action_targets(n_act: int) -> list[tuple[int, int]]:
-        return [(B_WP, W.WP_DQREF), (B_SP, SP_DVREF)][:n_act]
+    def action_inputs(n_act: int) -> list[tuple[str, int]]:
+        return [("wecc_dq_ref", 0), ("statcom_dv_ref", 0)][:n_act]
 
     @staticmethod
     def farm_mva(s0) -> float:
@@ -185,9 +184,9 @@ class ZhangdongTask:
         return 1
 
     @staticmethod
-    def action_targets(n_act: int) -> list[tuple[int, int]]:
-        """(arena block, column) of the one action: the farm's Delta Q_ref."""
-        return [(B_DP, DP_DQREF)]
+    def action_inputs(n_act: int) -> list[tuple[str, int]]:
+        """The engine input and device of the one action: the farm's Delta Q_ref."""
+        return [("dfig_dq_ref", 0)]
 
     action_keys = ("dq_ref_pu",)
     action_scales = staticmethod(TwoAreaTask.action_scales)
@@ -266,10 +265,10 @@ class IEEE39WindTask:
         return cls.n_farms + int(has_statcom)
 
     @classmethod
-    def action_targets(cls, n_act: int) -> list[tuple[int, int, int]]:
-        """(arena block, row, column): farm j's Delta Q_ref, then the STATCOM's Delta V_ref."""
-        farms = [(B_DP, j, DP_DQREF) for j in range(min(n_act, cls.n_farms))]
-        return farms + [(B_SP, 0, SP_DVREF)] * (n_act - cls.n_farms)
+    def action_inputs(cls, n_act: int) -> list[tuple[str, int]]:
+        """The engine input and device of each action: farm j's Delta Q_ref, then the STATCOM's Delta V_ref."""
+        farms = [("dfig_dq_ref", j) for j in range(min(n_act, cls.n_farms))]
+        return farms + [("statcom_dv_ref", 0)] * (n_act - cls.n_farms)
 
     @classmethod
     def action_scales(cls, n_act: int, dq_max: float, dv_max: float) -> list[float]:

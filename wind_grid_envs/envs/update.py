@@ -7,25 +7,25 @@ simulation step. Each slot is processed in a fixed order, so results are bit-ide
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
 
 from ..sim.engine import kernel
 from ..sim.engine.arena import view2
+from ..sim.engine.simulation import KERNEL_ARG_NAMES
 from ..sim.jit import njit
 
 #: ``envf`` entries of :func:`env_step` (float64): then from ``EF_ACT_SCALE`` the physical value of +1 of each action
 #: element (pu: a farm's Delta Q_ref limit, a STATCOM's Delta V_ref limit)
 EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT, EF_ACT_SCALE = range(5)
 #: ``envi`` entries (int64). ``EI_ANGLE_COL``: the measurement column of the reward's angle term (-1: the task has
-#: none). From ``EI_ACT``, three per action element: the arena block, row and column it drives, the task's
-#: (:meth:`..tasks.TwoAreaTask.action_targets`): a farm's Delta Q_ref, a STATCOM's Delta V_ref
+#: none). From ``EI_ACT``, three per action element: the arena block, row and column it drives (the engine's named
+#: input port, ``Simulation.input_port``, of the task's ``action_inputs``): a farm's Delta Q_ref, a STATCOM's
+#: Delta V_ref
 EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL, EI_ACT = range(5)
-#: positions in the advance kernel's arguments (``Simulation.kernel_args``), read from its signature
-_ADV = {name: i for i, name in enumerate(inspect.signature(kernel.advance_serial.py_func).parameters)}
-ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = _ADV["status"], _ADV["t_end"], _ADV["tab"], _ADV["fpar"]
+#: positions in the advance kernel's arguments (``Simulation.kernel_args``, in ``KERNEL_ARG_NAMES``' order)
+ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = (KERNEL_ARG_NAMES.index(n) for n in ("status", "t_end", "tab", "fpar"))
 
 
 @njit

@@ -50,6 +50,11 @@ from . import arena, kernel
 DEFAULT_STEP_S = 0.005
 #: batches at least this large use the threaded kernels by default (see Simulation)
 PARALLEL_MIN_BATCH = 16
+#: the advance kernels' arguments by name, in order (:meth:`Simulation.kernel_args`; tests/test_compiled_step.py
+#: checks them against the kernels' signatures)
+KERNEL_ARG_NAMES = ("x", "t", "kstep", "topo", "evp", "status", "t_fail", "va", "t_end", "h", "t0", "n_coarse",
+                    "window", "stiff", "tab", "fpar", "cpar", "ipar", "ev_t", "ev_topo", "ev_n", "rec_t", "rec_x",
+                    "rec_v", "rec_i", "rec_topo", "rec_p", "ang_limit")  # fmt: skip
 #: the supplementary control inputs (paper Fig. 6) by name: (arena block, parameter column). A reset zeroes
 #: every one of them: a wind farm's and a WECC plant's Delta Q_ref, a STATCOM's Delta V_ref
 SUPPLEMENTARY_INPUTS = {
@@ -420,10 +425,14 @@ class Simulation:
             setattr(self, name, np.ascontiguousarray(getattr(s0, name)))
         for name in arena.SYSTEM_BLOCKS:
             setattr(self, name, np.ascontiguousarray(np.stack([getattr(s, name) for s in systems])))
-        self._kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
-        self._measure = kernel.measure if self.parallel else kernel.measure_serial
+        #: the compiled advance and measurement kernels this batch takes (threaded for a large batch), for a
+        #: compiled caller (the env step) with :meth:`kernel_args` and :meth:`measure_args`
+        self.advance_kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
+        self.measure_kernel = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
-        self._t_end_buf = np.empty(self.B)
+        #: each system's target time of the next advance, s (:meth:`advance` fills it; a compiled caller passing
+        #: ``kernel_args(sim.t_end_target)`` writes it itself)
+        self.t_end_target = np.empty(self.B)
         self._min_nt, self._min_ne = int(max_topologies), int(max_events)
         self._br_on = None
         self.set_events(events)
@@ -512,6 +521,19 @@ class Simulation:
                 raise SimulationError(f"{name} must be finite, got {val!r}")
             arr[:, :, col] = v
 
+    def input_port(self, name: str, device: int = 0) -> tuple[int, int, int]:
+        """Where supplementary input ``name`` (a key of :data:`SUPPLEMENTARY_INPUTS`) of device ``device`` (its
+        index among the system's farms, WECC plants or STATCOMs) lives: (arena block, row, column), for a compiled
+        caller that writes it (the env step; a write to ``arena`` block ``k`` of system ``b`` is
+        ``view2(tab, fpar, k, b)[row, column]``). :raises SimulationError: for an unknown name or device."""
+        if name not in SUPPLEMENTARY_INPUTS:
+            raise SimulationError(f"unknown input {name!r}; inputs: {sorted(SUPPLEMENTARY_INPUTS)}")
+        block, col = SUPPLEMENTARY_INPUTS[name]
+        n = getattr(self, block).shape[1]
+        if isinstance(device, bool) or not isinstance(device, (int, np.integer)) or not 0 <= device < n:
+            raise SimulationError(f"input {name!r}: device must be an index in [0, {n}), got {device!r}")
+        return arena.BLOCK_NAMES.index(block), int(device), int(col)
+
     def reset_systems(self, idx: ArrayLike, t0: float | None = None) -> None:
         """Return the systems ``idx`` (indices) to their initial steady state at the batch's start time ``t0``
         (all systems of a batch share one time grid t0 + k h); the other systems are untouched."""
@@ -591,7 +613,7 @@ class Simulation:
         """Integrate every system to ``t_end`` (s; a scalar, or one time per system), recording at ``rec_t`` if
         given (or into ``bufs`` from
         :meth:`_record_buffers`, to record one time grid across several calls). Returns the record buffers."""
-        t_arr = self._t_end_buf
+        t_arr = self.t_end_target
         try:
             t_arr[:] = t_end  # a scalar or one time per system
         except (ValueError, TypeError):
@@ -605,10 +627,10 @@ class Simulation:
         else:
             bufs = self._record_buffers(np.ascontiguousarray(rec_t, dtype=float))
             bufs[-1][:] = np.searchsorted(bufs[0], self.t - 1e-9 * self.h, side="left")
-        self._kernel(*self.kernel_args(t_arr, bufs))
+        self.advance_kernel(*self.kernel_args(t_arr, bufs))
         return bufs[1:]  # rec_x, rec_v, rec_i, rec_topo, rec_p
 
-    def kernel_args(self, t_end: np.ndarray, bufs: tuple | None = None) -> tuple:
+    def kernel_args(self, t_end: np.ndarray, bufs: tuple | None = None) -> tuple:  # in KERNEL_ARG_NAMES' order
         """The arguments of the advance kernel (:func:`.kernel.advance_serial`) taking every system to ``t_end``
         (B,), recording into ``bufs`` (:meth:`_record_buffers`; default: no records), for a compiled caller such
         as the env step. Arrays are the batch's own (the kernel updates them in place)."""
@@ -626,7 +648,7 @@ class Simulation:
         a = self.arena
         return (
             self.x, self.va, self.topo, a.tab, a.fpar, a.cpar, a.ipar, *self._br, self._br_on, self._mspec,
-            self._mout,
+            self.measurements,
         )  # fmt: skip
 
     def _no_records(self) -> tuple:
@@ -748,15 +770,16 @@ class Simulation:
         """Fix the measurements :meth:`measure` returns: rows (kind, a, b, column), kinds in ``kernel.M_*``."""
         spec = np.ascontiguousarray(np.asarray(spec, dtype=np.int64).reshape(-1, 4))
         self._mspec = spec
-        self._mout = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
+        self.measurements = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
         br = self.systems[0].branches
         self._br = (br.f, br.t, br.yff, br.yft, br.ytf, br.ytt)
         self._br_on = np.ascontiguousarray(np.stack(self.branch_on).astype(np.int64))
 
     def measure(self) -> np.ndarray:
-        """The planned measurements of every system at its current state, (B, n_columns) (a view, reused)."""
-        self._measure(*self.measure_args())
-        return self._mout
+        """The planned measurements of every system at its current state, (B, n_columns): ``measurements``,
+        reused by every call (and the last argument of :meth:`measure_args`)."""
+        self.measure_kernel(*self.measure_args())
+        return self.measurements
 
     # -- status ---------------------------------------------------------------------------------------------
     @property
