@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
+from wind_grid_envs.envs.compiled_step import ADV_FPAR, ADV_STATUS, ADV_T_END, ADV_TAB
 from wind_grid_envs.envs.core import NonFiniteActionError
-from wind_grid_envs.envs.update import ADV_FPAR, ADV_STATUS, ADV_T_END, ADV_TAB
 from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
 

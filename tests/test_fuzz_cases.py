@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from wind_grid_envs.sim import CaseError, PowerFlowError, Simulation, build_system
 from wind_grid_envs.sim.case import CASES_DIR, PARAM_SETS, parse_case
-from wind_grid_envs.sim.models.devices import DeviceInitError
+from wind_grid_envs.sim.models.converter_tables import DeviceInitError
 from wind_grid_envs.sim.system import InitError
 
 CASES = ["kundur_book", "kundur_andes", "two_area_wind_s1", "zhangdong"]

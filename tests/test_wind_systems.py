@@ -17,7 +17,7 @@ from wind_grid_envs.sim import (
     build_system,
     load_case,
 )
-from wind_grid_envs.sim.models.devices import DeviceInitError, cp_optimum
+from wind_grid_envs.sim.models.converter_tables import DeviceInitError, cp_optimum
 from wind_grid_envs.sim.models.layout import (
     D_IGD,
     D_IGQ,

@@ -7,7 +7,7 @@ interval needs, what a compiled call costs to enter, and the ceilings those impl
   5 ms (the step schedule ``benchmarks.studies.step_schedule.CHOSEN``);
 * the ceiling on real-time factor at B = 1 that the two imply (20 ms / (evaluations x cost)), against 1,000x;
 * numba's dispatch cost per array argument (a compiled no-op with 1 and 44 arguments) and the env step's
-  compiled call (``envs/update.py: env_step``, about 56 arrays), against the 50 us per step of 20,000 steps/s.
+  compiled call (``envs/compiled_step.py: env_step``, about 56 arrays), against the 50 us per step of 20,000 steps/s.
 
 Usage: ``python benchmarks/studies/perf_floor.py``
 """

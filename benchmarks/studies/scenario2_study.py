@@ -24,7 +24,7 @@ import numpy as np
 
 from wind_grid_envs.analysis import dominant_mode, settling_time
 from wind_grid_envs.sim import Simulation, build_system, load_case
-from wind_grid_envs.sim.models.devices import device_tables
+from wind_grid_envs.sim.models.converter_tables import device_tables
 from wind_grid_envs.sim.network.network import bus_positions
 from wind_grid_envs.sim.network.powerflow import PowerFlowError
 from wind_grid_envs.sim.studies.modal import modal_analysis

@@ -23,8 +23,8 @@ import numpy as np
 from ..sim import Simulation
 from ..sim.engine import arena
 from ..sim.studies.modal import LinearModel, linearise
+from .compiled_step import EI_N_STEPS, begin_step, end_step, env_step, post_step
 from .tasks import task_named
-from .update import EI_N_STEPS, begin_step, end_step, env_step, post_step
 
 OBS_LIMIT = 10.0
 #: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
@@ -78,7 +78,7 @@ class EnvCore:
         self.applied = np.zeros((self.B, self.n_act))
         self._zero_noise = np.zeros((self.B, self.n_sig))
         self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
-        # the compiled step's constants (envs/update.py: EF_*, EI_*)
+        # the compiled step's constants (envs/compiled_step.py: EF_*, EI_*)
         #: the physical value of action +1 of each element, pu (the task's: Delta Q_ref limits, Delta V_ref limits)
         self.act_scale = np.asarray(self.task.action_scales(self.n_act, self.dq_max, self.dv_max), dtype=np.float64)
         self._envf = np.array([self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT, *self.act_scale])

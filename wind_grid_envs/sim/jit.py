@@ -18,7 +18,7 @@ _HERE = Path(__file__).resolve().parent
 
 def _compiled_sources() -> list[Path]:
     """Every module of ``sim`` (a compiled function may call into any of them) and the env's compiled step."""
-    return sorted(_HERE.rglob("*.py")) + [_HERE.parent / "envs" / "update.py"]
+    return sorted(_HERE.rglob("*.py")) + [_HERE.parent / "envs" / "compiled_step.py"]
 
 
 def _guard_cache() -> None:

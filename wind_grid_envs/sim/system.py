@@ -1,7 +1,7 @@
 """Assembly of a case into engine arrays, and the steady-state initialisation from the power flow.
 
 ``build_system`` runs named steps: the converters' tables and the power flow with their set-points
-(:mod:`.models.devices`), the synchronous machines and their controls (:mod:`.models.synchronous`), the loads,
+(:mod:`.models.converter_tables`), the synchronous machines and their controls (:mod:`.models.synchronous`), the loads,
 the tie, the active buses and the base network, the initial state, the PODs, and a check that it is an
 equilibrium.
 """
@@ -21,7 +21,7 @@ from .models import ieeest as ieeest_model
 from .models import machines
 from .models import pod as pod_model
 from .models import wecc as wecc_model
-from .models.devices import device_tables
+from .models.converter_tables import device_tables
 from .models.dfig import cp_optimum, dfig_steady_state
 from .models.exciters import (
     EP_VREF,

@@ -146,26 +146,26 @@ BUF_LEN = max(16, N_ALG)
 
 
 @njit
-def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv):
+def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs):
     """dx/dt of one system; solves the network first (``va`` is warm start and result). Returns success.
 
     Then every device, one pass per family, a controller before the devices it feeds: the PSSs (IEEEST, lead-lag),
     the exciters and governors, the machines, the PODs, the converters, the WECC plants, BusFreq (the machines'
-    controls map to their devices through ``conv.mctl``, :data:`..models.layout.MC_EXC`). A device's states start
+    controls map to their devices through ``devs.mctl``, :data:`..models.layout.MC_EXC`). A device's states start
     at its family's first state plus its index times the family's width, the first state from the family table
-    ``conv.fam`` (:func:`..models.layout.family_table`), the width the family's constant (the table's width column
+    ``devs.fam`` (:func:`..models.layout.family_table`), the width the family's constant (the table's width column
     equals it; read from the table it cost 4.5 % per evaluation on Kundur). A new family is one row of that table
     and one pass here. (A single loop over the table with a branch per family measured 15 % slower per evaluation
     on Scenario I, so the passes are written out.)"""
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
-    ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv)
-    dp, sp, dfig_a, stat_a, fam = conv.dp, conv.sp, conv.dfig_a, conv.stat_a, conv.fam
-    pod_a, podp, y_pod = conv.pod_a, conv.podp, conv.y_pod
+    ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, devs)
+    dp, sp, dfig_a, stat_a, fam = devs.dp, devs.sp, devs.dfig_a, devs.stat_a, devs.fam
+    pod_a, podp, y_pod = devs.pod_a, devs.podp, devs.y_pod
     o_dfig = fam[F_DFIG, FT_STATE0]
-    ieeest_a, ieeestp, y_pss, gen_on, mctl = conv.ieeest_a, conv.ieeestp, conv.y_pss, conv.gen_on, conv.mctl
+    ieeest_a, ieeestp, y_pss, gen_on, mctl = devs.ieeest_a, devs.ieeestp, devs.y_pss, devs.gen_on, devs.mctl
     o0 = fam[F_IEEEST, FT_STATE0]
-    busfreq_a, bfp = conv.busfreq_a, conv.bfp
+    busfreq_a, bfp = devs.busfreq_a, devs.bfp
     for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
         k = ieeest_a[j, IA_MACHINE]
         _, y_pss[k] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig,
@@ -227,7 +227,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
                 dx[o + s] = 0.0
     o0 = fam[F_POD, FT_STATE0]
     for j in range(pod_a.shape[0]):  # before the converters: its output feeds their references
-        u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, conv.ws[:0]) - podp[j, PD_U0]
+        u = pod_input(x, va, j, pod_a, podp, dp, dfig_a, o_dfig, buf, devs.ws[:0]) - podp[j, PD_U0]
         y_pod[j] = pod_eval(x, o0 + j * NS_POD, j, podp, u, dx)
     o0 = fam[F_DFIG, FT_STATE0]
     for j in range(dfig_a.shape[0]):
@@ -235,7 +235,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     o0 = fam[F_STATCOM, FT_STATE0]
     for j in range(stat_a.shape[0]):
         statcom_eval(x, o0 + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
-    wp, wecc_a = conv.wp, conv.wecc_a
+    wp, wecc_a = devs.wp, devs.wecc_a
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
@@ -247,16 +247,16 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
 
 
 @njit
-def _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, conv):
+def _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, devs):
     """After an accepted step: the WECC plants' non-windup clamps and discrete memory (hold timers, held values,
     :func:`..models.wecc.wecc_update`), from the network solved at the step's end. Returns success."""
     mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
-    wp, wecc_a, fam = conv.wp, conv.wecc_a, conv.fam
+    wp, wecc_a, fam = devs.wp, devs.wecc_a, devs.fam
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         wecc_clamp(xout, o0 + j * NS_WECC, wp[j])
     fill_trig(xout, gen_a.shape[0], trig)
-    if not solve_network(xout, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
+    if not solve_network(xout, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, devs):
         return False
     for j in range(wecc_a.shape[0]):
         o = o0 + j * NS_WECC
@@ -312,7 +312,7 @@ def _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout):
 
 
 @njit
-def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
+def rk4_step(x, dt, sysv, zaa, va, ia, devs, work, stiff, xout):
     """One RK4 step of size ``dt`` from ``x`` into ``xout``; returns False on network failure.
 
     With ``stiff`` = 1 the states with a lag rate ``lam[i]`` != 0 take the exponential (ETDRK4) form of
@@ -320,7 +320,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had.
 
     ``sysv``: the system's model codes, parameters and index maps, ``work``: its work arrays (both as
-    :func:`_advance_one` packs them); ``conv``: the device families' arrays with the network in force
+    :func:`_advance_one` packs them); ``devs``: the device families' arrays with the network in force
     (:data:`..models.layout.DeviceArrays`)."""
     mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
     buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt = work
@@ -329,31 +329,31 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     if etd and dt != cf_dt[0]:
         etd_coefficients(lam, dt, cf)
         cf_dt[0] = dt
-    ok = derivs(x, k1, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
+    ok = derivs(x, k1, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
     if etd:
         _etd_stage(0, x, k1, xt, lam, cf, dt, k1)
     else:
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k1[i]
-    ok &= derivs(xt, k2, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
+    ok &= derivs(xt, k2, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
     if etd:
         _etd_stage(1, x, k2, xt, lam, cf, dt, k1)
     else:
         for i in range(n):
             xt[i] = x[i] + 0.5 * dt * k2[i]
-    ok &= derivs(xt, k3, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
+    ok &= derivs(xt, k3, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
     if etd:
         _etd_stage(2, x, k3, xt, lam, cf, dt, k1)
     else:
         for i in range(n):
             xt[i] = x[i] + dt * k3[i]
-    ok &= derivs(xt, k4, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
+    ok &= derivs(xt, k4, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
     if etd:
         _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout)
     else:
         for i in range(n):
             xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    dp, fam, mctl = conv.dp, conv.fam, conv.mctl
+    dp, fam, mctl = devs.dp, devs.fam, devs.mctl
     for k in range(gen_a.shape[0]):  # the anti-windup states of the exciters and governors
         oe = control_state(fam, mctl, k, MC_EXC)
         if oe >= 0:
@@ -364,7 +364,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, conv, work, stiff, xout):
     for j in range(fam[F_DFIG, FT_COUNT]):
         dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
     if fam[F_WECC, FT_COUNT] > 0:
-        ok &= _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, conv)
+        ok &= _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, devs)
     return ok
 
 
@@ -436,7 +436,7 @@ def _record_due(b, t_lim, x, va, ia, topo, rec_t, rec_p, rec_x, rec_v, rec_i, re
 
 
 @njit
-def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo, rec_t, rec_p, rec_x,
+def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, devs, work, stiff, topo, rec_t, rec_p, rec_x,
                         rec_v, rec_i, rec_topo):  # fmt: skip
     """Records strictly inside the step from ``tc``, before ``t_lim``: integrate a copy of the state up to each of
     them (``xn``, ``vtmp``), without disturbing the step grid."""
@@ -446,9 +446,9 @@ def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, conv, work
         for i in range(vab.shape[0]):
             vtmp[i] = vab[i]
         dt_r = rec_t[rec_p[b]] - tc
-        rk4_step(xb, dt_r, sysv, z, vtmp, ia, conv, work, stiff, xn)
+        rk4_step(xb, dt_r, sysv, z, vtmp, ia, devs, work, stiff, xn)
         fill_trig(xn, gen_a.shape[0], trig)
-        solve_network(xn, mtype, mp, gen_a, z, nl_a, nlp, vtmp, ia, trig, conv)
+        solve_network(xn, mtype, mp, gen_a, z, nl_a, nlp, vtmp, ia, trig, devs)
         _record(b, rec_p[b], xn, vtmp, ia, topo, rec_x, rec_v, rec_i, rec_topo)
         rec_p[b] += 1
 
@@ -508,7 +508,7 @@ def _advance_one(
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
     y_pss = np.zeros(gen_a.shape[0])
-    conv = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
+    devs = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
                         ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
@@ -524,7 +524,7 @@ def _advance_one(
         # records at the current time see the state before any event at that time (ANDES convention)
         if rec_p[b] < nrec and rec_t[rec_p[b]] <= tc + eps:
             fill_trig(xb, ng, trig)
-            if not solve_network(xb, mtype, mpb, gen_a, zaab[topo[b]], nl_a, nlpb, vab, ia, trig, conv):
+            if not solve_network(xb, mtype, mpb, gen_a, zaab[topo[b]], nl_a, nlpb, vab, ia, trig, devs):
                 status[b] = ST_NETWORK
                 t_fail[b] = tc
                 break
@@ -535,11 +535,11 @@ def _advance_one(
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
         # the network in force
-        conv = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a,
+        devs = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a,
                             ieeest_a, ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
-        _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, conv, work, stiff, topo[b], rec_t, rec_p,
+        _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, devs, work, stiff, topo[b], rec_t, rec_p,
                             rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
-        ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, conv, work, stiff, xn)
+        ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, devs, work, stiff, xn)
         for i in range(n):
             xb[i] = xn[i]
         if abs(tn - t_grid) <= eps:
@@ -707,9 +707,9 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     nnl = n_nonlinear(nl_a, wecc_a)
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    conv = DeviceArrays(dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a,
+    devs = DeviceArrays(dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a,
                         ieeest_a, ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0], mctl)  # fmt: skip
-    ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, conv)
+    ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
     return dx, ok
 
 
@@ -806,13 +806,13 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     # the device arrays as _advance_one packs them; the PODs', IEEESTs' and BusFreqs' arrays and the control map
     # are placeholders of their types: solve_network reads neither
     tp = topo[bb]
-    conv = DeviceArrays(dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
+    devs = DeviceArrays(dpb, spb, dfig_a, stat_a, np.empty(2 * nnl + 4 * nnl * nnl + 1),
                         np.empty(3 * nnl + 1, dtype=np.complex128), fam, nl_a, nlpb, nodx, wpb, wecc_a, nl_a, nlpb,
                         nodx, nl_a, nlpb, view2(tab, fpar, B_GEN_ON, bb)[tp], fam)  # fmt: skip
     for c in range(out.shape[1]):
         out[bb, c] = 0.0
     fill_trig(x[bb], ng, trig)
-    solve_network(x[bb], mtype, mpb, gen_a, zaab[tp], nl_a, nlpb, va[bb], ia, trig, conv)
+    solve_network(x[bb], mtype, mpb, gen_a, zaab[tp], nl_a, nlpb, va[bb], ia, trig, devs)
     for r in range(spec.shape[0]):
         kind = spec[r, 0]
         a = spec[r, 1]

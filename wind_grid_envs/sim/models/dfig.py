@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..jit import njit
-from .converters import T_AW, DeviceInitError, srf_pll
+from .converter_control import T_AW, DeviceInitError, srf_pll
 from .family import REF_BUS, Family, TableSpec
 from .layout import (
     D_BETA,

@@ -177,13 +177,13 @@ def solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
 
 
 @njit
-def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
+def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, devs):
     """Active-bus voltages ``va`` (in: warm start, out: solution) and injected currents ``ia`` of one system.
 
     Machines inject Norton currents; their admittances and the impedance loads are inside ``zaa``. With
     voltage-dependent loads, their bus voltages V_l solve V_l = Z_la I_dev + Z_ll I_load(V_l) by damped Newton
     (:func:`solve_loads`). Returns False if that does not converge. ``trig`` holds sin/cos of the rotor angles
-    (:func:`fill_trig`); ``conv``: the device families' arrays (:data:`..models.layout.DeviceArrays`; read here:
+    (:func:`fill_trig`); ``devs``: the device families' arrays (:data:`..models.layout.DeviceArrays`; read here:
     the converters', the WECC plants', the work arrays, the family table, the machines' connection, 1.0 or 0.0 when
     tripped): converters are current sources
     given their states (PLL-oriented); a WECC plant's current source is oriented on its terminal voltage and
@@ -193,16 +193,16 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, conv):
     ng = gen_a.shape[0]
     for i in range(na):
         ia[i] = 0j
-    gen_on = conv.gen_on
+    gen_on = devs.gen_on
     for k in range(ng):
         if gen_on[k] != 0.0:  # a tripped machine injects nothing (its admittance is out of zaa too)
             ia[gen_a[k]] += machine_norton(x, k * NS_MACH, k, mtype[k], mp, trig[k], trig[ng + k])
-    dp, sp, dfig_a, stat_a, ws, wsc, fam = conv.dp, conv.sp, conv.dfig_a, conv.stat_a, conv.ws, conv.wsc, conv.fam
+    dp, sp, dfig_a, stat_a, ws, wsc, fam = devs.dp, devs.sp, devs.dfig_a, devs.stat_a, devs.ws, devs.wsc, devs.fam
     for j in range(fam[F_DFIG, FT_COUNT]):
         ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)
     for j in range(fam[F_STATCOM, FT_COUNT]):
         ia[stat_a[j]] += statcom_injection(x, first_state(fam, F_STATCOM, j), j, sp)
-    wp, wecc_a = conv.wp, conv.wecc_a
+    wp, wecc_a = devs.wp, devs.wecc_a
     if n_nonlinear(nl_a, wecc_a) > 0:
         if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
             return False

@@ -18,7 +18,7 @@ import math
 
 from ..case import Case, load_case
 from ..engine.simulation import Simulation
-from ..models.devices import DeviceInitError
+from ..models.converter_tables import DeviceInitError
 from ..network.events import BusFault
 from ..network.network import branch_flows
 from ..network.powerflow import PowerFlowError, PowerFlowResult

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..case import Case, CaseError
-from .converters import DeviceInitError
+from .converter_control import DeviceInitError
 from .dfig import cp_optimum, dfig_parameters, dfig_steady_state, mppt_speed_range
 from .layout import NDP, NSP
 from .statcom import statcom_parameters, statcom_steady_state
