@@ -17,6 +17,7 @@ MAX_TRIALS = 250
 MEASURED = {"grhdp": (90.0, 10.0), "hdp": (100.0, 10.0)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("agent", ["grhdp", "hdp"])
 def test_agents_balance_the_cart_pole_in_the_published_protocol(agent):
     rows = run_many([RunSpec(agent, seed, max_trials=MAX_TRIALS) for seed in range(RUNS)], workers=2)

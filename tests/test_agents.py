@@ -333,6 +333,7 @@ def _trial(env, agent, seed):
     return rows, cost
 
 
+@pytest.mark.slow
 def test_online_protocol_adapts_only_from_the_fault_and_trial_2_carries_the_weights_with_a_fresh_schedule():
     """Paper Sec. III-C and Fig. 14: before the fault every deviation is 0, so with bias-free nets nothing adapts;
     the weights move from the fault on; trial 2 starts from trial 1's final weights and restarts the schedule."""
@@ -370,6 +371,7 @@ def test_the_pi_baseline_is_the_zero_supplementary_action():
     assert ag.trial == 1 and ag.num_timesteps >= 59
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("algo", ["ppo", "sac", "td3"])
 def test_sb3_training_command_writes_model_logs_and_evaluation(algo, tmp_path):
     import json

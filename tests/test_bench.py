@@ -31,6 +31,7 @@ def _finite_metrics(res: dict) -> None:
     assert isinstance(m["stable"], bool)
 
 
+@pytest.mark.slow
 def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_comparison):
     out, proc = quick_comparison  # the README's full comparison with --quick (tests/conftest.py)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -58,6 +59,7 @@ def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_co
     assert not (out / ".lock").exists()  # the folder lock is gone once the run has ended
 
 
+@pytest.mark.slow
 def test_quick_compare_trains_sb3_in_both_modes_with_a_learning_curve_each(quick_comparison):
     """The SB3 smoke run in both training modes: PPO on the random train split (family) and on each paper
     scenario itself (scenario), each with its learning curve; the report's compute table lists both."""
@@ -141,6 +143,7 @@ def test_the_compute_table_reports_the_env_steps_each_agent_used_before_evaluati
     assert rows["sac"][1] == "SAC on the random train split" and rows["sac"][2:] == (5000.0, 50.0, 0.5)
 
 
+@pytest.mark.slow
 def test_a_killed_compare_resumes_without_recomputing_or_losing_finished_jobs(tmp_path):
     out = tmp_path / "bench"
     args = [sys.executable, "-m", "benchmarks", "compare", "--agents", "pi,grhdp", "--scenarios",
@@ -187,6 +190,7 @@ def test_a_result_of_other_settings_under_the_same_key_is_not_reused(tmp_path):
     assert json.loads((tmp_path / "results" / f"{full.key}.json").read_text())["n_episodes"] == 2
 
 
+@pytest.mark.slow
 def test_two_jobs_run_through_a_local_ray_instance(tmp_path):
     import ray  # in the dev extra
 

@@ -70,6 +70,7 @@ def _children(pid: int) -> list[tuple[int, str]]:
     return [(p, cmd) for p, ppid, cmd in _processes() if ppid == pid]
 
 
+@pytest.mark.slow
 def test_a_worker_killed_mid_job_is_replaced_and_the_run_completes_with_nothing_lost(tmp_path):
     out = tmp_path / "bench"
     args = [sys.executable, "-m", "benchmarks", "compare", "--agents", "pi,grhdp", "--scenarios",
@@ -133,6 +134,7 @@ def test_a_short_soak_keeps_memory_flat_and_every_step_finite():
         assert np.isfinite(creep) and creep > 0
 
 
+@pytest.mark.slow
 def test_a_lost_ray_worker_is_retried_and_the_run_completes(tmp_path):
     import threading
 

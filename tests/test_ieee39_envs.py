@@ -125,6 +125,7 @@ def test_pettingzoo_env_refuses_malformed_actions_and_seeds_each_agents_space_on
     assert np.array_equal(a1.sample(), first)  # farm_2's seed did not reseed farm_1's space
 
 
+@pytest.mark.slow
 def test_pod_design_for_the_three_farms_reproduces_the_settings_and_damps_the_inter_area_mode():
     """benchmarks/studies/tune_pod.py's three channels (dP_G10 -> each farm's Delta Q_ref, one at a time with the others
     in place) equal agents/pod_settings.toml [ieee39], and the sampled closed loop takes the 0.649 Hz mode from

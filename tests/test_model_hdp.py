@@ -93,6 +93,7 @@ def test_a_batch_row_equals_the_learner_alone():
             np.testing.assert_array_equal(v[i], al.state[f][0], err_msg=f)
 
 
+@pytest.mark.slow
 def test_batched_study_equals_the_serial_jobs(tmp_path):
     """run_batch over seeds 0 and 1 (vector env + batched learners) gives each seed's run_job result exactly."""
     jobs = [Job("model-hdp", "zhangdong", s) for s in (0, 1)]

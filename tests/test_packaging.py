@@ -57,6 +57,7 @@ def _site_dir(dists: set[str], dest: Path) -> Path:
     return dest
 
 
+@pytest.mark.slow
 def test_the_extra_of_readme_command_1_installs_every_module_its_main_job_imports(tmp_path):
     """README command 1 installs ``.[sb3]`` and runs a comparison with SB3 agents; here that comparison (its smoke
     form, in one process: one worker) runs in an interpreter that sees only the core dependencies and that

@@ -68,6 +68,7 @@ def _shell_commands(extra: bool = False) -> list[str]:
     return out
 
 
+@pytest.mark.slow
 def test_every_shell_command_of_the_readme_runs(tmp_path, quick_comparison):
     import gymnasium as gym
 

@@ -6,6 +6,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 SCRIPT = r"""
 import hashlib, sys
 import gymnasium as gym
@@ -43,6 +45,7 @@ def _digest(threads: int) -> tuple[int, str]:
     return int(n), digest
 
 
+@pytest.mark.slow
 def test_same_seed_gives_bit_identical_trajectories_across_processes_and_thread_counts():
     one_a = _digest(1)
     one_b = _digest(1)
