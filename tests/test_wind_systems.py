@@ -63,25 +63,10 @@ def s1():
 
 
 def _farm_signals(system, x):
-    """Signals of farm 0 at state x, using the pre-disturbance network."""
+    """Signals of farm 0 at state x, in the pre-disturbance network (System.network_solution)."""
     from wind_grid_envs.sim.engine import kernel
 
-    zaa = system._zaa0
-    va = system.va0.copy()
-    from wind_grid_envs.sim.models.machines import fill_trig
-    from wind_grid_envs.sim.network.netsolve import solve_network
-
-    trig = np.empty(2 * len(system.machine_ids))
-    fill_trig(x, len(system.machine_ids), trig)
-    ia = np.empty_like(va)
-    from wind_grid_envs.sim.models.layout import DeviceArrays
-    from wind_grid_envs.sim.network.netsolve import work_arrays
-
-    conv = DeviceArrays(system.dp, system.sp, system.dfig_a, system.stat_a, *work_arrays(len(system.nl_a)),
-                        system.fam, system.pod_a, system.podp, np.empty(len(system.pod_ids)), system.wp,
-                        system.wecc_a, system.ieeest_a, system.ieeestp, np.zeros(len(system.machine_ids)),
-                        system.busfreq_a, system.bfp, np.ones(len(system.machine_ids)), system.mctl)  # fmt: skip
-    assert solve_network(x, system.mtype, system.mp, system.gen_a, zaa, system.nl_a, system.nlp, va, ia, trig, conv)
+    va = system.network_solution(x)
     return kernel.device_signals(x, system.fam, va, system.dp, system.sp, system.dfig_a, system.stat_a)
 
 
