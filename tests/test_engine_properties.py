@@ -8,7 +8,6 @@ import pytest
 from wind_grid_envs.sim import BusFault, LineClose, LineTrip, Simulation, SimulationError, build_system
 from wind_grid_envs.sim.case import CASES_DIR, parse_case
 from wind_grid_envs.sim.engine.simulation import DEFAULT_STEP_S
-from wind_grid_envs.sim.models.governors import NS_GOV
 
 
 @pytest.mark.parametrize(
@@ -160,9 +159,9 @@ def _gencls_case():
 
 def test_gencls_machines_hold_steady_state_and_swing_after_a_fault():
     system = _gencls_case()
-    # the machine family's 6 slots each (delta, omega used) and the governor family's (TGOV1 uses 2): the case
-    # keeps TGOV1
-    assert system.n_states == 4 * 6 + 4 * NS_GOV and int(system.state_mask.sum()) == 4 * 2 + 4 * 2
+    # the machine family's 6 slots each (delta, omega used) and the governor family's 2 (TGOV1's, the widest model
+    # of the case): the case keeps TGOV1
+    assert system.n_states == 4 * 6 + 4 * 2 and int(system.state_mask.sum()) == 4 * 2 + 4 * 2
     flat = Simulation(system).run(5.0, record_dt=0.1)
     assert np.max(np.abs(flat.x[0] - system.x0)) < 1e-6
     sim = Simulation(system, events=[BusFault(8, 1.0, 1.05)])

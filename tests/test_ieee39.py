@@ -21,7 +21,6 @@ from wind_grid_envs.sim.models.exciters import (
     EX_LA,
     EX_VP,
 )
-from wind_grid_envs.sim.models.governors import NS_GOV
 from wind_grid_envs.sim.models.layout import (
     MC_EXC,
     control_state,
@@ -269,7 +268,7 @@ def test_generator_trip_takes_the_machine_off_and_the_system_frequency_falls(iee
     assert np.ptp(cols["omega_G9"][after]) == 0.0  # its states frozen, as ANDES's u = 0
     # and its controls' (the exciter, governor and IEEEST families' devices of G9), while G8's still move
     own = [i for i, n in enumerate(ieee39.state_names) if n.endswith(("_G9", "_PSS9"))]
-    assert len(own) == 6 + 5 + NS_GOV + 7  # every slot of its machine, exciter, governor and IEEEST
+    assert len(own) == 6 + 5 + 2 + 7  # every slot of its machine, exciter, governor (TGOV1N's 2) and IEEEST
     assert np.all(np.ptp(tr.x[0][after][:, own], axis=0) == 0.0)
     g8_exc = ieee39.state_names.index("ieeex1_vp_G8")
     assert np.ptp(tr.x[0][after][:, g8_exc]) > 1e-4

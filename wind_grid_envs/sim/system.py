@@ -82,6 +82,7 @@ from .models.statcom import statcom_steady_state
 from .models.synchronous import (
     InitError,
     MachineSet,
+    control_widths,
     machine_parameters,
     machine_state_names,
     machine_steady_state,
@@ -175,10 +176,12 @@ class System:
         """The family table (:func:`.models.layout.family_table`): each device family's count, first state and
         states per device."""
         n_ctl = (self.mctl >= 0).sum(axis=0)
+        w = control_widths({"etype": self.etype, "ptype": self.ptype, "gtype": self.gtype})
         return family_table({F_MACHINE: len(self.machine_ids), F_EXCITER: n_ctl[MC_EXC], F_PSS: n_ctl[MC_PSS],
                              F_GOVERNOR: n_ctl[MC_GOV], F_DFIG: len(self.dfig_ids), F_STATCOM: len(self.statcom_ids),
                              F_POD: len(self.pod_ids), F_WECC: len(self.wecc_ids), F_IEEEST: len(self.ieeest_ids),
-                             F_BUSFREQ: len(self.busfreq_ids)})  # fmt: skip
+                             F_BUSFREQ: len(self.busfreq_ids)},
+                            {F_EXCITER: w["exciter"], F_PSS: w["pss"], F_GOVERNOR: w["governor"]})  # fmt: skip
 
     def dfig_offset(self, j: int) -> int:
         return int(first_state(self.fam, F_DFIG, j))

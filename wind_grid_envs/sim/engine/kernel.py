@@ -41,7 +41,6 @@ from ..models.exciters import (
     field_voltage,
 )
 from ..models.governors import (
-    NS_GOV,
     governor_clamp,
     governor_eval,
     mech_torque,
@@ -61,6 +60,7 @@ from ..models.layout import (
     F_WECC,
     FT_COUNT,
     FT_STATE0,
+    FT_WIDTH,
     MC_EXC,
     MC_GOV,
     MC_PSS,
@@ -195,13 +195,14 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
                 for s in range(NS_EXC):
                     dx[oe + s] = 0.0
     o0 = fam[F_GOVERNOR, FT_STATE0]
+    gw = fam[F_GOVERNOR, FT_WIDTH]  # the system's governor width (its widest model's, governors.MODEL_WIDTH)
     for k in range(ng):
         j = mctl[k, MC_GOV]
         if j >= 0:
-            og = o0 + j * NS_GOV
-            governor_eval(x, k * NS_MACH, og, k, gtype, gp, dx)
+            og = o0 + j * gw
+            governor_eval(x, k * NS_MACH, og, k, gtype, gp, dx, gw)
             if gen_on[k] == 0.0:
-                for s in range(NS_GOV):
+                for s in range(gw):
                     dx[og + s] = 0.0
     for k in range(ng):  # the machines: the table's first family, its first state 0 (layout.family_table)
         o = k * NS_MACH

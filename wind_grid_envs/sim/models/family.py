@@ -59,6 +59,8 @@ class MachineControl:
     :param steady_state: ``steady_state(code, params_row, op, where) -> states``, ``op`` the machine's operating
         point (``vf0``, ``tm0``, ``vt``): the device's states holding it there; sets its references in its row.
     :param state_names: ``state_names(code, params_row, machine_id) -> (names, mask)`` of its ``width`` slots.
+    :param model_width: states each model code uses (the family's width in a system is the largest its models
+        there use, so a system without the family's widest model carries no unused slots); None: the family's.
     """
 
     codes: str
@@ -69,6 +71,7 @@ class MachineControl:
     derive: Callable
     steady_state: Callable
     state_names: Callable
+    model_width: Mapping[int, int] | None = None
 
 
 @dataclass(frozen=True)

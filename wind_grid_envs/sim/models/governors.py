@@ -45,7 +45,10 @@ GT_NONE, GT_TGOV1, GT_IEEEG1, GT_IEEEG1_LP = 0, 1, 2, 3
 GV_LAG, GV_LL = 0, 1
 #: IEEEG1's lead-lag, valve (non-windup), the four stages
 G1_LL, G1_P, G1_L4, G1_L5, G1_L6, G1_L7 = range(6)
+#: states per device: the widest model's; a system's governors take the width of the widest model it has
+#: (``MODEL_WIDTH``; the family table's width column), so TGOV1 alone keeps its two slots
 NS_GOV = 6
+MODEL_WIDTH = {GT_TGOV1: 2, GT_IEEEG1: 6}
 #: parameter columns (machine-indexed rows ``System.gp``, system base)
 GP_R, GP_VMAX, GP_VMIN, GP_T1, GP_T2, GP_T3, GP_DT, GP_PREF, GP_WREF = range(9)
 #: derived: 1/R, 1/T1, 1/T3, T2/T3
@@ -136,15 +139,16 @@ def mech_torque(x, om, k, mp, gtype, gp, fam, mctl):
 
 
 @njit
-def governor_eval(x, om, og, k, gtype, gp, dx):
-    """Derivatives of machine ``k``'s governor (states at ``og``, its machine's at ``om``)."""
+def governor_eval(x, om, og, k, gtype, gp, dx, width):
+    """Derivatives of machine ``k``'s governor (states at ``og``, its machine's at ``om``; ``width``: the system's
+    governor width, the slots a model does not use get zero)."""
     g = gtype[k]
     if g == GT_TGOV1:
         pd = gp[k, GP_PREF] - (x[om + S_OMEGA] - gp[k, GP_WREF]) * gp[k, GP_IR]
         lag = x[og + GV_LAG]
         dx[og + GV_LAG] = anti_windup(lag, (pd - lag) * gp[k, GP_IT1], gp[k, GP_VMIN], gp[k, GP_VMAX])
         dx[og + GV_LL] = (lag - x[og + GV_LL]) * gp[k, GP_IT3]
-        for s in range(GV_LL + 1, NS_GOV):
+        for s in range(GV_LL + 1, width):
             dx[og + s] = 0.0
     elif g == GT_IEEEG1:
         wd = gp[k, GP_WREF] - x[om + S_OMEGA]
@@ -295,5 +299,6 @@ FAMILY = Family(
         derive,
         governor_steady_state,
         governor_state_names,
+        MODEL_WIDTH,
     ),  # fmt: skip
 )

@@ -46,16 +46,18 @@ for _f in FAMILIES:
         ONE_PER_MACHINE.setdefault(_f.one_per_machine, []).extend(_f.tables)
 
 
-def family_table(counts: dict[int, int]) -> np.ndarray:
+def family_table(counts: dict[int, int], widths: dict[int, int] | None = None) -> np.ndarray:
     """The family table (N_FAMILIES, 3) int64 of a system: each family's device count, first state and width.
 
-    ``counts``: devices per family number (a family left out has none). Each family's states are contiguous, in
-    family-number order; every compiled pass takes a device's states at ``FT_STATE0 + j * FT_WIDTH`` of its
-    family's row."""
+    ``counts``: devices per family number (a family left out has none); ``widths``: a family's width in this
+    system where it is not the family's own (:attr:`.family.MachineControl.model_width`). Each family's states
+    are contiguous, in family-number order; every compiled pass takes a device's states at
+    ``FT_STATE0 + j * FT_WIDTH`` of its family's row."""
     tab = np.zeros((N_FAMILIES, 3), np.int64)
     o = 0
     for f in range(N_FAMILIES):
         n = int(counts.get(f, 0))
-        tab[f] = (n, o, FAMILY_WIDTHS[f])
-        o += n * FAMILY_WIDTHS[f]
+        w = (widths or {}).get(f, FAMILY_WIDTHS[f])
+        tab[f] = (n, o, w)
+        o += n * w
     return tab

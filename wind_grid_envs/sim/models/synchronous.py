@@ -74,6 +74,22 @@ __all__ = ["CONTROL_FAMILIES", "FAMILY", "InitError", "MachineSet", "machine_par
 
 #: the machines' control families, in state order (each one device per machine that has one)
 CONTROL_FAMILIES: tuple[Family, ...] = (exciters.FAMILY, pss.FAMILY, governors.FAMILY)
+
+
+def control_widths(codes: dict[str, np.ndarray]) -> dict[str, int]:
+    """Each control family's width in a system whose machines have the model ``codes`` (attribute -> codes): the
+    widest model there (:attr:`.family.MachineControl.model_width`), else the family's own."""
+    out = {}
+    for fam in CONTROL_FAMILIES:
+        c = fam.control
+        if c.model_width is None:
+            out[fam.name] = fam.width
+        else:
+            used = [c.model_width[int(k)] for k in codes[c.codes] if c.has_device(int(k))]
+            out[fam.name] = max(used, default=fam.width)
+    return out
+
+
 #: the families whose tables only mark a control code of their machine (IEEEST: the PSS code)
 _MARKING_FAMILIES: tuple[Family, ...] = (ieeest.FAMILY,)
 
@@ -383,7 +399,9 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
             if c.has_device(code):
                 xs.append(c.steady_state(code, getattr(ms, c.params)[k], op | {"tm0_of": tm0_of}, op["where"]))
     derive_parameters(ms)
-    return np.concatenate([x0, *(x for xs in x_ctl for x in xs)])
+    w = control_widths({fam.control.codes: getattr(ms, fam.control.codes) for fam in CONTROL_FAMILIES})
+    return np.concatenate([x0, *(x[: w[fam.name]] for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True)
+                                 for x in xs)])  # fmt: skip
 
 
 def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
@@ -398,13 +416,15 @@ def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
         if mtype[k] == MT_GENCLS:
             used[S_E1Q:] = False  # constant EMF, no sub-transient circuits
         mask.append(used)
+    widths = control_widths({fam.control.codes: getattr(ms, fam.control.codes) for fam in CONTROL_FAMILIES})
     per_family: list[list] = [[] for _ in CONTROL_FAMILIES]
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         for fam, named in zip(CONTROL_FAMILIES, per_family, strict=True):
             c = fam.control
             code = int(getattr(ms, c.codes)[k])
             if c.has_device(code):
-                named.append(c.state_names(code, getattr(ms, c.params)[k], mid))
+                n, m = c.state_names(code, getattr(ms, c.params)[k], mid)
+                named.append((n[: widths[fam.name]], m[: widths[fam.name]]))
     for fam in per_family:
         for n, m in fam:
             names += n
