@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..jit import njit
 from .schema import CaseError
 
@@ -15,6 +17,11 @@ def anti_windup(y, dy, lo, hi):
     if (y >= hi and dy > 0.0) or (y <= lo and dy < 0.0):
         return 0.0
     return dy
+
+
+def reciprocal(a):
+    """1 / a elementwise, 0 where a = 0 (a zero time constant: the block it divides is bypassed)."""
+    return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
 
 
 def quad_saturation(e1: float, se1: float, e2: float, se2: float) -> tuple[float, float]:

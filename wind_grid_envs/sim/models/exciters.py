@@ -56,7 +56,7 @@ import math
 import numpy as np
 
 from ..jit import njit
-from .blocks import anti_windup, quad_saturation
+from .blocks import anti_windup, quad_saturation, reciprocal
 from .family import REF_MACHINE, Family, MachineControl, TableSpec
 from .layout import MC_EXC, MP_VF0, S_OMEGA
 from .machines import genrou_eval
@@ -458,22 +458,18 @@ def _sexs_row(r: dict, k: int, ps: float, etype: np.ndarray, ep: np.ndarray, ctx
     ep[k, EP_VRMAX], ep[k, EP_VRMIN] = r["EMAX"], r["EMIN"]
 
 
-def _inv(a: np.ndarray) -> np.ndarray:
-    return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
-
-
 def derive(etype: np.ndarray, ep: np.ndarray) -> None:
     """Fill the derived columns (reciprocals of the time constants, the lead-lag ratio, KF1/TF1) in place; any
     leading axes. Call again after changing a base column."""
     for src, dst in ((EP_TR, EP_ITR), (EP_TA, EP_ITA), (EP_TB, EP_ITB), (EP_TE, EP_ITE), (EP_TF1, EP_ITF1)):
-        ep[..., dst] = _inv(ep[..., src])
+        ep[..., dst] = reciprocal(ep[..., src])
     lead = np.where(np.isin(etype, (ET_EXDC2, ET_IEEEX1, ET_ESDC2A, ET_EXST1, ET_ESST3A)), ep[..., EP_TC],
                     ep[..., EP_TA])  # fmt: skip
-    ep[..., EP_LLR] = lead * _inv(ep[..., EP_TB])
-    ep[..., EP_ITM] = _inv(ep[..., EP_TM])
+    ep[..., EP_LLR] = lead * reciprocal(ep[..., EP_TB])
+    ep[..., EP_ITM] = reciprocal(ep[..., EP_TM])
     theta = np.radians(ep[..., EP_THETAP])
     ep[..., EP_KPC_RE], ep[..., EP_KPC_IM] = ep[..., EP_KP] * np.cos(theta), ep[..., EP_KP] * np.sin(theta)
-    ep[..., EP_KF1TF1] = ep[..., EP_KF1] * _inv(ep[..., EP_TF1])
+    ep[..., EP_KF1TF1] = ep[..., EP_KF1] * reciprocal(ep[..., EP_TF1])
 
 
 def exciter_steady_state(etype: int, epk: np.ndarray, op: dict, where: str) -> np.ndarray:

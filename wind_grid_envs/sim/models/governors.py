@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .blocks import anti_windup
+from .blocks import anti_windup, reciprocal
 from .family import REF_MACHINE, Family, MachineControl, TableSpec
 from .layout import MC_GOV, MP_TM0, S_OMEGA, control_state
 from .schema import FLOAT, INT, REQUIRED, CaseError, InitError
@@ -210,15 +210,15 @@ def ieeeg1_row(r: dict, k: int, ps: float, gtype: np.ndarray, gp: np.ndarray, ct
 
 def derive(gtype: np.ndarray, gp: np.ndarray) -> None:
     """Fill the derived columns (1/R, 1/T1, 1/T3, T2/T3, T2/T1, 1/T4..1/T7) in place; any leading axes."""
-
-    def inv(a):
-        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
-
-    gp[..., GP_IR], gp[..., GP_IT1], gp[..., GP_IT3] = inv(gp[..., GP_R]), inv(gp[..., GP_T1]), inv(gp[..., GP_T3])
+    gp[..., GP_IR], gp[..., GP_IT1], gp[..., GP_IT3] = (
+        reciprocal(gp[..., GP_R]),
+        reciprocal(gp[..., GP_T1]),
+        reciprocal(gp[..., GP_T3]),
+    )
     gp[..., GP_R23] = gp[..., GP_T2] * gp[..., GP_IT3]
     gp[..., GP_R21] = gp[..., GP_T2] * gp[..., GP_IT1]
     for i in range(4):
-        gp[..., GP_IT4 + i] = inv(gp[..., GP_T4 + i])
+        gp[..., GP_IT4 + i] = reciprocal(gp[..., GP_T4 + i])
 
 
 def governor_steady_state(gtype: int, gpk: np.ndarray, op: dict, where: str) -> np.ndarray:

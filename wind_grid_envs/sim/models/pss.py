@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
+from .blocks import reciprocal
 from .family import REF_MACHINE, Family, MachineControl, TableSpec
 from .layout import MC_PSS, S_OMEGA
 from .schema import FLOAT, INT, REQUIRED
@@ -75,11 +76,11 @@ def pss_row(r: dict, k: int, ps: float, ptype: np.ndarray, pp: np.ndarray, ctx: 
 
 def derive(ptype: np.ndarray, pp: np.ndarray) -> None:
     """Fill the derived columns (reciprocals, lead-lag ratios) in place; any leading axes."""
-
-    def inv(a):
-        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
-
-    pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = inv(pp[..., PP_TW]), inv(pp[..., PP_T2]), inv(pp[..., PP_T4])
+    pp[..., PP_ITW], pp[..., PP_IT2], pp[..., PP_IT4] = (
+        reciprocal(pp[..., PP_TW]),
+        reciprocal(pp[..., PP_T2]),
+        reciprocal(pp[..., PP_T4]),
+    )
     pp[..., PP_R12] = pp[..., PP_T1] * pp[..., PP_IT2]
     pp[..., PP_R34] = pp[..., PP_T3] * pp[..., PP_IT4]
 

@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import exciters, governors, ieeest, machines, pss
-from .blocks import quad_saturation
+from .blocks import quad_saturation, reciprocal
 from .family import REF_GENERATOR, Family, TableSpec
 from .layout import (
     MP_D,
@@ -165,15 +165,11 @@ def derive_parameters(ms: MachineSet) -> None:
 def derive_machine_parameters(mtype: np.ndarray, mp: np.ndarray) -> None:
     """The machines' derived columns: Norton admittance 1/(ra + j x''d) (GENROU; x'd for GENCLS), the reciprocals
     of the time constants and of M; any leading axes."""
-
-    def inv(a):
-        return np.divide(1.0, a, out=np.zeros_like(a), where=a != 0)
-
     is_rou = mtype == MT_GENROU
     y = 1.0 / (mp[..., MP_RA] + 1j * np.where(is_rou, mp[..., MP_XD2], mp[..., MP_XD1]))
     mp[..., MP_YRE], mp[..., MP_YIM] = y.real, y.imag
     for src, dst in ((MP_TD10, MP_ITD10), (MP_TD20, MP_ITD20), (MP_TQ10, MP_ITQ10), (MP_TQ20, MP_ITQ20), (MP_M, MP_IM)):
-        mp[..., dst] = inv(mp[..., src])
+        mp[..., dst] = reciprocal(mp[..., src])
 
 
 @dataclass
@@ -195,6 +191,11 @@ class MachineSet:
     @property
     def ids(self) -> list[int]:
         return [r[0] for r in self.rows]
+
+    @property
+    def control_widths(self) -> dict[str, int]:
+        """Each control family's width among these machines (:func:`control_widths`)."""
+        return control_widths({fam.control.codes: getattr(self, fam.control.codes) for fam in CONTROL_FAMILIES})
 
     @property
     def mctl(self) -> np.ndarray:
@@ -399,7 +400,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
             if c.has_device(code):
                 xs.append(c.steady_state(code, getattr(ms, c.params)[k], op | {"tm0_of": tm0_of}, op["where"]))
     derive_parameters(ms)
-    w = control_widths({fam.control.codes: getattr(ms, fam.control.codes) for fam in CONTROL_FAMILIES})
+    w = ms.control_widths
     return np.concatenate([x0, *(x[: w[fam.name]] for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True)
                                  for x in xs)])  # fmt: skip
 
@@ -416,7 +417,7 @@ def machine_state_names(ms: MachineSet) -> tuple[list[str], np.ndarray]:
         if mtype[k] == MT_GENCLS:
             used[S_E1Q:] = False  # constant EMF, no sub-transient circuits
         mask.append(used)
-    widths = control_widths({fam.control.codes: getattr(ms, fam.control.codes) for fam in CONTROL_FAMILIES})
+    widths = ms.control_widths
     per_family: list[list] = [[] for _ in CONTROL_FAMILIES]
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         for fam, named in zip(CONTROL_FAMILIES, per_family, strict=True):
