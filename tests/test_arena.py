@@ -54,7 +54,8 @@ def test_no_kernel_signature_names_a_model_family():
     for fn in entry_points:
         params = set(inspect.signature(fn.py_func).parameters)
         assert {"tab", "fpar", "cpar", "ipar"} <= params, fn.__name__
-        assert not params & set(arena.BLOCK_NAMES), (fn.__name__, params & set(arena.BLOCK_NAMES))
+        family_blocks = {name for name, _, source, _ in arena.BLOCKS if source in ("shared", "system", "network")}
+        assert not params & family_blocks, (fn.__name__, params & family_blocks)
 
 
 def test_the_simulation_arrays_are_views_of_the_arena(wind_sim):
@@ -64,7 +65,7 @@ def test_the_simulation_arrays_are_views_of_the_arena(wind_sim):
         store = {"i": a.ipar, "f": a.fpar, "c": a.cpar}[kind]
         assert view.size == 0 or np.shares_memory(view, store), name
         assert view.flags.c_contiguous, name
-        if source != "shared":
+        if source in arena.PER_MEMBER:
             assert view.shape[0] == wind_sim.B, name
         np.testing.assert_array_equal(view, a.view(name))
 
@@ -83,12 +84,13 @@ def test_an_input_set_on_the_simulation_reaches_the_packed_array_the_kernel_read
 def test_compiled_views_read_every_block_of_every_system(wind_sim):
     a = wind_sim.arena
     for k, (name, kind, source, ndim) in enumerate(arena.BLOCKS):
-        per_system = source != "shared"
+        per_system = source in arena.PER_MEMBER
         store = {"i": a.ipar, "f": a.fpar, "c": a.cpar}[kind]
         view = getattr(wind_sim, name)
         for b in range(wind_sim.B if per_system else 1):
-            got = (_block1, _block2, _block3)[ndim - 1](a.tab, store, k, b)
-            np.testing.assert_array_equal(got, view[b] if per_system else view, err_msg=f"{name}, system {b}")
+            got = (_block1, _block1, _block2, _block3)[ndim](a.tab, store, k, b)  # dimension 0: one number
+            want = np.atleast_1d(view[b] if per_system else view)
+            np.testing.assert_array_equal(got, want, err_msg=f"{name}, system {b}")
 
 
 def test_repacking_after_new_events_keeps_the_parameters_and_inputs():

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import wind_grid_envs  # noqa: F401  (registers the ids)
-from wind_grid_envs.envs.compiled_step import ADV_FPAR, ADV_STATUS, ADV_T_END, ADV_TAB
+from wind_grid_envs.envs.compiled_step import ENV_BLOCKS, env_step
 from wind_grid_envs.envs.core import NonFiniteActionError
 from wind_grid_envs.sim.engine.simulation import PARALLEL_MIN_BATCH
 
@@ -103,13 +103,27 @@ def test_the_compiled_step_runs_when_numba_loads_it_from_its_disk_cache():
         assert run.returncode == 0 and "stepped" in run.stdout, (run.returncode, run.stderr[-2000:])
 
 
-def test_the_engine_arguments_the_compiled_step_reads_are_the_ones_the_kernel_takes_there():
-    sim = gym.make("WindGrid/TwoArea-v0").unwrapped.core.sim
-    adv = sim.kernel_args(sim.t_end_target)
-    assert adv[ADV_STATUS] is sim.status and adv[ADV_T_END] is sim.t_end_target
-    assert adv[ADV_TAB] is sim.arena.tab and adv[ADV_FPAR] is sim.arena.fpar
-    # the farm's and the STATCOM's references the step writes are those blocks of the arena
-    assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.sp, sim.arena.fpar)
+def test_the_compiled_step_takes_the_actions_and_two_arenas_and_at_most_ten_arrays():
+    """numba's dispatch costs about 110 ns per array argument (benchmarks/studies/perf_floor.py): the env step takes
+    the actions, the env core's arena and the engine's, and the engine's kernels take the engine's arena (and
+    record buffers), at most ten arrays each."""
+    import inspect
+
+    from wind_grid_envs.sim.engine import kernel
+
+    for fn in (env_step, kernel.advance_serial, kernel.advance_parallel, kernel.measure_serial, kernel.measure):
+        assert len(inspect.signature(fn.py_func).parameters) <= 10, fn.__name__
+    core = gym.make("WindGrid/TwoArea-v0").unwrapped.core
+    sim = core.sim
+    assert len(sim.kernel_args()) == 10 and len(sim.measure_args()) == 4
+    assert sim.kernel_args()[:4] == sim.measure_args() == tuple(sim.arena[:4])
+    # the state the kernels advance, the farm's reference the step writes and the env's arrays are arena views
+    for name in ("x", "va", "t", "status", "t_end_target", "dp", "sp", "measurements"):
+        store = sim.arena.cpar if name == "va" else sim.arena.fpar if name != "status" else sim.arena.ipar
+        assert np.shares_memory(getattr(sim, name), store), name
+    for name, kind, _, _ in ENV_BLOCKS:
+        store = core.env_arena.fpar if kind == "f" else core.env_arena.ipar
+        assert np.shares_memory(getattr(core, name), store), name
 
 
 def test_the_kernel_argument_names_are_the_advance_kernels_signatures():

@@ -7,19 +7,22 @@ interval needs, what a compiled call costs to enter, and the ceilings those impl
   5 ms (the step schedule ``benchmarks.studies.step_schedule.CHOSEN``);
 * the ceiling on real-time factor at B = 1 that the two imply (20 ms / (evaluations x cost)), against 1,000x;
 * numba's dispatch cost per array argument (a compiled no-op with 1 and 44 arguments) and the env step's
-  compiled call (``envs/compiled_step.py: env_step``, about 56 arrays), against the 50 us per step of 20,000 steps/s.
+  compiled call (``envs/compiled_step.py: env_step``: the actions and two arenas, 8 arrays; 56 before the engine's
+  and the env's arrays were packed into arenas), against the 50 us per step of 20,000 steps/s.
 
 Usage: ``python benchmarks/studies/perf_floor.py``
 """
 
 from __future__ import annotations
 
+import inspect
 import time
 
 import numpy as np
 from numba import njit
 
 from benchmarks.studies.step_schedule import CHOSEN
+from wind_grid_envs.envs.compiled_step import env_step
 from wind_grid_envs.sim import Simulation, build_system
 from wind_grid_envs.sim.engine import kernel
 from wind_grid_envs.sim.models.layout import DeviceArrays
@@ -116,11 +119,13 @@ def main(argv=None) -> list[tuple]:
     )
     d1, d44 = dispatch_us(1), dispatch_us(44)
     per_arg = (d44 - d1) / 43
+    n_env = len(inspect.signature(env_step.py_func).parameters)
     print(
         f"numba dispatch: {d1:.2f} us with 1 array argument, {d44:.2f} us with 44 ({per_arg * 1e3:.0f} ns per "
-        f"array); the env step's compiled call takes about 56 arrays: ~{d1 + 55 * per_arg:.0f} us to enter"
+        f"array); the env step's compiled call takes {n_env} arrays: ~{d1 + (n_env - 1) * per_arg:.1f} us to enter "
+        f"(~{d1 + 55 * per_arg:.1f} us with the 56 it took before the arenas)"
     )
-    rows.append(("numba dispatch per array argument (ns)", f"{per_arg * 1e3:.0f}", "", "(env step: ~56 arrays)"))
+    rows.append(("numba dispatch per array argument (ns)", f"{per_arg * 1e3:.0f}", "", f"(env step: {n_env} arrays)"))
     return rows
 
 

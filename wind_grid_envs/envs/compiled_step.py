@@ -12,8 +12,7 @@ import math
 import numpy as np
 
 from ..sim.engine import kernel
-from ..sim.engine.arena import view2
-from ..sim.engine.simulation import KERNEL_ARG_NAMES
+from ..sim.engine.arena import B_MEAS, B_STATUS, B_T_END, B_VA, B_X, batch0, batch1, batch2, view1, view2
 from ..sim.jit import njit
 
 #: ``envf`` entries of :func:`env_step` (float64): then from ``EF_ACT_SCALE`` the physical value of +1 of each action
@@ -24,8 +23,34 @@ EF_T_START, EF_DT, EF_ANGLE_W, EF_OBS_LIMIT, EF_ACT_SCALE = range(5)
 #: input port, ``Simulation.input_port``, of the task's ``action_inputs``): a farm's Delta Q_ref, a STATCOM's
 #: Delta V_ref
 EI_DELAY, EI_N_ACT, EI_N_STEPS, EI_ANGLE_COL, EI_ACT = range(5)
-#: positions in the advance kernel's arguments (``Simulation.kernel_args``, in ``KERNEL_ARG_NAMES``' order)
-ADV_STATUS, ADV_T_END, ADV_TAB, ADV_FPAR = (KERNEL_ARG_NAMES.index(n) for n in ("status", "t_end", "tab", "fpar"))
+
+#: the env core's arrays, packed into an arena of their own (:func:`..sim.engine.arena.pack`) so the compiled step
+#: takes them as three arrays: (name, array, source, dimensions per slot) as in the engine's ``arena.BLOCKS``;
+#: "const" one copy for the batch, "state" and "input" one per slot, kept across steps or written before each,
+#: "output" one per slot, written by each step. The observation is kept in float64 and returned as float32 (the
+#: same rounding as a float32 store)
+ENV_BLOCKS = (
+    ("envf", "f", "const", 1),  # EF_*
+    ("envi", "i", "const", 1),  # EI_*
+    ("scale", "f", "const", 1),  # each signal's observation scale (n_sig,)
+    ("sig_unit", "f", "const", 1),  # each signal's unit factor (n_sig,)
+    ("lag_w", "f", "const", 1),  # the reward's weights of the signals at t, t-1, t-2 (3,)
+    ("queue", "f", "state", 2),  # the delay queue of actions (delay + 1, n_act)
+    ("applied", "f", "state", 1),  # the actions in force (n_act,)
+    ("k", "i", "state", 0),  # control steps taken in the episode
+    ("ref", "f", "state", 1),  # the pre-fault measurements (n_meas,)
+    ("hist", "f", "state", 2),  # the deviations at t, t-1, t-2 (3, n_sig), noise-free
+    ("hist_obs", "f", "state", 2),  # as observed, with noise
+    ("last_obs", "f", "state", 1),  # the last observation (obs_dim,)
+    ("noise", "f", "input", 1),  # this step's measurement noise (n_sig,)
+    ("obs", "f", "output", 1),  # the observation (obs_dim,)
+    ("reward", "f", "output", 0),
+    ("terminated", "i", "output", 0),  # 1 terminated (the engine stopped, or a measurement is not finite)
+    ("truncated", "i", "output", 0),  # 1 at the episode's last step, not terminated
+    ("clipped", "i", "output", 0),  # how many of the slot's action elements lay outside [-1, 1]
+)
+(E_ENVF, E_ENVI, E_SCALE, E_SIG_UNIT, E_LAG_W, E_QUEUE, E_APPLIED, E_K, E_REF, E_HIST, E_HIST_OBS, E_LAST_OBS,
+ E_NOISE, E_OBS, E_REWARD, E_TERMINATED, E_TRUNCATED, E_CLIPPED) = range(len(ENV_BLOCKS))  # fmt: skip
 
 
 @njit
@@ -87,31 +112,41 @@ def end_step(meas, status, envf, envi, k, ref, hist, hist_obs, noise, scale, sig
     post_step(meas, ref, hist, hist_obs, noise, scale, sig_unit, envi[EI_ANGLE_COL], lag_w, envf[EF_ANGLE_W],
               envf[EF_OBS_LIMIT], last_obs, obs, reward, finite)  # fmt: skip
     for b in range(obs.shape[0]):
-        terminated[b] = status[b] != 0 or not finite[b]
-        truncated[b] = k[b] >= envi[EI_N_STEPS] and not terminated[b]
+        terminated[b] = 1 if status[b] != 0 or not finite[b] else 0
+        truncated[b] = 1 if k[b] >= envi[EI_N_STEPS] and terminated[b] == 0 else 0
         for i in range(obs.shape[1]):
             last_obs[b, i] = obs[b, i]
 
 
 @njit
-def env_step(actions, clipped, queue, applied, envf, envi, k, ref, hist, hist_obs, noise, scale, sig_unit, lag_w,
-             last_obs, obs, reward, terminated, truncated, adv, meas_args):  # fmt: skip
+def env_step(actions, etab, ef, ei, tab, fpar, cpar, ipar):
     """One control interval of every slot in one call: :func:`begin_step` (returns the flat index of a
-    non-finite action element, nothing changed), the engine to each slot's ``t_end`` (``adv``: the arguments of
-    :func:`..sim.engine.kernel.advance_serial`, ``Simulation.kernel_args``), the planned measurements
-    (``meas_args``, ``Simulation.measure_args``; the last is the output) and :func:`end_step`; -1.
+    non-finite action element, nothing changed), the engine to each slot's ``t_end`` (the advance kernel
+    :func:`..sim.engine.kernel.advance_serial`, no records), the planned measurements
+    (:func:`..sim.engine.kernel.measure_serial`) and :func:`end_step`; -1. ``etab``, ``ef``, ``ei``: the env
+    core's arena (:data:`ENV_BLOCKS`); ``tab``, ``fpar``, ``cpar``, ``ipar``: the engine's (``Simulation.arena``).
 
     Serial kernels only: a cached function that calls numba's threaded (``parallel=True``) kernels segfaults
     when it is loaded from the on-disk cache (measured with numba 0.68; tests/test_compiled_step.py loads it in
     fresh processes), so a threaded batch takes :func:`begin_step`, the threaded kernels and :func:`end_step`
     as three calls (``EnvCore.step``)."""
-    bad = begin_step(actions, clipped, queue, applied, envf, envi, k, adv[ADV_T_END], adv[ADV_TAB], adv[ADV_FPAR])
+    envf, envi = view1(etab, ef, E_ENVF, 0), view1(etab, ei, E_ENVI, 0)
+    k, t_end = batch0(etab, ei, E_K), batch0(tab, fpar, B_T_END)
+    bad = begin_step(actions, batch0(etab, ei, E_CLIPPED), batch2(etab, ef, E_QUEUE), batch1(etab, ef, E_APPLIED),
+                     envf, envi, k, t_end, tab, fpar)  # fmt: skip
     if bad >= 0:
         return bad
-    kernel.advance_serial(*adv)
-    kernel.measure_serial(*meas_args)
-    end_step(meas_args[-1], adv[ADV_STATUS], envf, envi, k, ref, hist, hist_obs, noise, scale, sig_unit, lag_w,
-             last_obs, obs, reward, terminated, truncated)  # fmt: skip
+    nb, nx = batch1(tab, fpar, B_X).shape
+    na = batch1(tab, cpar, B_VA).shape[1]
+    kernel.advance_serial(tab, fpar, cpar, ipar, np.empty(0), np.empty((nb, 0, nx)),
+                          np.empty((nb, 0, na), np.complex128), np.empty((nb, 0, na), np.complex128),
+                          np.empty((nb, 0), np.int64), np.zeros(nb, np.int64))  # fmt: skip
+    kernel.measure_serial(tab, fpar, cpar, ipar)
+    end_step(batch1(tab, fpar, B_MEAS), batch0(tab, ipar, B_STATUS), envf, envi, k,
+             batch1(etab, ef, E_REF), batch2(etab, ef, E_HIST), batch2(etab, ef, E_HIST_OBS),
+             batch1(etab, ef, E_NOISE), view1(etab, ef, E_SCALE, 0), view1(etab, ef, E_SIG_UNIT, 0),
+             view1(etab, ef, E_LAG_W, 0), batch1(etab, ef, E_LAST_OBS), batch1(etab, ef, E_OBS),
+             batch0(etab, ef, E_REWARD), batch0(etab, ei, E_TERMINATED), batch0(etab, ei, E_TRUNCATED))  # fmt: skip
     return -1
 
 

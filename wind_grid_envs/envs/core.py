@@ -23,7 +23,7 @@ import numpy as np
 from ..sim import Simulation
 from ..sim.engine import arena
 from ..sim.studies.modal import LinearModel, linearise
-from .compiled_step import EI_N_STEPS, begin_step, end_step, env_step, post_step
+from .compiled_step import EI_N_STEPS, ENV_BLOCKS, begin_step, end_step, env_step, post_step
 from .tasks import task_named
 
 OBS_LIMIT = 10.0
@@ -69,26 +69,38 @@ class EnvCore:
         self.has_statcom = bool(s0.statcom_ids)
         self.n_act = self.task.n_act(self.has_statcom)
         self._plan(s0)
-        self.k = np.zeros(self.B, np.int64)
-        self.hist = np.zeros((self.B, 3, self.n_sig))  # deviations at t, t-1, t-2 (noise-free)
-        self.hist_obs = np.zeros((self.B, 3, self.n_sig))  # as observed (with noise)
-        self.ref = np.zeros((self.B, self.n_meas))
-        self.queue = np.zeros((self.B, max(self.delay, 0) + 1, self.n_act))
-        self.last_obs = np.zeros((self.B, self.obs_dim), np.float32)
-        self.applied = np.zeros((self.B, self.n_act))
-        self._zero_noise = np.zeros((self.B, self.n_sig))
-        self._lag_w = np.asarray(LAG_WEIGHTS, dtype=np.float64)
-        # the compiled step's constants (envs/compiled_step.py: EF_*, EI_*)
+        B, n_sig = self.B, self.n_sig
         #: the physical value of action +1 of each element, pu (the task's: Delta Q_ref limits, Delta V_ref limits)
         self.act_scale = np.asarray(self.task.action_scales(self.n_act, self.dq_max, self.dv_max), dtype=np.float64)
-        self._envf = np.array([self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT, *self.act_scale])
         # each action element's input port (the engine's named supplementary inputs, Simulation.input_port)
         targets = [self.sim.input_port(name, j) for name, j in self.task.action_inputs(self.n_act)]
         self._act_targets = [(arena.BLOCK_NAMES[blk], row, col) for blk, row, col in targets]  # (block, row, column)
         flat = [v for target in targets for v in target]
-        self._envi = np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column, *flat], np.int64)
-        # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in the task's linear outputs' order)
-        self._sig_unit = np.asarray(self.task.linear_outputs(self.p12_to_unit)[2][: self.n_sig], dtype=np.float64)
+        # the compiled step's arrays (compiled_step.ENV_BLOCKS), packed into the env's arena and used as its views
+        arrays = {
+            "envf": np.array([self.t_start, self.dt, ANGLE_WEIGHT, OBS_LIMIT, *self.act_scale]),  # EF_*
+            "envi": np.array([self.delay, self.n_act, self.n_steps, self.task.angle_column, *flat], np.int64),  # EI_*
+            "scale": self.scale,
+            # each signal's unit factor, the task's (measurement rows 0..n_sig-1 in its linear outputs' order)
+            "sig_unit": np.asarray(self.task.linear_outputs(self.p12_to_unit)[2][:n_sig], dtype=np.float64),
+            "lag_w": np.asarray(LAG_WEIGHTS, dtype=np.float64),
+            "queue": np.zeros((B, max(self.delay, 0) + 1, self.n_act)),
+            "applied": np.zeros((B, self.n_act)),
+            "k": np.zeros(B, np.int64),
+            "ref": np.zeros((B, self.n_meas)),
+            "hist": np.zeros((B, 3, n_sig)),  # deviations at t, t-1, t-2 (noise-free)
+            "hist_obs": np.zeros((B, 3, n_sig)),  # as observed (with noise)
+            "last_obs": np.zeros((B, self.obs_dim)),
+            "noise": np.zeros((B, n_sig)),
+            "obs": np.zeros((B, self.obs_dim)),
+            "reward": np.zeros(B),
+            "terminated": np.zeros(B, np.int64),
+            "truncated": np.zeros(B, np.int64),
+            "clipped": np.zeros(B, np.int64),
+        }
+        self.env_arena, views = arena.pack(arrays, B, ENV_BLOCKS)
+        for name, v in views.items():
+            setattr(self, name, v)
         self.sim.reset(self.t_start)
 
     @property
@@ -99,7 +111,7 @@ class EnvCore:
     @n_steps.setter
     def n_steps(self, value: int) -> None:
         self._n_steps = int(value)
-        self._envi[EI_N_STEPS] = self._n_steps
+        self.envi[EI_N_STEPS] = self._n_steps
 
     # -- measurement plan -------------------------------------------------------------------------------------
     def _plan(self, s0) -> None:
@@ -163,10 +175,15 @@ class EnvCore:
         self.applied[idx] = 0.0
         self.last_obs[idx] = 0.0
 
+    def observation(self, idx=slice(None)) -> np.ndarray:
+        """The last observation of slots ``idx``, float32 (a copy)."""
+        return self.last_obs[idx].astype(np.float32)
+
     def step(self, actions: np.ndarray, rngs) -> tuple:
         """Advance every slot one control interval with ``actions`` (B, n_act), in one compiled call
-        (:func:`.update.env_step`; three with the threaded kernels of a large batch): a non-finite element raises
-        ``ValueError`` naming it (nothing changes), the others are clipped to [-1, 1].
+        (:func:`.compiled_step.env_step`, eight array arguments: the actions and the env's and the engine's arenas;
+        three calls with the threaded kernels of a large batch): a non-finite element raises ``ValueError`` naming
+        it (nothing changes), the others are clipped to [-1, 1].
 
         Returns (obs, reward, terminated, truncated, meas, reasons, clipped per slot).
         """
@@ -174,35 +191,31 @@ class EnvCore:
         if a.shape != (self.B, self.n_act):
             raise ValueError(f"actions must have shape {(self.B, self.n_act)}, got {np.shape(actions)}")
         sim = self.sim
-        noise = self._noise(rngs)
-        obs = np.empty((self.B, self.obs_dim), np.float32)
-        reward = np.empty(self.B)
-        terminated = np.empty(self.B, np.bool_)
-        truncated = np.empty(self.B, np.bool_)
-        clipped = np.empty(self.B, np.int64)
-        adv, meas_args = sim.kernel_args(sim.t_end_target), sim.measure_args()
+        self._noise(rngs)
         if not sim.parallel:
-            bad = env_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, self.ref, self.hist,
-                           self.hist_obs, noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward,
-                           terminated, truncated, adv, meas_args)  # fmt: skip
+            e, s = self.env_arena, sim.arena
+            bad = env_step(a, e.tab, e.fpar, e.ipar, s.tab, s.fpar, s.cpar, s.ipar)
         else:  # the threaded kernels, called from Python (see env_step)
-            bad = begin_step(a, clipped, self.queue, self.applied, self._envf, self._envi, self.k, sim.t_end_target,
-                             sim.arena.tab, sim.arena.fpar)  # fmt: skip
+            bad = begin_step(a, self.clipped, self.queue, self.applied, self.envf, self.envi, self.k,
+                             sim.t_end_target, sim.arena.tab, sim.arena.fpar)  # fmt: skip
             if bad < 0:
-                sim.advance_kernel(*adv)
-                sim.measure_kernel(*meas_args)
-                end_step(sim.measurements, sim.status, self._envf, self._envi, self.k, self.ref, self.hist,
-                         self.hist_obs, noise, self.scale, self._sig_unit, self._lag_w, self.last_obs, obs, reward,
-                         terminated, truncated)  # fmt: skip
+                sim.advance_kernel(*sim.kernel_args())
+                sim.measure_kernel(*sim.measure_args())
+                end_step(sim.measurements, sim.status, self.envf, self.envi, self.k, self.ref, self.hist,
+                         self.hist_obs, self.noise, self.scale, self.sig_unit, self.lag_w, self.last_obs, self.obs,
+                         self.reward, self.terminated, self.truncated)  # fmt: skip
         if bad >= 0:
             b, i = divmod(int(bad), self.n_act)
             raise NonFiniteActionError(b, i, float(a[b, i]))
-        return obs, reward, terminated, truncated, sim.measurements.copy(), self._reasons(terminated), clipped
+        terminated = self.terminated.astype(np.bool_)
+        return (self.obs.astype(np.float32), self.reward.copy(), terminated, self.truncated.astype(np.bool_),
+                sim.measurements.copy(), self._reasons(terminated), self.clipped.copy())  # fmt: skip
 
     def _noise(self, rngs) -> np.ndarray:
+        """This step's measurement noise, written into the ``noise`` block (zero without noise)."""
         if self.noise_std > 0:
-            return np.stack([r.normal(0.0, self.noise_std, self.n_sig) for r in rngs])
-        return self._zero_noise
+            self.noise[:] = np.stack([r.normal(0.0, self.noise_std, self.n_sig) for r in rngs])
+        return self.noise
 
     def _reasons(self, terminated: np.ndarray) -> list[str]:
         """Why each terminated slot's engine stopped ("" if it did not: a non-finite measurement, or running)."""
@@ -235,16 +248,16 @@ class EnvCore:
         self.sim.advance(self.t_start + self.k * self.dt)  # each slot to its own time (autoreset desynchronises)
         meas = self.sim.measure().copy()
         noise = self._noise(rngs)
-        obs = np.empty((self.B, self.obs_dim), np.float32)
+        obs = np.empty((self.B, self.obs_dim))
         reward = np.empty(self.B)
         finite = np.empty(self.B, np.bool_)
-        post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self._sig_unit,
-                  self.task.angle_column, self._lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
+        post_step(meas, self.ref, self.hist, self.hist_obs, noise, self.scale, self.sig_unit,
+                  self.task.angle_column, self.lag_w, ANGLE_WEIGHT, OBS_LIMIT, self.last_obs, obs, reward,
                   finite)  # fmt: skip
         terminated = (self.sim.status != 0) | ~finite
         truncated = (self.k >= self.n_steps) & ~terminated
         self.last_obs[:] = obs
-        return obs, reward, terminated, truncated, meas, self._reasons(terminated), clipped
+        return obs.astype(np.float32), reward, terminated, truncated, meas, self._reasons(terminated), clipped
 
 
 def _unit_mva(system) -> float:

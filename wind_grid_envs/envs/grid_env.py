@@ -332,7 +332,7 @@ class WindGridEnv(gym.Env):
         self._trace = [(self.core.t_start, info[p_key], info[v_key], 0.0, 0.0)]
         if self.render_mode == "human":
             self._draw_window()
-        return self.core.last_obs[0].copy(), info
+        return self.core.observation(0), info
 
     def draw_scenario(self, index: int | None = None) -> Scenario | None:
         """The next episode's scenario of a random env, from ``self.np_random`` (the ``index``-th of the split

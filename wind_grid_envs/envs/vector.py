@@ -107,7 +107,7 @@ class WindGridVectorEnv(VectorEnv):
         self._autoreset[:] = False
         infos = self._infos(self.core.ref.copy(), np.zeros(n, bool), [""] * n, np.zeros(n, np.int64))
         infos["scenario"] = np.array([e.scenario.name for e in self.envs], dtype=object)
-        return self.core.last_obs.copy(), _with_masks(infos, np.ones(n, bool))
+        return self.core.observation(), _with_masks(infos, np.ones(n, bool))
 
     def step(self, actions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         raw = np.asarray(actions)

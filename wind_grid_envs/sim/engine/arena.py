@@ -27,12 +27,22 @@ from ..jit import njit, njit_inline
 #: block ids (rows of ``tab``), in :data:`BLOCKS` order
 (B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
  B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP,
- B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL) = range(28)  # fmt: skip
+ B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL,
+ B_X, B_VA, B_T, B_T_FAIL, B_T_END, B_KSTEP, B_TOPO, B_EVP, B_STATUS, B_EV_T, B_EV_TOPO, B_EV_N, B_FCONST, B_ICONST,
+ B_BR_F, B_BR_T, B_BR_YFF, B_BR_YFT, B_BR_YTF, B_BR_YTT, B_BR_ON, B_MSPEC, B_MEAS) = range(51)  # fmt: skip
+#: ``fconst`` entries (float64): the step h (s), the start time t0 (s), the fine-step window after an event (s),
+#: the rotor-angle spread counted as loss of synchronism (rad); ``iconst`` entries (int64): the coarse-step
+#: multiple, the fast lags' stepping (``Simulation.STIFF_STEPS``)
+FC_H, FC_T0, FC_WINDOW, FC_ANG_LIMIT = range(4)
+IC_N_COARSE, IC_STIFF = range(2)
 
 #: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
 #: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
 #: copy, from the batch's first system), "system" (one per batch member, from each system), "network" (one per
-#: batch member and network, built by ``Simulation.set_events``)
+#: batch member and network, built by ``Simulation.set_events``), "state" (one per batch member: the engine's
+#: state and event pointers, which the kernels advance in place; dimension 0 is one number per member), "plan"
+#: (the measurement plan, ``Simulation.measurement_plan``: one copy), "output" (its measurements, one row per
+#: batch member), "const" (the batch's integration settings, one copy)
 BLOCKS = (
     ("fam", "i", "shared", 2),  # the family table: each family's device count, first state, width (layout.py)
     ("mtype", "i", "shared", 1),  # machine model codes (models/layout.py MT_*)
@@ -62,74 +72,102 @@ BLOCKS = (
     ("bfp", "f", "system", 2),  # BusFreq parameters (n, models/busfreq.py NBP)
     ("gen_on", "f", "network", 2),  # per network, each machine 1.0 (connected) or 0.0 (tripped) (n_topology, ng)
     ("mctl", "i", "shared", 2),  # each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*)
+    ("x", "f", "state", 1),  # the state vector (nx,)
+    ("va", "c", "state", 1),  # the active-bus voltages, the network solution's warm start (n_active,)
+    ("t", "f", "state", 0),  # the time reached, s
+    ("t_fail", "f", "state", 0),  # when the system stopped, s (nan while it runs)
+    ("t_end", "f", "state", 0),  # the target time of the next advance, s (``Simulation.t_end_target``)
+    ("kstep", "i", "state", 0),  # fine steps from t0 to the last coarse-grid point reached
+    ("topo", "i", "state", 0),  # the network in force (0 pre-disturbance)
+    ("evp", "i", "state", 0),  # the next switching instant's index
+    ("status", "i", "state", 0),  # 0 running, else why it stopped (models/layout.py ST_*)
+    ("ev_t", "f", "state", 1),  # the switching instants, s (inf beyond ``ev_n``)
+    ("ev_topo", "i", "state", 1),  # the network in force after each instant
+    ("ev_n", "i", "state", 0),  # how many instants
+    ("fconst", "f", "const", 1),  # FC_* (the batch's step, start time, event window, angle limit)
+    ("iconst", "i", "const", 1),  # IC_* (coarse-step multiple, fast-lag stepping)
+    ("br_f", "i", "plan", 1),  # each branch's from-bus position (the measured branches' table)
+    ("br_t", "i", "plan", 1),  # each branch's to-bus position
+    ("br_yff", "c", "plan", 1),  # each branch's admittances: from-from, from-to, to-from, to-to, pu
+    ("br_yft", "c", "plan", 1),
+    ("br_ytf", "c", "plan", 1),
+    ("br_ytt", "c", "plan", 1),
+    ("br_on", "i", "network", 2),  # per network, each branch 1 (in service) or 0 (n_topology, n_branch)
+    ("mspec", "i", "plan", 2),  # the plan's rows (kind, a, b, column) (n_rows, 4; kernel.M_* kinds)
+    ("meas", "f", "output", 1),  # the measurements of the plan's columns (n_columns,)
 )
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``
 SYSTEM_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "system")
+#: the sources whose blocks hold one copy per batch member (the others one copy for the batch)
+PER_MEMBER = frozenset({"system", "network", "state", "input", "output"})
 #: the blocks one copy serves the whole batch
 SHARED_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "shared")
 _DTYPES = {"i": np.int64, "f": np.float64, "c": np.complex128}
-T_OFFSET, T_STRIDE, T_D0, T_D1, T_D2 = range(5)
+#: ``tab`` columns: offset, stride between batch members, the shape per member (three dimensions), the number of
+#: copies (the batch for a per-member block, 1 for a shared one)
+T_OFFSET, T_STRIDE, T_D0, T_D1, T_D2, T_COPIES = range(6)
 
 
 class Arena(NamedTuple):
-    """The packed arrays and their table (module docstring)."""
+    """The packed arrays and their table (module docstring); ``blocks``: the block list it was packed from."""
 
     tab: np.ndarray
     fpar: np.ndarray
     cpar: np.ndarray
     ipar: np.ndarray
     batch: int
+    blocks: tuple = BLOCKS
 
     def view(self, name: str) -> np.ndarray:
-        """The numpy view of block ``name``: (B, ...) for a per-system block, the shared array otherwise."""
-        k = BLOCK_NAMES.index(name)
-        _, kind, source, ndim = BLOCKS[k]
-        per_system = source != "shared"
+        """The numpy view of block ``name``: (B, ...) for a per-member block, the shared array otherwise."""
+        k = [blk[0] for blk in self.blocks].index(name)
+        _, kind, source, ndim = self.blocks[k]
         arr = {"i": self.ipar, "f": self.fpar, "c": self.cpar}[kind]
         o, stride = int(self.tab[k, T_OFFSET]), int(self.tab[k, T_STRIDE])
         shape = tuple(int(d) for d in self.tab[k, T_D0 : T_D0 + ndim])
-        if not per_system:
+        if source not in PER_MEMBER:
             return arr[o : o + int(np.prod(shape))].reshape(shape)
         return arr[o : o + self.batch * stride].reshape((self.batch, *shape))
 
 
-def pack(arrays: dict[str, np.ndarray], batch: int) -> tuple[Arena, dict[str, np.ndarray]]:
-    """Pack ``arrays`` (one per :data:`BLOCK_NAMES`; per-system ones with the batch as first dimension) into an
-    :class:`Arena`; returns it and the blocks' numpy views (to replace the arrays, so writes reach the arena).
+def pack(arrays: dict[str, np.ndarray], batch: int, blocks: tuple = BLOCKS) -> tuple[Arena, dict[str, np.ndarray]]:
+    """Pack ``arrays`` (one per block of ``blocks``, default the engine's :data:`BLOCKS`; per-member ones with the
+    batch as first dimension) into an :class:`Arena`; returns it and the blocks' numpy views (to replace the
+    arrays, so writes reach the arena).
 
     :raises ValueError: for a missing block, a wrong dimension or a batch that differs from ``batch``.
     """
     sizes = {"i": 0, "f": 0, "c": 0}
-    tab = np.ones((len(BLOCKS), 5), np.int64)
+    tab = np.ones((len(blocks), 6), np.int64)
     src = []
-    for k, (name, kind, source, ndim) in enumerate(BLOCKS):
-        per_system = source != "shared"
+    for k, (name, kind, source, ndim) in enumerate(blocks):
+        per_member = source in PER_MEMBER
         if name not in arrays:
             raise ValueError(f"arena: block {name!r} is missing")
         a = np.asarray(arrays[name])
-        lead = 1 if per_system else 0
-        if a.ndim != ndim + lead or (per_system and a.shape[0] != batch):
-            want = ("(B, " if per_system else "(") + ", ".join(["n"] * ndim) + f"), B = {batch}"
+        lead = 1 if per_member else 0
+        if a.ndim != ndim + lead or (per_member and a.shape[0] != batch):
+            want = ("(B, " if per_member else "(") + ", ".join(["n"] * ndim) + f"), B = {batch}"
             raise ValueError(f"arena: block {name!r} has shape {a.shape}, expected {want}")
         shape = a.shape[lead:]
         n = int(np.prod(shape))
         tab[k, T_OFFSET] = sizes[kind]
-        tab[k, T_STRIDE] = n if per_system else 0
+        tab[k, T_STRIDE] = n if per_member else 0
         tab[k, T_D0 : T_D0 + ndim] = shape
-        sizes[kind] += n * (batch if per_system else 1)
+        tab[k, T_COPIES] = batch if per_member else 1
+        sizes[kind] += n * (batch if per_member else 1)
         src.append(a)
     store = {kind: np.zeros(max(n, 1), _DTYPES[kind]) for kind, n in sizes.items()}
     views = {}
-    for k, (name, kind, source, _) in enumerate(BLOCKS):
-        per_system = source != "shared"
+    for k, (name, kind, source, _) in enumerate(blocks):
         a = src[k]
         o = int(tab[k, T_OFFSET])
-        full = (batch, *a.shape[1:]) if per_system else a.shape
+        full = (batch, *a.shape[1:]) if source in PER_MEMBER else a.shape
         v = store[kind][o : o + a.size].reshape(full)
         v[...] = a
         views[name] = v
-    return Arena(tab, store["f"], store["c"], store["i"], int(batch)), views
+    return Arena(tab, store["f"], store["c"], store["i"], int(batch), tuple(blocks)), views
 
 
 @njit
@@ -155,6 +193,29 @@ def view3(tab, arr, k, b):
     return arr[o : o + n0 * n1 * n2].reshape((n0, n1, n2))
 
 
+@njit
+def batch0(tab, arr, k):
+    """Per-member block ``k`` of dimension 0 (one number per member) of the whole batch: (B,)."""
+    o = tab[k, T_OFFSET]
+    return arr[o : o + tab[k, T_COPIES]]
+
+
+@njit
+def batch1(tab, arr, k):
+    """Per-member block ``k`` of dimension 1 of the whole batch: (B, n)."""
+    o = tab[k, T_OFFSET]
+    nb, n0 = tab[k, T_COPIES], tab[k, T_D0]
+    return arr[o : o + nb * n0].reshape((nb, n0))
+
+
+@njit
+def batch2(tab, arr, k):
+    """Per-member block ``k`` of dimension 2 of the whole batch: (B, n0, n1)."""
+    o = tab[k, T_OFFSET]
+    nb, n0, n1 = tab[k, T_COPIES], tab[k, T_D0], tab[k, T_D1]
+    return arr[o : o + nb * n0 * n1].reshape((nb, n0, n1))
+
+
 @njit_inline
 def system_views(tab, fpar, cpar, ipar, b):
     """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
@@ -172,6 +233,32 @@ def system_views(tab, fpar, cpar, ipar, b):
         view2(tab, fpar, B_WP, b), view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b),
         view1(tab, ipar, B_BUSFREQ_A, b), view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b),
         view2(tab, ipar, B_MCTL, b),
+    )  # fmt: skip
+
+
+@njit_inline
+def state_views(tab, fpar, cpar, ipar):
+    """The whole batch's state and integration settings, as the advance kernels' per-system pass takes them: (x,
+    t, kstep, topo, evp, status, t_fail, va, t_end, h, t0, n_coarse, window, stiff, ev_t, ev_topo, ev_n,
+    ang_limit); arrays with the batch as first index, the settings as numbers (``fconst``, ``iconst``)."""
+    fc, ic = view1(tab, fpar, B_FCONST, 0), view1(tab, ipar, B_ICONST, 0)
+    return (
+        batch1(tab, fpar, B_X), batch0(tab, fpar, B_T), batch0(tab, ipar, B_KSTEP), batch0(tab, ipar, B_TOPO),
+        batch0(tab, ipar, B_EVP), batch0(tab, ipar, B_STATUS), batch0(tab, fpar, B_T_FAIL), batch1(tab, cpar, B_VA),
+        batch0(tab, fpar, B_T_END), fc[FC_H], fc[FC_T0], ic[IC_N_COARSE], fc[FC_WINDOW], ic[IC_STIFF],
+        batch1(tab, fpar, B_EV_T), batch1(tab, ipar, B_EV_TOPO), batch0(tab, ipar, B_EV_N), fc[FC_ANG_LIMIT],
+    )  # fmt: skip
+
+
+@njit_inline
+def plan_views(tab, fpar, cpar, ipar):
+    """What the measurement kernels read besides the families' blocks: (x, va, topo, br_f, br_t, br_yff, br_yft,
+    br_ytf, br_ytt, br_on, spec, out)."""
+    return (
+        batch1(tab, fpar, B_X), batch1(tab, cpar, B_VA), batch0(tab, ipar, B_TOPO), view1(tab, ipar, B_BR_F, 0),
+        view1(tab, ipar, B_BR_T, 0), view1(tab, cpar, B_BR_YFF, 0), view1(tab, cpar, B_BR_YFT, 0),
+        view1(tab, cpar, B_BR_YTF, 0), view1(tab, cpar, B_BR_YTT, 0), batch2(tab, ipar, B_BR_ON),
+        view2(tab, ipar, B_MSPEC, 0), batch1(tab, fpar, B_MEAS),
     )  # fmt: skip
 
 
@@ -195,4 +282,15 @@ def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels
     n_m = len(system.machine_ids)
     one["gen_on"] = (np.ones(n_m) if gen_on is None else np.asarray(gen_on, float).reshape(n_m))[None, None]
-    return pack(one, 1)[0]
+    return pack(one | unused_blocks(1, one), 1)[0]
+
+
+def unused_blocks(batch: int, have) -> dict[str, np.ndarray]:
+    """Empty arrays of every block of :data:`BLOCKS` not in ``have``, of the block's type and dimension (for an
+    arena whose kernels read only some blocks, such as :func:`pack_system`'s)."""
+    out = {}
+    for name, kind, source, ndim in BLOCKS:
+        if name not in have:
+            lead = (batch,) if source in PER_MEMBER else ()
+            out[name] = np.zeros(lead + (0,) * ndim, _DTYPES[kind])
+    return out

@@ -123,6 +123,8 @@ from .arena import (
     B_WP,
     B_ZAA,
     B_ZBA,
+    plan_views,
+    state_views,
     system_views,
     view1,
     view2,
@@ -559,37 +561,13 @@ def _advance_one(
 
 
 @njit
-def advance_serial(
-    x,
-    t,
-    kstep,
-    topo,
-    evp,
-    status,
-    t_fail,
-    va,
-    t_end,
-    h,
-    t0,
-    n_coarse,
-    window,
-    stiff,
-    tab,
-    fpar,
-    cpar,
-    ipar,
-    ev_t,
-    ev_topo,
-    ev_n,
-    rec_t,
-    rec_x,
-    rec_v,
-    rec_i,
-    rec_topo,
-    rec_p,
-    ang_limit,
-):
-    """Advance every system of the batch to ``t_end`` (one thread)."""
+def advance_serial(tab, fpar, cpar, ipar, rec_t, rec_x, rec_v, rec_i, rec_topo, rec_p):
+    """Advance every system of the batch to its target time ``t_end`` (one thread): the arena ``tab``, ``fpar``,
+    ``cpar``, ``ipar`` holds its parameters, state and events (:mod:`.arena`); records at ``rec_t`` (s, sorted)
+    go into ``rec_x`` (B, n_rec, nx), ``rec_v``, ``rec_i`` (B, n_rec, n_active), ``rec_topo`` (B, n_rec) from each
+    system's next record ``rec_p`` (B,) on."""
+    (x, t, kstep, topo, evp, status, t_fail, va, t_end, h, t0, n_coarse, window, stiff, ev_t, ev_topo, ev_n,
+     ang_limit) = state_views(tab, fpar, cpar, ipar)  # fmt: skip
     for b in range(x.shape[0]):
         _advance_one(
             b,
@@ -625,40 +603,13 @@ def advance_serial(
 
 
 @njit_parallel
-def advance_parallel(
-    x,
-    t,
-    kstep,
-    topo,
-    evp,
-    status,
-    t_fail,
-    va,
-    t_end,
-    h,
-    t0,
-    n_coarse,
-    window,
-    stiff,
-    tab,
-    fpar,
-    cpar,
-    ipar,
-    ev_t,
-    ev_topo,
-    ev_n,
-    rec_t,
-    rec_x,
-    rec_v,
-    rec_i,
-    rec_topo,
-    rec_p,
-    ang_limit,
-):
+def advance_parallel(tab, fpar, cpar, ipar, rec_t, rec_x, rec_v, rec_i, rec_topo, rec_p):
     """Advance every system of the batch to ``t_end``, systems spread over numba threads.
 
     Each system runs the same arithmetic as in :func:`advance_serial`, so results are bit-identical.
     """
+    (x, t, kstep, topo, evp, status, t_fail, va, t_end, h, t0, n_coarse, window, stiff, ev_t, ev_topo, ev_n,
+     ang_limit) = state_views(tab, fpar, cpar, ipar)  # fmt: skip
     for b in prange(x.shape[0]):
         _advance_one(
             b,
@@ -854,8 +805,7 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
 
 
 @njit_parallel
-def measure(x, va, topo, tab, fpar, cpar, ipar,
-            br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+def measure(tab, fpar, cpar, ipar):
     """Measurements of every system of the batch at its current state, accumulated into ``out`` (B, n_out).
 
     ``spec`` rows (kind, a, b, column): bus-voltage magnitude at bus position a (M_VBUS); active power entering
@@ -863,17 +813,19 @@ def measure(x, va, topo, tab, fpar, cpar, ipar,
     difference of machines a and b (M_ANGLE_DIFF, rad); farm a's signal b (M_FARM, farm base, see dfig_eval);
     STATCOM a's signal b (M_STATCOM); machine a's speed (M_SPEED); WECC plant a's signal b (M_WECC, plant base,
     models/wecc/chain.py WSIG_*). Several rows may add into one column (a tie).
-    The network is solved at each system's current state first (``va`` is the warm start and is updated).
+    The network is solved at each system's current state first (``va`` is the warm start and is updated). The
+    arena (:mod:`.arena`) holds the plan (``mspec``), the branch table and the output ``meas``.
     """
+    x, va, topo, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out = plan_views(tab, fpar, cpar, ipar)
     for bb in prange(x.shape[0]):
         _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
                      br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip
 
 
 @njit
-def measure_serial(x, va, topo, tab, fpar, cpar, ipar,
-                   br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
+def measure_serial(tab, fpar, cpar, ipar):
     """:func:`measure` without threads (the same arithmetic per system)."""
+    x, va, topo, br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out = plan_views(tab, fpar, cpar, ipar)
     for bb in range(x.shape[0]):
         _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
                      br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out)  # fmt: skip

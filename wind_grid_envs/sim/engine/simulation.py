@@ -52,9 +52,7 @@ DEFAULT_STEP_S = 0.005
 PARALLEL_MIN_BATCH = 16
 #: the advance kernels' arguments by name, in order (:meth:`Simulation.kernel_args`; tests/test_compiled_step.py
 #: checks them against the kernels' signatures)
-KERNEL_ARG_NAMES = ("x", "t", "kstep", "topo", "evp", "status", "t_fail", "va", "t_end", "h", "t0", "n_coarse",
-                    "window", "stiff", "tab", "fpar", "cpar", "ipar", "ev_t", "ev_topo", "ev_n", "rec_t", "rec_x",
-                    "rec_v", "rec_i", "rec_topo", "rec_p", "ang_limit")  # fmt: skip
+KERNEL_ARG_NAMES = ("tab", "fpar", "cpar", "ipar", "rec_t", "rec_x", "rec_v", "rec_i", "rec_topo", "rec_p")
 #: the supplementary control inputs (paper Fig. 6) by name: (arena block, parameter column). A reset zeroes
 #: every one of them: a wind farm's and a WECC plant's Delta Q_ref, a STATCOM's Delta V_ref
 SUPPLEMENTARY_INPUTS = {
@@ -425,16 +423,24 @@ class Simulation:
             setattr(self, name, np.ascontiguousarray(getattr(s0, name)))
         for name in arena.SYSTEM_BLOCKS:
             setattr(self, name, np.ascontiguousarray(np.stack([getattr(s, name) for s in systems])))
+        # the state (filled by reset), the integration settings and an empty measurement plan, in the arena too
+        self.x = np.zeros((self.B, len(s0.x0)))
+        self.va = np.zeros((self.B, len(s0.va0)), complex)
+        for name in ("t", "t_fail", "t_end"):
+            setattr(self, name, np.zeros(self.B))
+        for name in ("kstep", "topo", "evp", "status"):
+            setattr(self, name, np.zeros(self.B, np.int64))
+        self.fconst = np.zeros(4)
+        self.fconst[[arena.FC_H, arena.FC_WINDOW, arena.FC_ANG_LIMIT]] = self.h, self.event_window_s, self.angle_limit
+        self.iconst = np.zeros(2, np.int64)
+        self.iconst[[arena.IC_N_COARSE, arena.IC_STIFF]] = self.coarse_step_multiple, STIFF_STEPS[self.stiff_step]
+        self._empty_plan()
         #: the compiled advance and measurement kernels this batch takes (threaded for a large batch), for a
         #: compiled caller (the env step) with :meth:`kernel_args` and :meth:`measure_args`
         self.advance_kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
         self.measure_kernel = kernel.measure if self.parallel else kernel.measure_serial
         self._norec = None
-        #: each system's target time of the next advance, s (:meth:`advance` fills it; a compiled caller passing
-        #: ``kernel_args(sim.t_end_target)`` writes it itself)
-        self.t_end_target = np.empty(self.B)
         self._min_nt, self._min_ne = int(max_topologies), int(max_events)
-        self._br_on = None
         self.set_events(events)
         self.reset()
 
@@ -476,8 +482,7 @@ class Simulation:
             gon = np.array([t[2] for t in topos], float)
             self.gen_on[b] = np.vstack([gon, np.repeat(gon[-1:], nt - len(gon), axis=0)])
         self.events = per
-        if getattr(self, "_br_on", None) is not None:  # a measurement plan's branch table follows the networks
-            self._br_on = np.ascontiguousarray(np.stack(self.branch_on).astype(np.int64))
+        self.br_on = np.ascontiguousarray(np.stack(self.branch_on).astype(np.int64))  # the measured branches' state
         self._pack()
 
     def __setstate__(self, state: dict) -> None:
@@ -488,8 +493,10 @@ class Simulation:
             self._pack()
 
     def _pack(self) -> None:
-        """Pack every model family's arrays into the arena the kernels take (:mod:`.arena`) and rebind them as
-        its views, so a write through ``self.dp`` (or any other block) reaches the kernels."""
+        """Pack every model family's arrays, the state, the integration settings and the measurement plan into
+        the arena the kernels take (:mod:`.arena`) and rebind them as its views, so a write through ``self.dp``
+        (or any other block) reaches the kernels. Views taken before are stale after: read them from the
+        simulation (as the env core does), not from a copy kept across ``set_events`` or ``measurement_plan``."""
         self.arena, views = arena.pack({name: getattr(self, name) for name in arena.BLOCK_NAMES}, self.B)
         for name, v in views.items():
             setattr(self, name, v)
@@ -585,23 +592,21 @@ class Simulation:
             self.podp[b, i] = system.pod_params(self.branch_on[b][i])
         gon = np.array([tp[2] for tp in topos], float)
         self.gen_on[b] = np.vstack([gon, np.repeat(gon[-1:], nt - len(gon), axis=0)])
-        if getattr(self, "_br_on", None) is not None:
-            self._br_on[b] = self.branch_on[b]
+        self.br_on[b] = self.branch_on[b]
         self.events[b] = list(events)
 
     def reset(self, t0: float = 0.0) -> None:
         """Return every system to its initial steady state at time ``t0``."""
         self.t0 = float(t0)
-        self.x = np.ascontiguousarray(np.stack([s.x0 for s in self.systems]))
+        self.fconst[arena.FC_T0] = self.t0
+        self.x[:] = np.stack([s.x0 for s in self.systems])
         for block, col in SUPPLEMENTARY_INPUTS.values():
             getattr(self, block)[:, :, col] = 0.0
-        self.va = np.ascontiguousarray(np.stack([s.va0 for s in self.systems]).astype(complex))
-        self.t = np.full(self.B, self.t0)
-        self.kstep = np.zeros(self.B, np.int64)
-        self.topo = np.zeros(self.B, np.int64)
-        self.evp = np.zeros(self.B, np.int64)
-        self.status = np.zeros(self.B, np.int64)
-        self.t_fail = np.full(self.B, np.nan)
+        self.va[:] = np.stack([s.va0 for s in self.systems]).astype(complex)
+        self.t[:] = self.t0
+        for name in ("kstep", "topo", "evp", "status"):
+            getattr(self, name)[:] = 0
+        self.t_fail[:] = np.nan
         # events before t0 are taken as already applied
         for b in range(self.B):
             while self.evp[b] < self.ev_n[b] and self.ev_t[b, self.evp[b]] < self.t0:
@@ -627,29 +632,27 @@ class Simulation:
         else:
             bufs = self._record_buffers(np.ascontiguousarray(rec_t, dtype=float))
             bufs[-1][:] = np.searchsorted(bufs[0], self.t - 1e-9 * self.h, side="left")
-        self.advance_kernel(*self.kernel_args(t_arr, bufs))
+        self.advance_kernel(*self.kernel_args(bufs))
         return bufs[1:]  # rec_x, rec_v, rec_i, rec_topo, rec_p
 
-    def kernel_args(self, t_end: np.ndarray, bufs: tuple | None = None) -> tuple:  # in KERNEL_ARG_NAMES' order
-        """The arguments of the advance kernel (:func:`.kernel.advance_serial`) taking every system to ``t_end``
-        (B,), recording into ``bufs`` (:meth:`_record_buffers`; default: no records), for a compiled caller such
-        as the env step. Arrays are the batch's own (the kernel updates them in place)."""
-        rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p = self._no_records() if bufs is None else bufs
+    @property
+    def t_end_target(self) -> np.ndarray:
+        """Each system's target time of the next advance, s, (B,): the arena's ``t_end`` block, which
+        :meth:`advance` fills (a compiled caller such as the env step writes it itself)."""
+        return self.t_end
+
+    def kernel_args(self, bufs: tuple | None = None) -> tuple:  # in KERNEL_ARG_NAMES' order
+        """The arguments of the advance kernel (:func:`.kernel.advance_serial`) taking every system to its
+        ``t_end_target``, recording into ``bufs`` (:meth:`_record_buffers`; default: no records): the arena, which
+        the kernel updates in place, and the record buffers."""
         a = self.arena
-        return (
-            self.x, self.t, self.kstep, self.topo, self.evp, self.status, self.t_fail, self.va, t_end, self.h,
-            self.t0, self.coarse_step_multiple, self.event_window_s, STIFF_STEPS[self.stiff_step], a.tab, a.fpar,
-            a.cpar, a.ipar, self.ev_t, self.ev_topo, self.ev_n, rec_t_arr, rec_x, rec_v, rec_i, rec_topo, rec_p,
-            self.angle_limit,
-        )  # fmt: skip
+        return (a.tab, a.fpar, a.cpar, a.ipar, *(self._no_records() if bufs is None else bufs))
 
     def measure_args(self) -> tuple:
-        """The arguments of the measurement kernel (:func:`.kernel.measure_serial`) for the plan in force."""
+        """The arguments of the measurement kernel (:func:`.kernel.measure_serial`): the arena, which holds the
+        plan in force and receives its measurements."""
         a = self.arena
-        return (
-            self.x, self.va, self.topo, a.tab, a.fpar, a.cpar, a.ipar, *self._br, self._br_on, self._mspec,
-            self.measurements,
-        )  # fmt: skip
+        return (a.tab, a.fpar, a.cpar, a.ipar)
 
     def _no_records(self) -> tuple:
         if self._norec is None:
@@ -769,15 +772,31 @@ class Simulation:
     def measurement_plan(self, spec: ArrayLike) -> None:
         """Fix the measurements :meth:`measure` returns: rows (kind, a, b, column), kinds in ``kernel.M_*``."""
         spec = np.ascontiguousarray(np.asarray(spec, dtype=np.int64).reshape(-1, 4))
-        self._mspec = spec
-        self.measurements = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
+        self.mspec = spec
+        self.meas = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
         br = self.systems[0].branches
-        self._br = (br.f, br.t, br.yff, br.yft, br.ytf, br.ytt)
-        self._br_on = np.ascontiguousarray(np.stack(self.branch_on).astype(np.int64))
+        for name in ("f", "t"):
+            setattr(self, f"br_{name}", np.asarray(getattr(br, name), np.int64))
+        for name in ("yff", "yft", "ytf", "ytt"):
+            setattr(self, f"br_{name}", np.asarray(getattr(br, name), complex))
+        self._pack()
+
+    def _empty_plan(self) -> None:
+        """No measurements (until :meth:`measurement_plan`)."""
+        self.mspec = np.zeros((0, 4), np.int64)
+        self.meas = np.zeros((self.B, 0))
+        self.br_f, self.br_t = np.zeros(0, np.int64), np.zeros(0, np.int64)
+        for name in ("yff", "yft", "ytf", "ytt"):
+            setattr(self, f"br_{name}", np.zeros(0, complex))
+
+    @property
+    def measurements(self) -> np.ndarray:
+        """The planned measurements at the last :meth:`measure`, (B, n_columns): the arena's ``meas`` block."""
+        return self.meas
 
     def measure(self) -> np.ndarray:
         """The planned measurements of every system at its current state, (B, n_columns): ``measurements``,
-        reused by every call (and the last argument of :meth:`measure_args`)."""
+        reused by every call."""
         self.measure_kernel(*self.measure_args())
         return self.measurements
 
