@@ -9,7 +9,7 @@ agent sees another's weights or actions.
 
 The observation layout is the env's documented one (three values per signal, signals in the order v_w1, p_w1,
 v_w2, p_w2, v_w3, p_w3, p_tie, p_g10), so this reads nothing but the Gymnasium observation, reward and spaces,
-and the env's documented ``kind`` (which layout applies).
+and the layout the env's task publishes (``env.unwrapped.task.agent_observations``).
 """
 
 from __future__ import annotations
@@ -17,16 +17,19 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
-#: per env kind: each agent's observation indices into the single env's observation
-LAYOUT = {
-    "ieee39_wind": [np.r_[6 * j : 6 * j + 6, 18:24] for j in range(3)],
-}
+
+def agent_observations(env) -> list[np.ndarray] | None:
+    """Each farm learner's observation indices into the env's observation, as the env's task publishes them
+    (``env.unwrapped.task.agent_observations``; None for a task with one learner)."""
+    task = getattr(env.unwrapped, "task", None)
+    layout = getattr(task, "agent_observations", None)
+    return None if layout is None else [np.asarray(ix, np.int64) for ix in layout]
 
 
 class IndependentADP:
     """One ``algo`` agent (:class:`agents.GrHDP` or :class:`agents.HDP`) per farm; ``step`` as theirs.
 
-    :param env: a multi-farm WindGrid env (kind in :data:`LAYOUT`).
+    :param env: a multi-farm WindGrid env (its task publishes ``agent_observations``).
     :param algo: the agent class.
     :param seed: agent j is seeded ``1000 * seed + j``.
     :param kwargs: the agents' settings (e.g. :data:`agents.POWER_SYSTEM`).
@@ -34,9 +37,10 @@ class IndependentADP:
 
     def __init__(self, env, algo, *, seed: int = 0, **kwargs):
         kind = getattr(env.unwrapped, "kind", None)
-        if kind not in LAYOUT:
-            raise ValueError(f"IndependentADP needs a multi-farm env (kind in {sorted(LAYOUT)}), got {kind!r}")
-        self.index = LAYOUT[kind]
+        layout = agent_observations(env)
+        if layout is None:
+            raise ValueError(f"IndependentADP needs a multi-farm env (a task with agent_observations), got {kind!r}")
+        self.index = layout
         n = len(self.index)
         if env.action_space.shape != (n,):
             raise ValueError(f"a {kind} env has {n} actions, got an action space {env.action_space}")
@@ -70,4 +74,4 @@ class IndependentADP:
         return np.concatenate(u).astype(self.action_space.dtype), None
 
 
-__all__ = ["LAYOUT", "IndependentADP"]
+__all__ = ["IndependentADP", "agent_observations"]

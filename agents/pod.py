@@ -24,35 +24,26 @@ from .atomic_write import write_atomic
 from .linear_control import PODParams, tustin
 
 SETTINGS_PATH = Path(__file__).with_name("pod_settings.toml")
-#: the observation layout (WindGridEnv docstring, Observation space): signal -> (index of its value at t, scale)
-OBS_LAYOUT = {
-    "two_area": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},
-    "two_area_wecc": {"v_wind": (0, 0.2), "p_wind": (3, 0.5), "p12": (6, 0.5)},  # the same observations
-    "zhangdong": {"v_b15": (0, 0.2), "p_b15": (3, 0.5)},
-    # the 39-bus farms: each farm's V and P, the area 1 -> 2 tie and G10's export
-    "ieee39_wind": {
-        "v_w1": (0, 0.2),
-        "p_w1": (3, 0.5),
-        "v_w2": (6, 0.2),
-        "p_w2": (9, 0.5),
-        "v_w3": (12, 0.2),
-        "p_w3": (15, 0.5),
-        "p_tie": (18, 0.5),
-        "p_g10": (21, 0.5),
-    },
-}
-#: the supplementary inputs: name -> action index (the two-area and Zhangdong envs)
-OUTPUTS = {"dq_ref": 0, "dv_ref": 1, "dq_ref_w1": 0, "dq_ref_w2": 1, "dq_ref_w3": 2}
-#: the 39-bus env's: one Delta Q_ref per farm, then (with ``statcom=True``) the STATCOM's Delta V_ref
-IEEE39_OUTPUTS = {"dq_ref_w1": 0, "dq_ref_w2": 1, "dq_ref_w3": 2, "dv_ref": 3}
+
+
+def _task(kind: str):
+    from wind_grid_envs.envs.tasks import task_named
+
+    return task_named(kind)
+
+
+def observation_layout(kind: str) -> dict[str, tuple[int, float]]:
+    """The observation layout of an env of ``kind``: signal -> (index of its value at t, scale), the task's
+    published spec (``env.unwrapped.task.observation_layout()``)."""
+    return _task(kind).observation_layout()
 
 
 def output_index(kind: str, out: str) -> int:
-    """The action index of POD output ``out`` in an env of ``kind`` (``ieee39_wind`` or another WindGrid kind)."""
-    table = IEEE39_OUTPUTS if kind == "ieee39_wind" else OUTPUTS
-    if out not in table:
-        raise ValueError(f"POD output {out!r} does not exist in a {kind} env: {sorted(table)}")
-    return table[out]
+    """The action index of POD output ``out`` in an env of ``kind``: its place in the task's ``action_names``."""
+    names = _task(kind).action_names
+    if out not in names:
+        raise ValueError(f"POD output {out!r} does not exist in a {kind} env: {sorted(names)}")
+    return names.index(out)
 
 
 FORMAT = "wind_grid_envs.pod"
@@ -69,24 +60,31 @@ def channel_from_settings(ch: dict) -> tuple[str, str, PODParams]:
     for key in ("input", "output", "gain", "tw_s", "t1_s", "t2_s", "t3_s", "t4_s", "limit_pu"):
         if key not in ch:
             raise ValueError(f"POD channel {ch.get('input', '?')} -> {ch.get('output', '?')}: missing {key!r}")
-    if ch["output"] not in OUTPUTS:
-        raise ValueError(f"POD channel output must be one of {sorted(OUTPUTS)}, got {ch['output']!r}")
+    from wind_grid_envs.envs.tasks import TASKS
+
+    outputs = {name for task in TASKS.values() for name in task.action_names}  # every env's action elements
+    if ch["output"] not in outputs:
+        raise ValueError(f"POD channel output must be one of {sorted(outputs)}, got {ch['output']!r}")
     p = PODParams.check(gain=ch["gain"], tw_s=ch["tw_s"], t1_s=ch["t1_s"], t2_s=ch["t2_s"], t3_s=ch["t3_s"],
                         t4_s=ch["t4_s"], limit=ch["limit_pu"])  # fmt: skip
     return str(ch["input"]), str(ch["output"]), p
 
 
-def action_unit_channels(case: str, output_names, action_limits_pu, settings_path=SETTINGS_PATH) -> list[tuple]:
+def action_unit_channels(case: str, model, action_limits_pu, settings_path=SETTINGS_PATH) -> list[tuple]:
     """The settings' channels of ``case`` in the env's action units, as :mod:`agents.linear_control`'s closed-loop
     functions take them: (PODParams with gain and limit divided by the output's action limit, action index, index
-    of the input in ``output_names`` (a :class:`~wind_grid_envs.sim.studies.modal.LinearModel`'s), input scale 1)."""
+    of the input in the outputs of ``model``, the env's linear model (``env.unwrapped.linear_model()``, a
+    :class:`~wind_grid_envs.sim.studies.modal.LinearModel`, whose inputs are the action's elements), input scale
+    1)."""
     out = []
     for ch in load_settings(settings_path)[case]["channel"]:
         inp, o, p = channel_from_settings(ch)
-        j = output_index("ieee39_wind" if case == "ieee39" else case, o)
+        if o not in model.input_names:
+            raise ValueError(f"POD output {o!r} is not an input of the model: {list(model.input_names)}")
+        j = list(model.input_names).index(o)
         lim = action_limits_pu[j]
         pa = PODParams(p.gain / lim, p.tw_s, p.t1_s, p.t2_s, p.t3_s, p.t4_s, p.limit / lim)
-        out.append((pa, j, list(output_names).index(inp), 1.0))
+        out.append((pa, j, list(model.output_names).index(inp), 1.0))
     return out
 
 
@@ -117,8 +115,11 @@ class POD:
         self.dt = float(control_dt if control_dt is not None else getattr(u, "control_dt", np.nan))
         limits = action_limits_pu if action_limits_pu is not None else getattr(u, "action_limits_pu", None)
         sp = action_space if action_space is not None else getattr(env, "action_space", None)
-        if self.kind not in OBS_LAYOUT:
-            raise ValueError(f"POD needs a WindGrid env (kind in {sorted(OBS_LAYOUT)}), got kind {self.kind!r}")
+        from wind_grid_envs.envs.tasks import TASKS
+
+        if self.kind not in TASKS:
+            raise ValueError(f"POD needs a WindGrid env (kind in {sorted(TASKS)}), got kind {self.kind!r}")
+        layout = observation_layout(self.kind)
         if not (np.isfinite(self.dt) and self.dt > 0) or limits is None or not isinstance(sp, spaces.Box):
             raise ValueError("POD needs an env (or control_dt, action_limits_pu and a Box action_space)")
         self.action_space = sp
@@ -135,14 +136,12 @@ class POD:
         self.channels = [(str(i), str(o), p) for i, o, p in channels]
         self._plan = []
         for inp, out, p in self.channels:
-            if inp not in OBS_LAYOUT[self.kind]:
-                raise ValueError(
-                    f"POD input {inp!r} is not observed in a {self.kind} env: {sorted(OBS_LAYOUT[self.kind])}"
-                )
+            if inp not in layout:
+                raise ValueError(f"POD input {inp!r} is not observed in a {self.kind} env: {sorted(layout)}")
             j = output_index(self.kind, out)
             if j >= self.action_limits.shape[0]:
                 raise ValueError(f"POD output {out!r}: this env has {self.action_limits.shape[0]} action element(s)")
-            obs_i, obs_scale = OBS_LAYOUT[self.kind][inp]
+            obs_i, obs_scale = layout[inp]
             ad, bd, cd, dd = tustin(*p.state_space(), self.dt)
             self._plan.append((obs_i, obs_scale, j, ad, bd[:, 0], cd[0], float(dd[0, 0]), p.limit))
         self.reset_trial()

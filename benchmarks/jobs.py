@@ -166,8 +166,7 @@ def protocol_of(job: Job):
 
 def _controller(job: Job, env, model_dir: Path | None):
     from agents import HDP, LQR, POD, POWER_SYSTEM, GrHDP, PIBaseline
-    from agents.independent import LAYOUT as INDEPENDENT_LAYOUT
-    from agents.independent import IndependentADP
+    from agents.independent import IndependentADP, agent_observations
 
     if job.agent == "pi":
         return PIBaseline(env)
@@ -178,7 +177,7 @@ def _controller(job: Job, env, model_dir: Path | None):
     if job.agent in ONLINE_AGENTS:
         algo = online_class(job.agent)
         kw = POWER_SYSTEM if algo in (GrHDP, HDP) else {}
-        if env.unwrapped.kind in INDEPENDENT_LAYOUT:  # several farms: one learner each (agents/independent.py)
+        if agent_observations(env) is not None:  # several farms: one learner each (agents/independent.py)
             return IndependentADP(env, algo, seed=job.seed, **kw)
         return algo(env, seed=job.seed, **kw)
     if job.agent in RLLIB_AGENTS:

@@ -3,45 +3,20 @@ check of the paper's ordering (GrHDP better than HDP better than PI)."""
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
 
 import numpy as np
 
+from wind_grid_envs.envs.tasks import TASKS
+
 from .jobs import AGENTS, SCENARIOS, write_atomic
 
-#: reported columns per kind: (metric key, header, better = "low" | "high")
-COLUMNS = {
-    "two_area": [
-        ("cost", "cost Σ(−r)", "low"),
-        ("p12_peak_dev_pu", "peak |ΔP12| (pu)", "low"),
-        ("p12_settling_s", "ΔP12 settling (s)", "low"),
-        ("p12_mode_damping", "ζ of ΔP12", "high"),
-        ("p12_mode_freq_hz", "f of ΔP12 (Hz)", None),
-        ("p12_mode_fit_residual", "fit resid.", None),
-        ("delta12_max_swing_rad", "max Δδ13 (rad)", "low"),
-        ("v_pcc_min_fault_pu", "min V_PCC (pu)", "high"),
-        ("v_pcc_recovery_s", "V_PCC to 0.9 pu (s)", "low"),
-        ("i_rotor_peak_pu", "peak I_r (pu, DFIG base)", "low"),
-        ("q_statcom_peak_mvar", "peak Q_STATCOM (Mvar)", None),
-        ("stable", "stable runs", None),
-        ("wall_time_s", "wall (s)", None),
-    ],
-    "zhangdong": [
-        ("cost", "cost Σ(−r)", "low"),
-        ("v_b15_dev_integral_pu_s", "∫|ΔV15| (pu s)", "low"),
-        ("i_b15_dev_integral_pu_s", "∫|ΔI15| (pu s)", "low"),
-        ("v_b15_peak_dev_pu", "peak |ΔV15| (pu)", "low"),
-        ("i_b15_peak_dev_pu", "peak |ΔI15| (pu)", "low"),
-        ("p_b15_settling_s", "ΔP15 settling (s)", "low"),
-        ("p_b15_mode_damping", "ζ of ΔP15", "high"),
-        ("v_b15_min_fault_pu", "min V15 (pu)", "high"),
-        ("i_rotor_peak_pu", "peak I_r (pu, DFIG base)", "low"),
-        ("stable", "stable runs", None),
-        ("wall_time_s", "wall (s)", None),
-    ],
-}
+#: reported columns per kind (the env's task name): (metric key, header, better = "low" | "high" | None), each
+#: task's published ``report_columns`` (wind_grid_envs/envs/tasks.py)
+COLUMNS = {name: list(task.report_columns) for name, task in TASKS.items()}
 #: metric key -> its name in the report
 METRIC_NAMES = {key: name for cols in COLUMNS.values() for key, name, _ in cols}
 #: what each figure of ``benchmarks.figures`` shows
@@ -163,12 +138,31 @@ def ordering(summary: dict) -> list[tuple]:
     return rows
 
 
-def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | None = None) -> str:
-    """The report: per scenario a table of every agent's metrics, the paper's ordering, the per-seed costs against
-    PI, and the figures.
+def scenario_kinds(results: list[dict]) -> dict[str, str]:
+    """{scenario: the kind (task name) of its env} as the results recorded it."""
+    return {r["job"]["scenario"]: r["kind"] for r in results if "kind" in r}
+
+
+@functools.cache
+def scenario_kind(scenario: str) -> str:
+    """The kind (task name) of a benchmark scenario's env, from the env itself."""
+    import gymnasium as gym
+
+    import wind_grid_envs  # noqa: F401  (registers the ids)
+
+    env_id, kwargs = SCENARIOS[scenario]
+    return gym.make(env_id, **kwargs).unwrapped.task.name
+
+
+def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | None = None,
+             kinds: dict | None = None) -> str:  # fmt: skip
+    """The report: per scenario a table of every agent's metrics (the columns of the scenario's task,
+    ``COLUMNS``), the paper's ordering, the per-seed costs against PI, and the figures.
 
     :param figures: the figure files written beside the report (``<out>/figures/*.png``), listed with captions.
     :param costs: :func:`per_seed` costs; with two or more seeds the report adds the per-seed section.
+    :param kinds: {scenario: task name} (:func:`scenario_kinds`); a scenario not in it: its env's
+        (:func:`scenario_kind`).
     """
     lines = ["# wind_grid_envs: the paper's comparison", ""]
     if meta:
@@ -183,7 +177,7 @@ def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | 
         if scen not in summary:
             continue
         by = summary[scen]
-        kind = "zhangdong" if scen == "zhangdong" else "two_area"
+        kind = (kinds or {}).get(scen) or scenario_kind(scen)
         cols = [c for c in COLUMNS[kind] if any(c[0] in s for s in by.values())]
         env_id = SCENARIOS[scen][0]
         lines += [f"## {scen} ({env_id}{', test split' if scen == 'random-test' else ''})", ""]
@@ -391,7 +385,7 @@ def write_report(out: Path, meta: dict | None = None, figures=()) -> Path:
     results = load_results(out)
     summary = summarise(results)
     p = Path(out) / "report.md"
-    md = markdown(summary, meta, figures, per_seed(results))
+    md = markdown(summary, meta, figures, per_seed(results), scenario_kinds(results))
     compute = "\n".join(_compute_section(compute_rows(out, results)))
     if compute:
         md = md.replace("## Figures", compute + "\n## Figures", 1) if "## Figures" in md else md + "\n" + compute

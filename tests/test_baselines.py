@@ -20,7 +20,7 @@ from agents.linear_control import (
     zoh,
 )
 from agents.lqr import REWARD_ANGLE_WEIGHT, REWARD_LAG_WEIGHTS, reward_output_weights
-from agents.pod import OBS_LAYOUT, action_unit_channels, channel_from_settings, load_settings
+from agents.pod import action_unit_channels, channel_from_settings, load_settings, observation_layout
 from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import core
 from wind_grid_envs.envs.scenarios import PAPER_SCENARIOS
@@ -70,7 +70,7 @@ def test_linearisation_is_an_equilibrium_before_the_fault_and_not_after_a_trip()
 def _action_unit_channels(case: str, env):
     """The env's linear model and the settings' channels in its action units."""
     lm = env.linear_model()
-    return lm, action_unit_channels(case, lm.output_names, env.action_limits_pu)
+    return lm, action_unit_channels(case, lm, env.action_limits_pu)
 
 
 @pytest.mark.parametrize("case", list(IDS))
@@ -198,7 +198,8 @@ def test_pod_agent_is_its_tustin_filter_in_the_envs_units():
     ad, bd, cd, dd = tustin(*p.state_space(), env.unwrapped.control_dt)
     step = 1e-4  # pu of the unit rating: far inside the output limit
     obs = np.zeros(9, np.float32)
-    obs[OBS_LAYOUT["two_area"]["p12"][0]] = step / OBS_LAYOUT["two_area"]["p12"][1]
+    p12_index, p12_scale = observation_layout("two_area")["p12"]
+    obs[p12_index] = step / p12_scale
     x = np.zeros(ad.shape[0])
     y = float(obs[6]) * 0.5
     for _ in range(20):
@@ -206,13 +207,6 @@ def test_pod_agent_is_its_tustin_filter_in_the_envs_units():
         x = ad @ x + bd[:, 0] * y
         a = pod.step(obs)
         assert a[0] == 0.0 and a[1] == pytest.approx(expect, rel=1e-5, abs=1e-9)
-    env_of = {"two_area": "WindGrid/TwoArea-v0", "two_area_wecc": "WindGrid/TwoAreaWECC-v0",
-              "zhangdong": "WindGrid/Zhangdong-v0", "ieee39_wind": "WindGrid/IEEE39Wind-v0"}  # fmt: skip
-    assert set(OBS_LAYOUT) == set(env_of)
-    for kind, layout in OBS_LAYOUT.items():
-        c = gym.make(env_of[kind]).unwrapped.core
-        assert c.kind == kind
-        assert [layout[n] for n in c.sig_names] == [(3 * k, float(s)) for k, s in enumerate(c.scale)]
     assert REWARD_LAG_WEIGHTS == core.LAG_WEIGHTS and REWARD_ANGLE_WEIGHT == core.ANGLE_WEIGHT
 
 
@@ -229,3 +223,23 @@ def test_pod_and_lqr_save_and_load(tmp_path):
     assert LQR.load(tmp_path / "lqr.json", fenv).rho == 0.05
     with pytest.raises(ValueError, match="no POD settings"):
         POD(env, scenario="kundur_book")
+
+
+@pytest.mark.parametrize("env_id", ["WindGrid/TwoArea-v0", "WindGrid/TwoAreaWECC-v0", "WindGrid/Zhangdong-v0",
+                                    "WindGrid/IEEE39Wind-v0"])  # fmt: skip
+def test_the_observation_layout_the_task_publishes_is_the_one_the_env_observes(env_id):
+    """Through the fault: each signal's value at t, at the index and scale ``env.unwrapped.task`` publishes, is its
+    deviation from the pre-fault reference in ``info`` (what the POD reads)."""
+    env = gym.make(env_id)
+    task = env.unwrapped.task
+    layout = task.observation_layout()
+    assert list(layout) == list(task.sig_names) and len(layout) * 3 == env.observation_space.shape[0]
+    env.reset(seed=0)
+    moved = set()
+    for _ in range(int(round(0.7 / env.unwrapped.control_dt))):  # the fault comes 0.5 s after the start
+        obs, _, _, _, info = env.step(np.zeros(env.action_space.shape))
+        for name, (i, scale) in layout.items():
+            dev = info[f"{name}_pu"] - info["ref"][f"{name}_pu"]
+            assert obs[i] == pytest.approx(np.clip(dev / scale, -10, 10), rel=1e-5, abs=1e-6), name
+            moved |= {name} if abs(dev) > 1e-3 else set()
+    assert moved == set(layout)  # the fault moved every signal: the check compared real deviations

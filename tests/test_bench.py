@@ -417,3 +417,37 @@ def test_cost_boxplots_draw_one_panel_per_scenario_with_more_than_one_seed(tmp_p
     costs = per_seed(_seed_results({"pi": {0: 40.0, 1: 40.0}, "hdp": {0: 39.0, 1: 42.0}}))
     assert cost_boxplots(costs, tmp_path / "box.png") and (tmp_path / "box.png").stat().st_size > 1000
     assert not cost_boxplots(per_seed(_seed_results({"pi": {0: 40.0}})), tmp_path / "none.png")
+
+
+def test_the_ieee39_and_wecc_reports_show_their_own_tasks_metrics():
+    """Each scenario's table has its own task's columns (``env.unwrapped.task.report_columns``): the 39-bus
+    system's tie and farm metrics, the WECC plant's converter current; neither is mapped onto the two-area
+    columns."""
+    summary = {
+        "ieee39": {"pi": {"cost": (5.0, 0.1, 2, 2), "p_tie_peak_dev_pu": (0.3, 0.01, 2, 2),
+                          "v_farm_min_fault_pu": (0.4, 0.01, 2, 2), "p12_peak_dev_pu": (9.0, 0.0, 2, 2)}},
+        "two-area-wecc": {"pi": {"cost": (4.0, 0.1, 2, 2), "i_conv_peak_pu": (1.2, 0.01, 2, 2),
+                                 "i_rotor_peak_pu": (9.0, 0.0, 2, 2)}},
+    }  # fmt: skip
+    for kinds in ({"ieee39": "ieee39_wind", "two-area-wecc": "two_area_wecc"}, None):  # None: the envs' own
+        sections = {sec.split(" ", 1)[0]: sec for sec in markdown(summary, kinds=kinds).split("\n## ")[1:]}
+        ieee39, wecc = (_tables(sections[scen])[0][0] for scen in ("ieee39", "two-area-wecc"))  # the header rows
+        assert "peak \\|ΔP_tie\\| (pu)" in ieee39 and "min V farm (pu)" in ieee39
+        assert not any("ΔP12" in h for h in ieee39)  # a two-area metric in the results is not a 39-bus column
+        assert "peak I_conv (pu, plant base)" in wecc and not any("I_r" in h for h in wecc)
+
+
+def test_every_report_column_of_every_task_is_a_metric_its_episodes_produce():
+    import numpy as np
+
+    from wind_grid_envs.envs.tasks import TASKS
+    from wind_grid_envs.metrics import episode_metrics
+
+    t = np.arange(0.0, 6.0, 0.02)
+    wave = 0.05 * np.exp(-0.3 * t) * np.sin(2 * np.pi * 0.6 * t) * (t > 1.1)
+    for name, task in TASKS.items():
+        signals = {k: 1.0 + wave for k in task.metric_signals}
+        ref = {k: 1.0 for k in task.metric_refs}
+        out = episode_metrics(name, t, signals, -(wave**2), ref, 1.0, 1.1, True, 0.5)
+        missing = [c[0] for c in task.report_columns if c[0] not in out]
+        assert not missing, (name, missing)

@@ -143,7 +143,7 @@ def test_pod_design_for_the_three_farms_reproduces_the_settings_and_damps_the_in
         assert np.allclose((p.gain * lim, p.t1_s, p.t2_s, p.limit * lim), (q.gain, q.t1_s, q.t2_s, q.limit), rtol=1e-4)
     env = gym.make(ID).unwrapped
     lm = env.linear_model()
-    chans = action_unit_channels("ieee39", lm.output_names, env.action_limits_pu)
+    chans = action_unit_channels("ieee39", lm, env.action_limits_pu)
     lam0 = complex(*table["mode_open"])
     assert abs(damping(lam0) - 0.178) < 0.001
     assert damping(closed_loop_mode(lm, chans, lam0, env.control_dt)) >= 0.25 - 1e-6

@@ -77,7 +77,7 @@ def test_linearisation_with_the_pod_device_has_the_predicted_closed_loop_modes(c
     (S2), 3.0e-11 (Zhangdong) relative; every mode within 1.2e-9 of max(|lambda|, 1)."""
     env = gym.make(IDS[case]).unwrapped
     lm = env.linear_model()
-    chans = action_unit_channels(case, lm.output_names, env.action_limits_pu)
+    chans = action_unit_channels(case, lm, env.action_limits_pu)
     re, im = load_settings()[case]["mode_open"]
     eig_open = np.linalg.eigvals(lm.a)
     lam_open = eig_open[np.argmin(np.abs(eig_open - complex(re, im)))]

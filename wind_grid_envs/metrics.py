@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .analysis import pencil_fit
+from .envs.tasks import TASKS
 
 __all__ = [
     "MODE_FIT_DELAY_S",
@@ -308,27 +309,11 @@ def deviation_integral(t: ArrayLike, y: ArrayLike, y0: float, t_start: float) ->
 
 
 # -- one episode ----------------------------------------------------------------------------------------------------
-#: signals episode_metrics needs, per kind
-REQUIRED_SIGNALS = {
-    "two_area": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_rotor_pu", "q_statcom_mvar"),
-    "two_area_wecc": ("p12_pu", "delta12_rad", "v_pcc_pu", "i_conv_pu", "q_statcom_mvar"),
-    "zhangdong": ("v_b15_pu", "i_b15_pu", "p_b15_pu", "i_rotor_pu"),
-    "ieee39_wind": (
-        "p_tie_pu",
-        "p_g10_pu",
-        "delta_5_10_rad",
-        "v_w1_pu",
-        "v_w2_pu",
-        "v_w3_pu",
-        "i_rotor_w1_pu",
-        "i_rotor_w2_pu",
-        "i_rotor_w3_pu",
-    ),
-}
-#: pre-fault references episode_metrics needs, per kind (i_b15_pu is optional: see episode_metrics)
-REQUIRED_REFS = {"two_area": ("p12_pu", "delta12_rad"), "two_area_wecc": ("p12_pu", "delta12_rad"),
-                 "zhangdong": ("v_b15_pu", "p_b15_pu"),
-                 "ieee39_wind": ("p_tie_pu", "p_g10_pu", "delta_5_10_rad")}  # fmt: skip
+#: signals episode_metrics needs, per kind: each task's published ``metric_signals`` (wind_grid_envs/envs/tasks.py)
+REQUIRED_SIGNALS = {name: task.metric_signals for name, task in TASKS.items()}
+#: pre-fault references episode_metrics needs, per kind: each task's ``metric_refs`` (i_b15_pu is optional: see
+#: episode_metrics)
+REQUIRED_REFS = {name: task.metric_refs for name, task in TASKS.items()}
 
 
 def _mode_keys(prefix: str, t, y, t_fit: float) -> dict:

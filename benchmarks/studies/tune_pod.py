@@ -44,7 +44,7 @@ from agents.linear_control import (
     residue_design,
     s_plane,
 )
-from agents.pod import OBS_LAYOUT, OUTPUTS, SETTINGS_PATH
+from agents.pod import SETTINGS_PATH, observation_layout, output_index
 from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.sim.studies.modal import modal_analysis
 
@@ -95,12 +95,12 @@ def tune(case: str) -> dict:
         modes = modal_analysis(u.scenario.system())
         mode = complex(modes.eigenvalues[modes.inter_area(1, 3)])
         out["mode_name"] = "inter-area mode G1-G3"
-        j, i = OUTPUTS["dv_ref"], lm.output_names.index("p12")
+        j, i = output_index(u.kind, "dv_ref"), lm.output_names.index("p12")
         d = residue_design(lm, mode, j, i, TARGET[case], dt, tw_s=TW_S, limit=1.0)
         chans.append((d.params, j, i, 1.0))
         out["channels"].append({"input": "p12", "output": "dv_ref", "design": d, "method": "residue"})
     else:
-        j = OUTPUTS["dq_ref"]
+        j = output_index(u.kind, "dq_ref")
         iv, ip = lm.output_names.index("v_b15"), lm.output_names.index("p_b15")
         pv = PODParams(-VOLTAGE_SUPPORT_K / limits[j], TW_S, 0.0, 0.0, 0.0, 0.0, 1.0)
         chans.append((pv, j, iv, 1.0))
@@ -192,7 +192,8 @@ def settings_toml(results: list[dict]) -> str:
                        "whole range costs bus-15 voltage (benchmarks/studies/tune_pod.py)")  # fmt: skip
             lines += [
                 f"[[{case}.channel]]",
-                f'input = "{ch["input"]}"  # observation signal {OBS_LAYOUT[_kind(case)][ch["input"]]} (index, scale)',
+                f'input = "{ch["input"]}"  # observation signal '
+                f"{observation_layout(_kind(case))[ch['input']]} (index, scale)",
                 f'output = "{ch["output"]}"',
                 f"gain = {p.gain * lim:.8g}  # pu/pu, {'tuning below' if src != 'bypassed' else 'k, tuning below'}",
                 f"tw_s = {p.tw_s:.8g}  # s, washout (Kundur 1994, Example 12.6)",

@@ -10,7 +10,8 @@ Signals, per unit (pu), deviations from the pre-fault steady state measured at r
   G3 to represent area oscillation").
 * Zhangdong (eqs. (10), (11)): dV_B15 (pu) and dP_B15 (pu of the farm rating), the farm's 35 kV bus.
 
-Observation: the signals at t, t-1, t-2 control steps in the paper's order, divided by ``OBS_SCALE`` and clipped to
+Observation: the signals at t, t-1, t-2 control steps in the paper's order, divided by the task's ``obs_scales``
+(:mod:`.tasks`) and clipped to
 [-OBS_LIMIT, OBS_LIMIT], float32. Reward: eq. (9) or (11) on the unscaled deviations (noise-free).
 """
 
@@ -24,12 +25,11 @@ from ..sim import Simulation
 from ..sim.engine import arena
 from ..sim.studies.modal import LinearModel, linearise
 from .compiled_step import EI_N_STEPS, ENV_BLOCKS, begin_step, end_step, env_step, post_step
-from .tasks import task_named
+from .tasks import TASKS, task_named
 
 OBS_LIMIT = 10.0
-#: per-signal scale of the observation (pu): voltage, farm power, tie power, angle difference
-OBS_SCALE = {"v_wind": 0.2, "p_wind": 0.5, "p12": 0.5, "v_b15": 0.2, "p_b15": 0.5, "p_tie": 0.5, "p_g10": 0.5}
-OBS_SCALE |= {f"v_w{j}": 0.2 for j in (1, 2, 3)} | {f"p_w{j}": 0.5 for j in (1, 2, 3)}  # the 39-bus farms
+#: per-signal scale of the observation (pu), every task's (``Task.obs_scales``) by signal name
+OBS_SCALE = {n: sc for t in TASKS.values() for n, sc in zip(t.sig_names, t.obs_scales, strict=True)}
 #: eq. (9)/(11) weights of the signal at t, t-1, t-2
 LAG_WEIGHTS = (1.0, 0.5, 0.1)
 ANGLE_WEIGHT = 3.0
@@ -125,7 +125,7 @@ class EnvCore:
         base = s0.case.base_mva
         self.p12_to_unit = base / _unit_mva(s0)  # system pu -> pu of one unit's rating
         self.farm_mva = self.task.farm_mva(s0)
-        self.scale = np.array([OBS_SCALE[n] for n in self.sig_names])
+        self.scale = np.array(self.task.obs_scales, dtype=np.float64)
 
     def _signals(self, m: np.ndarray) -> np.ndarray:
         """(B, n_sig) raw signals in the documented units from measurements (B, n_meas)."""

@@ -205,7 +205,9 @@ class WindGridEnv(gym.Env):
     delay ``delay_steps`` is not part of it.
 
     ## Attributes
-    What agents may read (``env.unwrapped``): ``kind`` (``"two_area"`` or ``"zhangdong"``), ``scenario`` (the
+    What agents may read (``env.unwrapped``): ``task`` (the env family's published spec, :mod:`.tasks`: its
+    observation layout and scales, action names, info keys, metrics and report columns), ``kind`` (its name:
+    ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"`` or ``"ieee39_wind"``), ``scenario`` (the
     current one; ``scenario.case`` names its case file), ``control_dt`` (s), ``action_limits_pu`` (the physical
     value of action +1 per element, pu), ``network_count`` (networks the scenario puts in force, the pre-fault
     one included), ``oracle_state`` (the option).
@@ -299,6 +301,8 @@ class WindGridEnv(gym.Env):
         ev = first.events()
         t_fault = ev[0].t_on_s
         self.kind = task_of(system).name
+        #: the env family's published spec (:mod:`.tasks`)
+        self.task = task_of(system)
         self.core = EnvCore([system], [ev], self.kind, t_fault - window[0], t_fault + window[1], control_dt, h,
                             dq_max_pu, dv_max_pu, int(delay_steps), float(noise_std), max_topologies=4,
                             coarse_step_multiple=coarse_step_multiple, event_window_s=event_window_s)  # fmt: skip

@@ -8,6 +8,17 @@ branching on the family's name.
 * :class:`IEEE39WindTask`: a wide-area version of eqs. (8), (9) on the IEEE 39-bus system with three farms.
 
 Units as in :mod:`wind_grid_envs.envs.core`.
+
+A task is its env family's published spec, ``env.unwrapped.task``; what the benchmark, the report and the agents
+read of it:
+
+* ``sig_names`` and ``obs_scales``, and :meth:`TwoAreaTask.observation_layout` (the observation is each signal
+  at t, t-1, t-2 divided by its scale);
+* ``action_names`` (the action's elements, in order) and ``action_keys`` (their info keys, pu);
+* ``reward_keys``, ``angle_key`` (the info keys of eq. (9)'s or (11)'s signals);
+* ``metric_signals``, ``metric_refs`` (the info keys and pre-fault references the episode metrics read,
+  :func:`wind_grid_envs.metrics.episode_metrics`) and ``report_columns`` (the comparison report's columns);
+* ``agent_observations`` (a multi-farm task's observation indices of each farm's own learner, else None).
 """
 
 from __future__ import annotations
@@ -19,13 +30,32 @@ from ..sim.models import wecc as W
 from ..sim.models.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
 
 
-class TwoAreaTask:
+class Task:
+    """What every task publishes beyond its own attributes (module docstring)."""
+
+    name = ""
+    sig_names: tuple = ()
+    obs_scales: tuple = ()
+    #: one learner for the whole action (a multi-farm task: each farm learner's observation indices)
+    agent_observations = None
+
+    @classmethod
+    def observation_layout(cls) -> dict[str, tuple[int, float]]:
+        """Each signal's (index of its value at t in the observation, scale): signal i's values at t, t-1, t-2
+        are observation elements 3 i, 3 i + 1, 3 i + 2."""
+        pairs = zip(cls.sig_names, cls.obs_scales, strict=True)
+        return {name: (3 * i, scale) for i, (name, scale) in enumerate(pairs)}
+
+
+class TwoAreaTask(Task):
     """dV_wind, dP_wind, dP12 (pu of one unit) and the G1-G3 angle difference; actions on the farm's dQ_ref and,
     with a STATCOM, its dV_ref."""
 
     name = "two_area"
     #: the observed and rewarded signals, in the observation's order
     sig_names = ("v_wind", "p_wind", "p12")
+    #: each signal's observation scale (pu): the observation is the signal's deviation divided by it
+    obs_scales = (0.2, 0.5, 0.5)
     #: the measurement column of eq. (9)'s angle-difference term (the rotor-angle difference)
     angle_column = 3
     #: info keys of the signals the reward is made of (eq. (9)), and of the angle difference
@@ -54,8 +84,28 @@ class TwoAreaTask:
         drives: the farm's Delta Q_ref, the STATCOM's Delta V_ref."""
         return [("dfig_dq_ref", 0), ("statcom_dv_ref", 0)][:n_act]
 
-    #: info keys of the applied actions (pu), in the action's order
+    #: the action's elements (the POD's output names), and the info keys of the applied actions (pu), in order
+    action_names = ("dq_ref", "dv_ref")
     action_keys = ("dq_ref_pu", "dv_ref_pu")
+    #: the info keys of the signals and of the pre-fault references the episode metrics read
+    metric_signals = ("p12_pu", "delta12_rad", "v_pcc_pu", "i_rotor_pu", "q_statcom_mvar")
+    metric_refs = ("p12_pu", "delta12_rad")
+    #: the comparison report's columns: (metric key, header, better: "low", "high" or None)
+    report_columns = (
+        ("cost", "cost Σ(−r)", "low"),
+        ("p12_peak_dev_pu", "peak |ΔP12| (pu)", "low"),
+        ("p12_settling_s", "ΔP12 settling (s)", "low"),
+        ("p12_mode_damping", "ζ of ΔP12", "high"),
+        ("p12_mode_freq_hz", "f of ΔP12 (Hz)", None),
+        ("p12_mode_fit_residual", "fit resid.", None),
+        ("delta12_max_swing_rad", "max Δδ13 (rad)", "low"),
+        ("v_pcc_min_fault_pu", "min V_PCC (pu)", "high"),
+        ("v_pcc_recovery_s", "V_PCC to 0.9 pu (s)", "low"),
+        ("i_rotor_peak_pu", "peak I_r (pu, DFIG base)", "low"),
+        ("q_statcom_peak_mvar", "peak Q_STATCOM (Mvar)", None),
+        ("stable", "stable runs", None),
+        ("wall_time_s", "wall (s)", None),
+    )
 
     @staticmethod
     def action_scales(n_act: int, dq_max: float, dv_max: float) -> list[float]:
@@ -155,6 +205,11 @@ class TwoAreaWECCTask(TwoAreaTask):
     name = "two_area_wecc"
     farm_rows = ((K.M_WECC, W.WSIG_V), (K.M_WECC, W.WSIG_PE), (K.M_WECC, W.WSIG_QE), (K.M_WECC, W.WSIG_I))
     current_key = "i_conv_pu"
+    metric_signals = ("p12_pu", "delta12_rad", "v_pcc_pu", "i_conv_pu", "q_statcom_mvar")
+    report_columns = tuple(
+        ("i_conv_peak_pu", "peak I_conv (pu, plant base)", "low") if c[0] == "i_rotor_peak_pu" else c
+        for c in TwoAreaTask.report_columns
+    )
 
     @staticmethod
     def action_inputs(n_act: int) -> list[tuple[str, int]]:
@@ -165,11 +220,29 @@ class TwoAreaWECCTask(TwoAreaTask):
         return float(s0.wp[0, W.WP_SRATIO] * s0.case.base_mva)
 
 
-class ZhangdongTask:
+class ZhangdongTask(Task):
     """dV_B15 and dP_B15 (pu of the farm rating) at the farm's 35 kV bus; one action, the farm's dQ_ref."""
 
     name = "zhangdong"
     sig_names = ("v_b15", "p_b15")
+    obs_scales = (0.2, 0.5)
+    action_names = ("dq_ref",)
+    metric_signals = ("v_b15_pu", "i_b15_pu", "p_b15_pu", "i_rotor_pu")
+    #: ``i_b15_pu`` is optional (the metrics take the last pre-fault sample without it)
+    metric_refs = ("v_b15_pu", "p_b15_pu")
+    report_columns = (
+        ("cost", "cost Σ(−r)", "low"),
+        ("v_b15_dev_integral_pu_s", "∫|ΔV15| (pu s)", "low"),
+        ("i_b15_dev_integral_pu_s", "∫|ΔI15| (pu s)", "low"),
+        ("v_b15_peak_dev_pu", "peak |ΔV15| (pu)", "low"),
+        ("i_b15_peak_dev_pu", "peak |ΔI15| (pu)", "low"),
+        ("p_b15_settling_s", "ΔP15 settling (s)", "low"),
+        ("p_b15_mode_damping", "ζ of ΔP15", "high"),
+        ("v_b15_min_fault_pu", "min V15 (pu)", "high"),
+        ("i_rotor_peak_pu", "peak I_r (pu, DFIG base)", "low"),
+        ("stable", "stable runs", None),
+        ("wall_time_s", "wall (s)", None),
+    )
     #: eq. (11) has no angle term
     angle_column = -1
     reward_keys = ("v_b15_pu", "p_b15_pu")
@@ -236,7 +309,7 @@ class ZhangdongTask:
         )
 
 
-class IEEE39WindTask:
+class IEEE39WindTask(Task):
     """The IEEE 39-bus system with three DFIG farms (case ``ieee39``, variant ``wind``): a wide-area damping task
     in the spirit of eqs. (8), (9). Signals: each farm's terminal voltage and active power (pu of its rating) and
     two tie powers in pu of one unit's rating (G1's 1040 MVA, as the two-area task's dP12): area 1 -> 2 (the five
@@ -248,6 +321,28 @@ class IEEE39WindTask:
     name = "ieee39_wind"
     n_farms = 3
     sig_names = ("v_w1", "p_w1", "v_w2", "p_w2", "v_w3", "p_w3", "p_tie", "p_g10")
+    obs_scales = (0.2, 0.5) * 3 + (0.5, 0.5)
+    action_names = ("dq_ref_w1", "dq_ref_w2", "dq_ref_w3", "dv_ref")
+    metric_signals = ("p_tie_pu", "p_g10_pu", "delta_5_10_rad", "v_w1_pu", "v_w2_pu", "v_w3_pu", "i_rotor_w1_pu",
+                      "i_rotor_w2_pu", "i_rotor_w3_pu")  # fmt: skip
+    metric_refs = ("p_tie_pu", "p_g10_pu", "delta_5_10_rad")
+    report_columns = (
+        ("cost", "cost Σ(−r)", "low"),
+        ("p_tie_peak_dev_pu", "peak |ΔP_tie| (pu)", "low"),
+        ("p_tie_settling_s", "ΔP_tie settling (s)", "low"),
+        ("p_tie_mode_damping", "ζ of ΔP_tie", "high"),
+        ("p_tie_mode_freq_hz", "f of ΔP_tie (Hz)", None),
+        ("p_g10_peak_dev_pu", "peak |ΔP_G10| (pu)", "low"),
+        ("p_g10_mode_damping", "ζ of ΔP_G10", "high"),
+        ("delta_max_swing_rad", "max Δδ5,10 (rad)", "low"),
+        ("v_farm_min_fault_pu", "min V farm (pu)", "high"),
+        ("v_farm_recovery_s", "V farm to 0.9 pu (s)", "low"),
+        ("i_rotor_peak_pu", "peak I_r (pu, DFIG base)", "low"),
+        ("stable", "stable runs", None),
+        ("wall_time_s", "wall (s)", None),
+    )
+    #: each farm's learner observes its own farm's V and P and the two tie powers (each at t, t-1, t-2)
+    agent_observations = tuple(tuple(range(6 * j, 6 * j + 6)) + tuple(range(18, 24)) for j in range(3))
     angle_column = 8
     reward_keys = ("v_w1_pu", "p_w1_pu", "v_w2_pu", "p_w2_pu", "v_w3_pu", "p_w3_pu", "p_tie_pu", "p_g10_pu")
     angle_key = "delta_5_10_rad"

@@ -51,6 +51,7 @@ class WindGridVectorEnv(VectorEnv):
         self.envs = [WindGridEnv(**kwargs) for _ in range(self.num_envs)]
         t = self.envs[0]
         self.kind = t.kind
+        self.task = t.task  # the env family's published spec (tasks.py)
         self.single_action_space = t.action_space
         self.single_observation_space = t.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
