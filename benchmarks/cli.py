@@ -26,6 +26,7 @@ from wind_grid_envs.optional import require
 
 from .jobs import (
     AGENTS,
+    BENCH_SCENARIOS,
     DEFAULT_SCENARIOS,
     FAMILY_AGENTS,
     ONLINE_AGENTS,
@@ -67,12 +68,12 @@ def expand_train_modes(agents: list[str], modes: list[str]) -> list[str]:
 
 def build_jobs(agents, scenarios, seeds: int, sb3_seeds: int, sb3_timesteps: int | None, n_test: int | None,
                protocol: str = "scenario"):  # fmt: skip
-    """Every (agent, scenario, seed) job; a scenario-trained SB3 agent skips ``random-test`` (its training env
+    """Every (agent, scenario, seed) job; a scenario-trained SB3 agent skips a test split (its training env
     would be the held-out split); the online agents run ``protocol`` (their training trials' source)."""
     jobs = []
     for scen in scenarios:
         for agent in agents:
-            if agent.endswith("-scn") and scen == "random-test":
+            if agent.endswith("-scn") and BENCH_SCENARIOS[scen].split:
                 continue
             trained = agent in TRAINED_AGENTS
             n = sb3_seeds if trained else seeds
@@ -93,9 +94,9 @@ def compare_parser() -> argparse.ArgumentParser:
     ap.add_argument("--scenarios", type=lambda v: _csv(v, tuple(SCENARIOS), "scenarios"),
                     default=list(DEFAULT_SCENARIOS), metavar="LIST",
                     help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: "
-                    f"{','.join(DEFAULT_SCENARIOS)}; random-test = the held-out test split of "
-                    "WindGrid/TwoAreaRandom-v0; two-area-wecc = Scenario I with the WECC type-3 plant; ieee39 = "
-                    "the 39-bus system with three farms)")  # fmt: skip
+                    f"{','.join(DEFAULT_SCENARIOS)}; each its env's scenario name with hyphens: "
+                    "two-area-random-test = the held-out test split of WindGrid/TwoAreaRandom-v1; two-area-wecc = "
+                    "Scenario I with the WECC type-3 plant; ieee39-wind = the 39-bus system with three farms)")  # fmt: skip
     ap.add_argument("--train-on", type=lambda v: _csv(v, TRAIN_MODES, "train-on"), default=["family"],
                     metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
@@ -108,7 +109,7 @@ def compare_parser() -> argparse.ArgumentParser:
     ap.add_argument("--sb3-seeds", type=int, default=1, help="training seeds of ppo/sac/td3/rllib-ppo (default 1)")
     ap.add_argument("--sb3-timesteps", type=int, default=None,
                     help="training budget of the SB3 and RLlib agents (default: their yaml's)")  # fmt: skip
-    ap.add_argument("--n-test", type=int, default=None, help="random-test: first N test scenarios (default all)")
+    ap.add_argument("--n-test", type=int, default=None, help="a test split: its first N scenarios (default all)")
     ap.add_argument("--out", type=Path, default=Path("bench_out"),
                     help="output folder; a re-run skips its finished jobs (default bench_out)")  # fmt: skip
     ap.add_argument("--workers", type=int, default=None, help="local processes (default: the CPU count)")
@@ -257,9 +258,9 @@ def evaluate_cmd(argv: list[str] | None = None) -> int:
     ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3), an RLlib checkpoint "
                     "folder (rllib-ppo) or a GrHDP/HDP checkpoint")  # fmt: skip
     ap.add_argument("--scenario", choices=list(SCENARIOS), default="two-area-1",
-                    help="the scenario (default two-area-1; random-test = the held-out test split)")  # fmt: skip
+                    help="the scenario (default two-area-1; two-area-random-test: the held-out test split)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="env seed (default 0)")
-    ap.add_argument("--n-test", type=int, default=None, help="random-test: first N test scenarios (default all)")
+    ap.add_argument("--n-test", type=int, default=None, help="a test split: its first N scenarios (default all)")
     ap.add_argument("--algo", choices=list(FAMILY_AGENTS), default=None,
                     help="the SB3 algorithm of a model zip (default: read from the zip)")  # fmt: skip
     ap.add_argument("--frozen", action="store_true",

@@ -1,16 +1,18 @@
 """The comparison's jobs: one (agent, scenario, seed) each, plus the SB3 training jobs they depend on.
 
-Scenarios (``wind-grid-bench compare --scenarios``):
+Scenarios (``wind-grid-bench compare --scenarios``). A scenario's name is its env's: the scenario the env id is
+registered with (``wind_grid_envs.envs.ENV_IDS``, the name ``wind_grid_envs.marl`` takes too) with hyphens for
+underscores, and ``-test`` for a random family's held-out test split (:func:`scenario_alias`):
 
 * ``two-area-1``: ``WindGrid/TwoArea-v1`` (paper Scenario I);
 * ``two-area-2``: ``WindGrid/TwoAreaWeak-v1`` (Scenario II);
 * ``zhangdong``: ``WindGrid/Zhangdong-v1``;
-* ``random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v1`` (metrics are
-  averaged over them; ``stable`` means all of them stayed stable);
+* ``two-area-random-test``: every scenario of the held-out test split of ``WindGrid/TwoAreaRandom-v1`` (metrics
+  are averaged over them; ``stable`` means all of them stayed stable);
 * ``two-area-wecc``: ``WindGrid/TwoAreaWECC-v0`` (Scenario I with the farm a WECC type-3 plant), not in
   the default set (``--scenarios two-area-wecc``): the family-trained SB3 agents meet it untrained (they train on
   the DFIG family), a transfer test; the online learners, POD (its own tuning) and LQR work on it as on the others.
-* ``ieee39``: ``WindGrid/IEEE39Wind-v0`` (the 39-bus system with three DFIG farms, the bus-16 fault),
+* ``ieee39-wind``: ``WindGrid/IEEE39Wind-v0`` (the 39-bus system with three DFIG farms, the bus-16 fault),
   not in the default set: GrHDP and HDP as independent learners, one per farm (:mod:`agents.independent`), the
   POD with one channel per farm (its tuning in agents/pod_settings.toml), the LQR on all three inputs, and the
   family SB3 agents trained on ``WindGrid/IEEE39WindRandom-v0``.
@@ -30,8 +32,7 @@ ways and then evaluated as fixed, deterministic policies:
 * ``ppo``, ``sac``, ``td3`` (``--train-on family``): trained on the train split of the matching random env
   (``TwoAreaRandom`` or ``ZhangdongRandom``), evaluated on the paper scenarios and on the held-out test split;
 * ``ppo-scn``, ``sac-scn``, ``td3-scn`` (``--train-on scenario``): trained on the paper scenario itself and
-  evaluated on it, the analogue of the online protocol (not on ``random-test``: that would train on the test
-  split).
+  evaluated on it, the analogue of the online protocol (not on a test split: that would train on it).
 
 ``rllib-ppo`` is RLlib's PPO (:mod:`agents.train_rllib`, the ``rllib`` extra), trained like ``ppo`` on the train
 split of the matching random env with the same budget (``--sb3-timesteps``), on the Ray cluster of
@@ -43,6 +44,7 @@ Every SB3 and RLlib training records a learning curve (the deterministic policy'
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import os
@@ -57,16 +59,54 @@ from wind_grid_envs.optional import require
 
 from .episodes import PolicyController, post_fault_metrics, run_episode
 
-SCENARIOS = {
-    "two-area-1": ("WindGrid/TwoArea-v1", {}),
-    "two-area-2": ("WindGrid/TwoAreaWeak-v1", {}),
-    "zhangdong": ("WindGrid/Zhangdong-v1", {}),
-    "random-test": ("WindGrid/TwoAreaRandom-v1", {"split": "test"}),
-    "two-area-wecc": ("WindGrid/TwoAreaWECC-v0", {}),
-    "ieee39": ("WindGrid/IEEE39Wind-v0", {}),
+
+def scenario_alias(env_id: str, split: str | None = None) -> str:
+    """The benchmark's name of ``env_id`` (with ``split``, that split of a random family, evaluated in order): the
+    scenario the id is registered with, hyphens for underscores, ``-<split>`` appended."""
+    from wind_grid_envs.envs import ENV_IDS
+
+    if env_id not in ENV_IDS:
+        raise ValueError(f"unknown env id {env_id!r}; known: {sorted(ENV_IDS)}")
+    name = ENV_IDS[env_id]["scenario"].replace("_", "-")
+    return f"{name}-{split}" if split else name
+
+
+@dataclass(frozen=True)
+class BenchScenario:
+    """A scenario of the comparison: the env ``env_id`` (its own scenario), or with ``split`` every scenario of
+    that split of a random family in order; ``family_env``: the random env the family-trained agents train on."""
+
+    env_id: str
+    family_env: str
+    split: str | None = None
+
+    @property
+    def name(self) -> str:
+        return scenario_alias(self.env_id, self.split)
+
+    @property
+    def kwargs(self) -> dict:
+        """The env's kwargs (``gym.make(env_id, **kwargs)``)."""
+        return {"split": self.split} if self.split else {}
+
+
+_TWO_AREA_FAMILY, _ZHANGDONG_FAMILY = "WindGrid/TwoAreaRandom-v1", "WindGrid/ZhangdongRandom-v1"
+#: every scenario by name
+BENCH_SCENARIOS = {
+    b.name: b
+    for b in (
+        BenchScenario("WindGrid/TwoArea-v1", _TWO_AREA_FAMILY),
+        BenchScenario("WindGrid/TwoAreaWeak-v1", _TWO_AREA_FAMILY),
+        BenchScenario("WindGrid/Zhangdong-v1", _ZHANGDONG_FAMILY),
+        BenchScenario(_TWO_AREA_FAMILY, _TWO_AREA_FAMILY, split="test"),
+        BenchScenario("WindGrid/TwoAreaWECC-v0", _TWO_AREA_FAMILY),
+        BenchScenario("WindGrid/IEEE39Wind-v0", "WindGrid/IEEE39WindRandom-v0"),
+    )
 }
-#: the scenarios ``compare`` runs by default (the paper's and the test split)
-DEFAULT_SCENARIOS = ("two-area-1", "two-area-2", "zhangdong", "random-test")
+#: name -> (env id, env kwargs)
+SCENARIOS = {name: (b.env_id, b.kwargs) for name, b in BENCH_SCENARIOS.items()}
+#: the scenarios ``compare`` runs by default (the paper's and the two-area family's test split)
+DEFAULT_SCENARIOS = ("two-area-1", "two-area-2", "zhangdong", "two-area-random-test")
 FAMILY_AGENTS = ("ppo", "sac", "td3")
 SCENARIO_AGENTS = ("ppo-scn", "sac-scn", "td3-scn")
 SB3_AGENTS = FAMILY_AGENTS + SCENARIO_AGENTS
@@ -94,11 +134,8 @@ def sb3_algo(agent: str) -> str:
 def train_env_for(scenario: str, agent: str = "ppo") -> str:
     """The env an SB3 agent evaluated on ``scenario`` trains on: the scenario's own env for the ``-scn``
     agents, else the matching random env."""
-    if agent in SCENARIO_AGENTS:
-        return SCENARIOS[scenario][0]
-    if scenario == "ieee39":
-        return "WindGrid/IEEE39WindRandom-v0"
-    return "WindGrid/ZhangdongRandom-v1" if scenario == "zhangdong" else "WindGrid/TwoAreaRandom-v1"
+    b = BENCH_SCENARIOS[scenario]
+    return b.env_id if agent in SCENARIO_AGENTS else b.family_env
 
 
 @dataclass(frozen=True)
@@ -109,7 +146,7 @@ class Job:
     scenario: str
     seed: int
     sb3_timesteps: int | None = None  # None: the yaml budget
-    n_test: int | None = None  # random-test: first n test scenarios (None: all)
+    n_test: int | None = None  # a test split: its first n scenarios (None: all)
     protocol: str = "scenario"  # an online learner's training trials: the scenario's own, or the random family
 
     def __post_init__(self):
@@ -124,8 +161,8 @@ class Job:
         if self.protocol != "scenario" and self.agent not in ONLINE_AGENTS:
             raise ValueError(f"--protocol {self.protocol} applies to the online agents {ONLINE_AGENTS}, "
                              f"not {self.agent}")  # fmt: skip
-        if self.agent in SCENARIO_AGENTS and self.scenario == "random-test":
-            raise ValueError(f"{self.agent} trains on its evaluation scenario; random-test is the held-out split")
+        if self.agent in SCENARIO_AGENTS and BENCH_SCENARIOS[self.scenario].split:
+            raise ValueError(f"{self.agent} trains on its evaluation scenario; {self.scenario} is a held-out split")
 
     @property
     def key(self) -> str:
@@ -143,10 +180,11 @@ def _kind(env) -> str:
 
 
 def episodes(scenario: str, seed: int, env, n_test: int | None = None) -> list[dict]:
-    """Reset kwargs of the evaluation episodes of ``scenario`` (the test split in order for ``random-test``)."""
-    if scenario != "random-test":
+    """Reset kwargs of the evaluation episodes of ``scenario`` (a split's scenarios in order)."""
+    split = BENCH_SCENARIOS[scenario].split
+    if not split:
         return [{"seed": seed}]
-    n = len(env.unwrapped.distribution.split("test"))
+    n = len(env.unwrapped.distribution.split(split))
     n = n if n_test is None else min(n, n_test)
     return [{"seed": seed, "options": {"scenario_index": k}} for k in range(n)]
 
@@ -275,7 +313,7 @@ def write_result(job: Job, out: Path, env_id: str, kind: str, per: list, records
     if protocol is not None:
         result["protocol"] = protocol.as_dict()
     result.update(extra or {})
-    if trace and job.scenario != "random-test":
+    if trace and not BENCH_SCENARIOS[job.scenario].split:
         rec = records[0]
         arrays = {"t": rec["t"], "reward": rec["reward"], **{f"sig_{k}": v for k, v in rec["signals"].items()}}
         for key in ("weights", "weights_trial1"):
@@ -292,9 +330,20 @@ def write_result(job: Job, out: Path, env_id: str, kind: str, per: list, records
 
 def batchable(job: Job) -> bool:
     """Whether a job runs in a batch with the other seeds of its agent and scenario (:func:`run_batch`): a
-    Model-HDP learner (:class:`agents.model_hdp.ModelHDPBatch`) on a fixed single-controller scenario under the
-    scenario protocol."""
-    return job.agent == "model-hdp" and job.protocol == "scenario" and job.scenario not in ("random-test", "ieee39")
+    Model-HDP learner (:class:`agents.model_hdp.ModelHDPBatch`) on a fixed single-controller scenario (neither a
+    split nor a task of several learners, ``agent_observations``) under the scenario protocol."""
+    if job.agent != "model-hdp" or job.protocol != "scenario" or BENCH_SCENARIOS[job.scenario].split:
+        return False
+    from wind_grid_envs.envs.tasks import task_named
+
+    return task_named(scenario_kind(job.scenario)).agent_observations is None
+
+
+@functools.cache
+def scenario_kind(scenario: str) -> str:
+    """The kind (task name) of a scenario's env, from the env itself."""
+    env_id, kwargs = SCENARIOS[scenario]
+    return gym.make(env_id, **kwargs).unwrapped.task.name
 
 
 def run_batch(jobs: list[Job], out: Path, trace: bool = True) -> list[dict]:

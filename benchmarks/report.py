@@ -3,7 +3,6 @@ check of the paper's ordering (GrHDP better than HDP better than PI)."""
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 from pathlib import Path
@@ -12,7 +11,7 @@ import numpy as np
 
 from wind_grid_envs.envs.tasks import TASKS
 
-from .jobs import AGENTS, SCENARIOS, write_atomic
+from .jobs import AGENTS, BENCH_SCENARIOS, SCENARIOS, scenario_kind, write_atomic
 
 #: reported columns per kind (the env's task name): (metric key, header, better = "low" | "high" | None), each
 #: task's published ``report_columns`` (wind_grid_envs/envs/tasks.py)
@@ -143,17 +142,6 @@ def scenario_kinds(results: list[dict]) -> dict[str, str]:
     return {r["job"]["scenario"]: r["kind"] for r in results if "kind" in r}
 
 
-@functools.cache
-def scenario_kind(scenario: str) -> str:
-    """The kind (task name) of a benchmark scenario's env, from the env itself."""
-    import gymnasium as gym
-
-    import wind_grid_envs  # noqa: F401  (registers the ids)
-
-    env_id, kwargs = SCENARIOS[scenario]
-    return gym.make(env_id, **kwargs).unwrapped.task.name
-
-
 def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | None = None,
              kinds: dict | None = None) -> str:  # fmt: skip
     """The report: per scenario a table of every agent's metrics (the columns of the scenario's task,
@@ -180,7 +168,8 @@ def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | 
         kind = (kinds or {}).get(scen) or scenario_kind(scen)
         cols = [c for c in COLUMNS[kind] if any(c[0] in s for s in by.values())]
         env_id = SCENARIOS[scen][0]
-        lines += [f"## {scen} ({env_id}{', test split' if scen == 'random-test' else ''})", ""]
+        split = BENCH_SCENARIOS[scen].split
+        lines += [f"## {scen} ({env_id}{f', {split} split' if split else ''})", ""]
         lines.append("| agent | " + " | ".join(cell(c[1]) for c in cols) + " |")
         lines.append("|---|" + "---|" * len(cols))
         best = {}

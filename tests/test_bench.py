@@ -37,13 +37,13 @@ def test_compare_quick_writes_report_one_result_per_job_and_the_figures(quick_co
     assert proc.returncode == 0, proc.stderr[-3000:]
     # --quick keeps ppo in both training modes, and the online learners but LS-GrHDP
     agents = ["pi", "hdp", "grhdp", "model-hdp", "ls-hdp", "pod", "lqr", "ppo", "ppo-scn"]
-    jobs = build_jobs(agents, ["two-area-1", "two-area-2", "zhangdong", "random-test"], 1, 1, 1024, 2)
+    jobs = build_jobs(agents, ["two-area-1", "two-area-2", "zhangdong", "two-area-random-test"], 1, 1, 1024, 2)
     files = sorted((out / "results").glob("*.json"))
     assert sorted(f.stem for f in files) == sorted(j.key for j in jobs)
     for f in files:
         _finite_metrics(json.loads(f.read_text()))
     report = (out / "report.md").read_text()
-    for scen in ("two-area-1", "two-area-2", "zhangdong", "random-test"):
+    for scen in ("two-area-1", "two-area-2", "zhangdong", "two-area-random-test"):
         assert f"## {scen}" in report
     assert "The paper's ordering" in report
     figs = {p.name for p in (out / "figures").glob("*.png")}
@@ -86,17 +86,17 @@ def test_train_on_expands_the_sb3_agents_and_a_scenario_agent_skips_the_held_out
     assert expand_train_modes(["pi", "ppo", "sac"], ["family", "scenario"]) == ["pi", "ppo", "ppo-scn", "sac",
                                                                                   "sac-scn"]  # fmt: skip
     assert expand_train_modes(["ppo", "td3-scn"], ["scenario"]) == ["ppo-scn", "td3-scn"]
-    jobs = build_jobs(["ppo", "ppo-scn"], ["two-area-1", "random-test"], 5, 3, None, None)
+    jobs = build_jobs(["ppo", "ppo-scn"], ["two-area-1", "two-area-random-test"], 5, 3, None, None)
     assert sorted(j.key for j in jobs) == sorted(
         [f"ppo__two-area-1__s{k}" for k in range(3)] + [f"ppo-scn__two-area-1__s{k}" for k in range(3)]
-        + [f"ppo__random-test__s{k}" for k in range(3)]
+        + [f"ppo__two-area-random-test__s{k}" for k in range(3)]
     )  # fmt: skip
     scn = Job("ppo-scn", "two-area-1", 0)
     assert scn.train_key.startswith("ppo__TwoArea-v1__s0") and Job("ppo", "two-area-1", 0).train_key.startswith(
         "ppo__TwoAreaRandom-v1__s0"
     )
     with pytest.raises(ValueError, match="held-out"):
-        Job("sac-scn", "random-test", 0)
+        Job("sac-scn", "two-area-random-test", 0)
     with pytest.raises(SystemExit):
         bench_main(["compare", "--train-on", "scenarios"])
 
@@ -182,7 +182,7 @@ def test_a_result_of_other_settings_under_the_same_key_is_not_reused(tmp_path):
     from benchmarks.jobs import Job
     from benchmarks.runner import done_result, run_jobs
 
-    quick, full = Job("pi", "random-test", 0, None, 1), Job("pi", "random-test", 0, None, 2)
+    quick, full = Job("pi", "two-area-random-test", 0, None, 1), Job("pi", "two-area-random-test", 0, None, 2)
     assert quick.key == full.key
     assert run_jobs([quick], tmp_path, workers=1)["ran"] == 1
     assert done_result(tmp_path, quick) is not None and done_result(tmp_path, full) is None
@@ -320,8 +320,8 @@ def test_compare_help_documents_every_option_with_its_choices_and_default(capsys
     assert ("pi,hdp,grhdp,model-hdp,ls-hdp,ls-grhdp,pod,lqr,ppo,sac,td3,ppo-scn,sac-scn,td3-scn,rllib-ppo (default: "
             "all but rllib-ppo, which needs the rllib extra)") in helps["agents"]  # fmt: skip
     assert "rllib-ppo" not in compare_parser().parse_args([]).agents  # the default runs without the rllib extra
-    assert "two-area-1,two-area-2,zhangdong,random-test,two-area-wecc,ieee39 (default: two-area-1,two-area-2," \
-           "zhangdong,random-test;" in helps["scenarios"]  # fmt: skip
+    assert "two-area-1,two-area-2,zhangdong,two-area-random-test,two-area-wecc,ieee39-wind (default: two-area-1," \
+           "two-area-2,zhangdong,two-area-random-test;" in helps["scenarios"]  # fmt: skip
     assert "(default bench_out)" in helps["out"]
 
 
@@ -424,14 +424,14 @@ def test_the_ieee39_and_wecc_reports_show_their_own_tasks_metrics():
     system's tie and farm metrics, the WECC plant's converter current; neither is mapped onto the two-area
     columns."""
     summary = {
-        "ieee39": {"pi": {"cost": (5.0, 0.1, 2, 2), "p_tie_peak_dev_pu": (0.3, 0.01, 2, 2),
+        "ieee39-wind": {"pi": {"cost": (5.0, 0.1, 2, 2), "p_tie_peak_dev_pu": (0.3, 0.01, 2, 2),
                           "v_farm_min_fault_pu": (0.4, 0.01, 2, 2), "p12_peak_dev_pu": (9.0, 0.0, 2, 2)}},
         "two-area-wecc": {"pi": {"cost": (4.0, 0.1, 2, 2), "i_conv_peak_pu": (1.2, 0.01, 2, 2),
                                  "i_rotor_peak_pu": (9.0, 0.0, 2, 2)}},
     }  # fmt: skip
-    for kinds in ({"ieee39": "ieee39_wind", "two-area-wecc": "two_area_wecc"}, None):  # None: the envs' own
+    for kinds in ({"ieee39-wind": "ieee39_wind", "two-area-wecc": "two_area_wecc"}, None):  # None: the envs' own
         sections = {sec.split(" ", 1)[0]: sec for sec in markdown(summary, kinds=kinds).split("\n## ")[1:]}
-        ieee39, wecc = (_tables(sections[scen])[0][0] for scen in ("ieee39", "two-area-wecc"))  # the header rows
+        ieee39, wecc = (_tables(sections[scen])[0][0] for scen in ("ieee39-wind", "two-area-wecc"))  # the header rows
         assert "peak \\|ΔP_tie\\| (pu)" in ieee39 and "min V farm (pu)" in ieee39
         assert not any("ΔP12" in h for h in ieee39)  # a two-area metric in the results is not a 39-bus column
         assert "peak I_conv (pu, plant base)" in wecc and not any("I_r" in h for h in wecc)

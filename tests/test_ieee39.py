@@ -241,7 +241,7 @@ def test_a_trajectory_and_a_measurement_plan_follow_set_events_as_they_should():
     sim.set_events([LineTrip(s.branches.ids[tie], 0.0)])
     sim.reset()
     sim.advance(0.0)
-    assert sim._br_on.shape[1] == 2  # the plan's branch table has both networks (it kept the one: read past it)
+    assert sim.br_on.shape[1] == 2  # the plan's branch table has both networks (it kept the one: read past it)
     assert sim.measure()[0, 0] == 0.0  # the tripped tie carries nothing
 
 

@@ -154,14 +154,14 @@ def test_independent_grhdp_learners_run_the_episode_and_report_the_wide_area_met
     protocol is reported, with the ieee39_wind metrics."""
     from benchmarks.jobs import Job, run_job
 
-    res = run_job(Job("grhdp", "ieee39", 0), tmp_path)
+    res = run_job(Job("grhdp", "ieee39-wind", 0), tmp_path)
     m = res["metrics"]
     assert res["kind"] == "ieee39_wind" and m["stable"] and np.isfinite(m["cost"])
     for key in ("p_tie_peak_dev_pu", "p_g10_mode_damping", "delta_max_swing_rad", "v_farm_min_fault_pu",
                 "i_rotor_peak_pu"):  # fmt: skip
         assert np.isfinite(m[key]), key
     assert res["steps_before"] == 525  # trial 1's steps
-    again = run_job(Job("grhdp", "ieee39", 0), tmp_path / "again")
+    again = run_job(Job("grhdp", "ieee39-wind", 0), tmp_path / "again")
     assert again["metrics"]["cost"] == m["cost"]  # deterministic for a seed
 
 
