@@ -188,3 +188,27 @@ def _block2(tab, arr, k, b):
 @njit
 def _block3(tab, arr, k, b):
     return arena.view3(tab, arr, k, b).copy()
+
+
+def test_each_familys_declared_arrays_are_its_system_attributes_and_arena_blocks(wind_sim):
+    """The arena's family blocks and the batch's structure check come from the families' declarations
+    (models/family.py ArraySpec), so a family's arrays are named once."""
+    from wind_grid_envs.sim.engine.simulation import STRUCTURE
+    from wind_grid_envs.sim.models.registry import FAMILIES
+
+    system = wind_sim.systems[0]
+    declared = [a for f in FAMILIES for a in f.arrays]
+    assert len(declared) >= 20
+    for a in declared:
+        assert (a.name, a.kind, a.source, a.ndim) in arena.BLOCKS, a.name
+        if a.source != "network":  # per-network arrays are built by the simulation from its events
+            assert np.asarray(getattr(system, a.name)).ndim == a.ndim, a.name
+        assert getattr(wind_sim, a.name).ndim == a.ndim + (a.source != "shared"), a.name
+    assert {n for n, _ in STRUCTURE} >= {a.name for a in declared if a.source == "shared"}
+
+
+def test_a_batch_of_two_structures_is_refused_naming_what_differs():
+    from wind_grid_envs.sim.engine.simulation import SimulationError
+
+    with pytest.raises(SimulationError, match="system 1 differs from system 0 in each machine.s exciter code"):
+        Simulation([build_system("kundur_andes"), build_system("kundur_sexs")])

@@ -7,12 +7,14 @@ hold one copy per batch member, one after another (block-major, the batch inside
 ``Simulation.mp`` of a block is the C-contiguous (B, ...) array it always was; shared blocks (model codes, bus
 positions) hold one copy. The three arrays are ``fpar`` (float64), ``cpar`` (complex128) and ``ipar`` (int64).
 
-``tab`` (N_BLOCKS, 5) int64, one row per block: offset into its array, stride between batch members (0 for a
-shared block), then the block's shape per system (up to three dimensions, unused ones 1). A compiled caller takes
-a block's view with :func:`view1`, :func:`view2` or :func:`view3` (the dimension is the block's, fixed by its
-role); the views share memory with the arena, so a write through one is seen by every later view.
+``tab`` (N_BLOCKS, 6) int64, one row per block: offset into its array, stride between batch members (0 for a
+shared block), the block's shape per system (up to three dimensions, unused ones 1), its number of copies. A
+compiled caller takes a block's view with :func:`view1`, :func:`view2` or :func:`view3` (the dimension is the
+block's, fixed by its role), a whole batch's with :func:`batch0`, :func:`batch1`, :func:`batch2`; the views
+share memory with the arena, so a write through one is seen by every later view.
 
-Adding a family: its block ids here and in :data:`BLOCKS`, its arrays in ``Simulation`` (packed by :func:`pack`)
+Adding a family: its arrays declared by the family (:attr:`..models.family.Family.arrays`; they join
+:data:`BLOCKS`, ``Simulation`` and the arena from there), their block ids here for the compiled passes to read,
 and its branch in the kernel's passes; no kernel signature and no env code changes.
 """
 
@@ -23,55 +25,18 @@ from typing import NamedTuple
 import numpy as np
 
 from ..jit import njit, njit_inline
+from ..models.registry import FAMILIES
 
-#: block ids (rows of ``tab``), in :data:`BLOCKS` order
-(B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A,
- B_MP, B_EP, B_PP, B_GP, B_NLP, B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP,
- B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL,
- B_X, B_VA, B_T, B_T_FAIL, B_T_END, B_KSTEP, B_TOPO, B_EVP, B_STATUS, B_EV_T, B_EV_TOPO, B_EV_N, B_FCONST, B_ICONST,
- B_BR_F, B_BR_T, B_BR_YFF, B_BR_YFT, B_BR_YTF, B_BR_YTT, B_BR_ON, B_MSPEC, B_MEAS) = range(51)  # fmt: skip
-#: ``fconst`` entries (float64): the step h (s), the start time t0 (s), the fine-step window after an event (s),
-#: the rotor-angle spread counted as loss of synchronism (rad); ``iconst`` entries (int64): the coarse-step
-#: multiple, the fast lags' stepping (``Simulation.STIFF_STEPS``)
-FC_H, FC_T0, FC_WINDOW, FC_ANG_LIMIT = range(4)
-IC_N_COARSE, IC_STIFF = range(2)
-
-#: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
-#: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
-#: copy, from the batch's first system), "system" (one per batch member, from each system), "network" (one per
-#: batch member and network, built by ``Simulation.set_events``), "state" (one per batch member: the engine's
-#: state and event pointers, which the kernels advance in place; dimension 0 is one number per member), "plan"
-#: (the measurement plan, ``Simulation.measurement_plan``: one copy), "output" (its measurements, one row per
-#: batch member), "const" (the batch's integration settings, one copy)
-BLOCKS = (
+#: the engine's own blocks before the families': (name, array, source, dimensions per system; see BLOCKS)
+_ENGINE_BLOCKS = (
     ("fam", "i", "shared", 2),  # the family table: each family's device count, first state, width (layout.py)
-    ("mtype", "i", "shared", 1),  # machine model codes (models/layout.py MT_*)
-    ("etype", "i", "shared", 1),  # exciter codes
-    ("ptype", "i", "shared", 1),  # PSS codes
-    ("gtype", "i", "shared", 1),  # governor codes
-    ("gen_a", "i", "shared", 1),  # each machine's active-bus position
     ("nl_a", "i", "shared", 1),  # each voltage-dependent load's active-bus position
-    ("dfig_a", "i", "shared", 1),  # each wind farm's active-bus position
-    ("stat_a", "i", "shared", 1),  # each STATCOM's active-bus position
-    ("pod_a", "i", "shared", 2),  # each POD's input and output map (models/pod.py PA_*)
-    ("mp", "f", "system", 2),  # machine parameters (n_machine, NMP), system base
-    ("ep", "f", "system", 2),  # exciter parameters
-    ("pp", "f", "system", 2),  # PSS parameters
-    ("gp", "f", "system", 2),  # governor parameters
-    ("nlp", "f", "system", 2),  # voltage-dependent load parameters
-    ("dp", "f", "system", 2),  # wind farm (DFIG) parameters and set points (n_dfig, NDP)
-    ("sp", "f", "system", 2),  # STATCOM parameters and set points (n_statcom, NSP)
-    ("podp", "f", "network", 3),  # POD parameters per network (n_topology, n_pod, NPODP)
+    ("nlp", "f", "system", 2),  # voltage-dependent load parameters (n, layout.NLP)
     ("zaa", "c", "network", 3),  # active-bus impedance matrix per network (n_topology, n_active, n_active)
     ("zba", "c", "network", 3),  # bus-from-active-current matrix per network (n_topology, n_bus, n_active)
-    ("wecc_a", "i", "shared", 2),  # each WECC plant's active buses: terminal, measured branch's two ends (n, 3)
-    ("wp", "f", "system", 2),  # WECC plant parameters and set points (n_wecc, models/wecc/indices.py NWP), plant base
-    ("ieeest_a", "i", "shared", 2),  # each IEEEST's machine, MODE, active bus, BusFreq (n, ieeest.py NIA)
-    ("ieeestp", "f", "system", 2),  # IEEEST parameters (n, models/ieeest.py NIP)
-    ("busfreq_a", "i", "shared", 1),  # each BusFreq's active-bus position
-    ("bfp", "f", "system", 2),  # BusFreq parameters (n, models/busfreq.py NBP)
-    ("gen_on", "f", "network", 2),  # per network, each machine 1.0 (connected) or 0.0 (tripped) (n_topology, ng)
-    ("mctl", "i", "shared", 2),  # each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*)
+)
+#: after the families': the state the kernels advance, the integration settings and the measurement plan
+_STATE_BLOCKS = (
     ("x", "f", "state", 1),  # the state vector (nx,)
     ("va", "c", "state", 1),  # the active-bus voltages, the network solution's warm start (n_active,)
     ("t", "f", "state", 0),  # the time reached, s
@@ -96,7 +61,36 @@ BLOCKS = (
     ("mspec", "i", "plan", 2),  # the plan's rows (kind, a, b, column) (n_rows, 4; kernel.M_* kinds)
     ("meas", "f", "output", 1),  # the measurements of the plan's columns (n_columns,)
 )
+#: (name, array, source, dimensions per system) of every block: ``name`` is the attribute of ``System`` and
+#: ``Simulation`` it is packed from and viewed back into; array "i" ipar, "f" fpar, "c" cpar; source "shared" (one
+#: copy, from the batch's first system), "system" (one per batch member, from each system), "network" (one per
+#: batch member and network, built by ``Simulation.set_events``), "state" (one per batch member: the engine's
+#: state and event pointers, which the kernels advance in place; dimension 0 is one number per member), "plan"
+#: (the measurement plan, ``Simulation.measurement_plan``: one copy), "output" (its measurements, one row per
+#: batch member), "const" (the batch's integration settings, one copy). The families' blocks are the arrays each
+#: family declares (:attr:`..models.family.Family.arrays`), in registry order: a new family's arrays join the
+#: arena, the simulation and its structure check from its declaration alone.
+BLOCKS = _ENGINE_BLOCKS + tuple((a.name, a.kind, a.source, a.ndim) for f in FAMILIES for a in f.arrays) + _STATE_BLOCKS
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
+if len(set(BLOCK_NAMES)) != len(BLOCK_NAMES):  # pragma: no cover (a family declaring an engine's block name)
+    raise ImportError(f"arena blocks declared twice: {sorted({n for n in BLOCK_NAMES if BLOCK_NAMES.count(n) > 1})}")
+#: block ids (rows of ``tab``) the compiled code reads, by name
+(B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A, B_MP, B_EP, B_PP, B_GP, B_NLP,
+ B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP, B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL,
+ B_X, B_VA, B_T, B_T_FAIL, B_T_END, B_KSTEP, B_TOPO, B_EVP, B_STATUS, B_EV_T, B_EV_TOPO, B_EV_N, B_FCONST, B_ICONST,
+ B_BR_F, B_BR_T, B_BR_YFF, B_BR_YFT, B_BR_YTF, B_BR_YTT, B_BR_ON, B_MSPEC, B_MEAS) = (
+    BLOCK_NAMES.index(n)
+    for n in ("fam", "mtype", "etype", "ptype", "gtype", "gen_a", "nl_a", "dfig_a", "stat_a", "pod_a", "mp", "ep",
+              "pp", "gp", "nlp", "dp", "sp", "podp", "zaa", "zba", "wecc_a", "wp", "ieeest_a", "ieeestp", "busfreq_a",
+              "bfp", "gen_on", "mctl", "x", "va", "t", "t_fail", "t_end", "kstep", "topo", "evp", "status", "ev_t",
+              "ev_topo", "ev_n", "fconst", "iconst", "br_f", "br_t", "br_yff", "br_yft", "br_ytf", "br_ytt", "br_on",
+              "mspec", "meas")
+)  # fmt: skip
+#: ``fconst`` entries (float64): the step h (s), the start time t0 (s), the fine-step window after an event (s),
+#: the rotor-angle spread counted as loss of synchronism (rad); ``iconst`` entries (int64): the coarse-step
+#: multiple, the fast lags' stepping (``Simulation.STIFF_STEPS``)
+FC_H, FC_T0, FC_WINDOW, FC_ANG_LIMIT = range(4)
+IC_N_COARSE, IC_STIFF = range(2)
 #: the blocks each system of a batch has its own copy of, taken from its ``System``
 SYSTEM_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "system")
 #: the sources whose blocks hold one copy per batch member (the others one copy for the batch)

@@ -42,6 +42,7 @@ from ..models.layout import (
     ST_OK,
     STATUS_TEXT,
 )  # fmt: skip
+from ..models.registry import FAMILIES
 from ..network.network import branch_flows
 from ..system import System
 from . import arena, kernel
@@ -66,19 +67,12 @@ class SimulationError(RuntimeError):
     """Raised for inconsistent simulation requests (mismatched batch structure, bad step, ...)."""
 
 
-#: what every system of a batch shares, the compiled kernels' fixed structure: (System attribute, meaning)
+#: what every system of a batch shares, the compiled kernels' fixed structure: (System attribute, meaning): every
+#: family's shared arrays (model codes, bus positions, maps; :attr:`..models.family.Family.arrays`), the loads'
+#: buses and the number of buses
 STRUCTURE = (
-    ("mtype", "machine models"),
-    ("etype", "exciter models"),
-    ("ptype", "PSS models"),
-    ("gtype", "governor models"),
-    ("gen_a", "machine buses"),
+    *((a.name, a.meaning) for f in FAMILIES for a in f.arrays if a.source == "shared"),
     ("nl_a", "voltage-dependent load buses"),
-    ("dfig_a", "wind farms"),
-    ("stat_a", "STATCOMs"),
-    ("pod_a", "POD devices"),
-    ("ieeest_a", "IEEEST stabilisers"),
-    ("busfreq_a", "BusFreq measurements"),
     ("n_bus", "number of buses"),
 )
 

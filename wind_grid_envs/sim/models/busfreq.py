@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..jit import njit
-from .family import REF_BUS, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, TableSpec
 from .layout import NS_BUSFREQ
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
@@ -92,4 +92,12 @@ def busfreq_state_mask(bpj: np.ndarray) -> np.ndarray:
 
 
 #: the family's declaration (:mod:`.family`)
-FAMILY = Family("busfreq", NS_BUSFREQ, tables={"busfreq": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS})})
+FAMILY = Family(
+    "busfreq",
+    NS_BUSFREQ,
+    tables={"busfreq": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS})},
+    arrays=(
+        ArraySpec("busfreq_a", "i", "shared", 1, "each BusFreq's active-bus position"),
+        ArraySpec("bfp", "f", "system", 2, "BusFreq parameters (n, NBP)"),
+    ),
+)

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..jit import njit
 from .converter_control import T_AW, DeviceInitError, srf_pll
-from .family import REF_BUS, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, TableSpec
 from .layout import (
     D_BETA,
     D_EIM,
@@ -505,4 +505,8 @@ FAMILY = Family(
     tables={"dfig": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "dfig_types"})},
     param_sets={"dfig_types": TYPES_SCHEMA},
     check=check_buses,
+    arrays=(
+        ArraySpec("dfig_a", "i", "shared", 1, "each wind farm's active-bus position"),
+        ArraySpec("dp", "f", "system", 2, "wind farm (DFIG) parameters and set points (n_dfig, layout.NDP), farm base"),
+    ),
 )

@@ -57,7 +57,7 @@ import numpy as np
 
 from ..jit import njit
 from .blocks import anti_windup, quad_saturation, reciprocal
-from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .family import REF_MACHINE, ArraySpec, Family, MachineControl, TableSpec
 from .layout import MC_EXC, MP_VF0, S_OMEGA
 from .machines import genrou_eval
 from .schema import FLOAT, INT, REQUIRED, InitError
@@ -590,4 +590,8 @@ FAMILY = Family(
     control=MachineControl(
         "etype", "ep", NEP, MC_EXC, lambda code: code != ET_NONE, derive, exciter_steady_state, exciter_state_names
     ),  # fmt: skip
+    arrays=(
+        ArraySpec("etype", "i", "shared", 1, "each machine's exciter code (ET_*, 0 none)"),
+        ArraySpec("ep", "f", "system", 2, "exciter parameters (ng, NEP), system base"),
+    ),
 )

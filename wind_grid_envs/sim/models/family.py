@@ -15,10 +15,30 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 #: what a reference column names: a bus id, a [generator] id, a synchronous machine ([genrou]/[gencls] id), a
 #: branch ([line]/[transformer] id); a key of the case's parameter sets names a set of that kind
 REF_BUS, REF_GENERATOR, REF_MACHINE, REF_BRANCH = "bus", "generator", "machine", "branch"
+
+
+class ArraySpec(NamedTuple):
+    """One array a family's devices are held in: an attribute of :class:`..system.System` and of the
+    simulation, and a block of the engine's arena (:mod:`..engine.arena`) the compiled passes view by its id.
+
+    :param name: the attribute and block name.
+    :param kind: "i" int64, "f" float64, "c" complex128.
+    :param source: "shared" (one copy for a batch: model codes, bus positions), "system" (one per system of a
+        batch: parameters) or "network" (one per system and network, built for each event list).
+    :param ndim: dimensions per system (a "network" array's first is the network).
+    :param meaning: what it holds, with its shape and units.
+    """
+
+    name: str
+    kind: str
+    source: str
+    ndim: int
+    meaning: str
 
 
 @dataclass(frozen=True)
@@ -86,6 +106,7 @@ class Family:
     :param param_sets: parameter-set kind -> its spec (name -> check), e.g. ``dfig_types``.
     :param check: ``check(case)``: the family's own consistency checks beyond references (``CaseError``).
     :param control: set for a machine's control family.
+    :param arrays: the arrays its devices are held in (:class:`ArraySpec`), in the engine's arena in this order.
     """
 
     name: str
@@ -95,3 +116,4 @@ class Family:
     param_sets: Mapping[str, Mapping[str, str]] = field(default_factory=dict)
     check: Callable | None = None
     control: MachineControl | None = None
+    arrays: tuple[ArraySpec, ...] = ()

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..jit import njit
 from .blocks import anti_windup, reciprocal
-from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .family import REF_MACHINE, ArraySpec, Family, MachineControl, TableSpec
 from .layout import MC_GOV, MP_TM0, S_OMEGA, control_state
 from .schema import FLOAT, INT, REQUIRED, CaseError, InitError
 
@@ -301,4 +301,8 @@ FAMILY = Family(
         governor_state_names,
         MODEL_WIDTH,
     ),  # fmt: skip
+    arrays=(
+        ArraySpec("gtype", "i", "shared", 1, "each machine's governor code (GT_*, 0 none)"),
+        ArraySpec("gp", "f", "system", 2, "governor parameters (ng, NGP), system base"),
+    ),
 )

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..jit import njit
 from .busfreq import busfreq_eval, default_busfreq
-from .family import REF_MACHINE, Family, TableSpec
+from .family import REF_MACHINE, ArraySpec, Family, TableSpec
 from .governors import mech_torque
 from .layout import F_BUSFREQ, NS_IEEEST, NS_MACH, S_OMEGA, first_state
 from .machines import genrou_eval
@@ -306,4 +306,8 @@ FAMILY = Family(
     NS_IEEEST,
     tables={"ieeest": TableSpec(TABLE_SCHEMA, {"machine": REF_MACHINE}, marks=("ptype", PT_IEEEST))},
     one_per_machine="PSS",
+    arrays=(
+        ArraySpec("ieeest_a", "i", "shared", 2, "each IEEEST's machine, MODE, active bus and BusFreq (n, NIA)"),
+        ArraySpec("ieeestp", "f", "system", 2, "IEEEST parameters (n, NIP)"),
+    ),
 )

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..jit import njit
 from .dfig import dfig_eval
-from .family import Family, TableSpec
+from .family import ArraySpec, Family, TableSpec
 from .layout import (
     DS_PE,
     NPODA,
@@ -293,4 +293,13 @@ __all__ = ["INPUTS", "OUTPUTS", "TABLE", "check_table", "derive", "pod_arrays", 
 
 #: the family's declaration (:mod:`.family`); its input and output ids name buses, farms or STATCOMs by the row's
 #: kinds, so :func:`check_table` checks them
-FAMILY = Family("pod", NS_POD, tables={TABLE: TableSpec(TABLE_SCHEMA)}, check=check_table)
+FAMILY = Family(
+    "pod",
+    NS_POD,
+    tables={TABLE: TableSpec(TABLE_SCHEMA)},
+    check=check_table,
+    arrays=(
+        ArraySpec("pod_a", "i", "shared", 2, "each POD's input and output map (n_pod, NPODA; PA_*)"),
+        ArraySpec("podp", "f", "network", 3, "POD parameters per network (n_topology, n_pod, NPODP)"),
+    ),
+)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..jit import njit
 from .blocks import reciprocal
-from .family import REF_MACHINE, Family, MachineControl, TableSpec
+from .family import REF_MACHINE, ArraySpec, Family, MachineControl, TableSpec
 from .layout import MC_PSS, S_OMEGA
 from .schema import FLOAT, INT, REQUIRED
 
@@ -104,4 +104,8 @@ FAMILY = Family(
     control=MachineControl(
         "ptype", "pp", NPP, MC_PSS, lambda code: code == PT_LEADLAG, derive, pss_steady_state, pss_state_names
     ),  # fmt: skip
+    arrays=(
+        ArraySpec("ptype", "i", "shared", 1, "each machine's PSS code (PT_*, 0 none)"),
+        ArraySpec("pp", "f", "system", 2, "lead-lag PSS parameters (ng, NPP)"),
+    ),
 )

@@ -29,7 +29,7 @@ import numpy as np
 
 from ..jit import njit
 from .converter_control import T_AW, DeviceInitError, srf_pll
-from .family import REF_BUS, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, TableSpec
 from .layout import (
     NS_STAT,
     NSP,
@@ -183,4 +183,8 @@ FAMILY = Family(
     NS_STAT,
     tables={"statcom": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "statcom_types"})},
     param_sets={"statcom_types": TYPES_SCHEMA},
+    arrays=(
+        ArraySpec("stat_a", "i", "shared", 1, "each STATCOM's active-bus position"),
+        ArraySpec("sp", "f", "system", 2, "STATCOM parameters and set points (n_statcom, layout.NSP), own base"),
+    ),
 )

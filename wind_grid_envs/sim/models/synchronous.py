@@ -21,7 +21,7 @@ import numpy as np
 
 from . import exciters, governors, ieeest, machines, pss
 from .blocks import quad_saturation, reciprocal
-from .family import REF_GENERATOR, Family, TableSpec
+from .family import REF_GENERATOR, ArraySpec, Family, TableSpec
 from .layout import (
     MP_D,
     MP_GD1,
@@ -149,6 +149,19 @@ FAMILY = Family(
     NS_MACH,
     tables={"genrou": TableSpec(GENROU_SCHEMA, _GEN, MT_GENROU), "gencls": TableSpec(GENCLS_SCHEMA, _GEN, MT_GENCLS)},
     check=_check_machines,
+    arrays=(
+        ArraySpec("mtype", "i", "shared", 1, "each machine's model code (layout.MT_*)"),
+        ArraySpec("gen_a", "i", "shared", 1, "each machine's active-bus position"),
+        ArraySpec(
+            "mctl",
+            "i",
+            "shared",
+            2,
+            "each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*, -1 none)",
+        ),  # fmt: skip
+        ArraySpec("mp", "f", "system", 2, "machine parameters (ng, layout.NMP), system base"),
+        ArraySpec("gen_on", "f", "network", 2, "per network, each machine 1.0 connected, 0.0 tripped (n_topology, ng)"),
+    ),
 )
 
 

@@ -66,11 +66,15 @@ def _check_plants(case) -> None:
 
 
 def _family():
-    from ..family import REF_BRANCH, REF_BUS, Family, TableSpec
+    from ..family import REF_BRANCH, REF_BUS, ArraySpec, Family, TableSpec
 
     refs = {"regca1": {"bus": REF_BUS}, "repca1": {"line": REF_BRANCH}}
+    arrays = (
+        ArraySpec("wecc_a", "i", "shared", 2, "each plant's active buses: terminal, measured branch's two ends (n, 3)"),
+        ArraySpec("wp", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base"),
+    )
     return Family("wecc", NS_WECC, tables={t: TableSpec(s, refs.get(t, {})) for t, s in TABLE_SCHEMAS.items()},
-                  check=_check_plants)  # fmt: skip
+                  check=_check_plants, arrays=arrays)  # fmt: skip
 
 
 #: the family's declaration (:mod:`..family`): the seven WECC tables make one plant (a device) per REGCA1 row
