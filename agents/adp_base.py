@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 from gymnasium import spaces
 
-from . import adp_kernel as K
+from . import adp_kernel
 from .action_box import box_mid_half
 from .adp_fused import adapt_fused, workspace_size
 from .atomic_write import write_atomic
@@ -213,7 +213,9 @@ class ADPAgent:
         if not self._disturbed and (abs(reward) > DISTURBANCE_TOL or np.any(np.abs(x) > DISTURBANCE_TOL)):
             self._disturbed = True
         if not self._started:
-            u, _, j = K.evaluate(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, self.uses_reference)
+            u, _, j = adp_kernel.evaluate(
+                w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, self.uses_reference
+            )
             self._j_prev = float(j)
             self._started = True
             return self._to_action(u)
@@ -239,7 +241,7 @@ class ADPAgent:
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3-style action without learning: (action, None)."""
-        u = K.act(self.w["wa1"], self.w["wa2"], self._x(observation))
+        u = adp_kernel.act(self.w["wa1"], self.w["wa2"], self._x(observation))
         return self._to_action(u), None
 
     # -- training loop -----------------------------------------------------------------------------------------

@@ -96,7 +96,8 @@ def compare_parser() -> argparse.ArgumentParser:
                     help=f"comma-separated scenarios, from {','.join(SCENARIOS)} (default: "
                     f"{','.join(DEFAULT_SCENARIOS)}; each its env's scenario name with hyphens: "
                     "two-area-random-test = the held-out test split of WindGrid/TwoAreaRandom-v1; two-area-wecc = "
-                    "Scenario I with the WECC type-3 plant; ieee39-wind = the 39-bus system with three farms)")  # fmt: skip
+                    "Scenario I with the WECC type-3 plant; ieee39-wind = the 39-bus system with three "
+                    "farms)")  # fmt: skip
     ap.add_argument("--train-on", type=lambda v: _csv(v, TRAIN_MODES, "train-on"), default=["family"],
                     metavar="LIST", help="how ppo/sac/td3 train: 'family' (the random train split, evaluated on the "
                     "paper scenarios and the held-out test split), 'scenario' (the paper scenario itself, evaluated "
@@ -258,7 +259,8 @@ def evaluate_cmd(argv: list[str] | None = None) -> int:
     ap.add_argument("model", metavar="MODEL", help="'pi', an SB3 model zip (PPO/SAC/TD3), an RLlib checkpoint "
                     "folder (rllib-ppo) or a GrHDP/HDP checkpoint")  # fmt: skip
     ap.add_argument("--scenario", choices=list(SCENARIOS), default="two-area-1",
-                    help="the scenario (default two-area-1; two-area-random-test: the held-out test split)")  # fmt: skip
+                    help="the scenario (default two-area-1; two-area-random-test: the held-out test "
+                    "split)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="env seed (default 0)")
     ap.add_argument("--n-test", type=int, default=None, help="a test split: its first N scenarios (default all)")
     ap.add_argument("--algo", choices=list(FAMILY_AGENTS), default=None,

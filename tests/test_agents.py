@@ -6,8 +6,7 @@ import pytest
 from gymnasium import spaces
 
 import wind_grid_envs  # noqa: F401
-from agents import HDP, POWER_SYSTEM, CheckpointError, GrHDP, PIBaseline
-from agents import adp_kernel as K
+from agents import HDP, POWER_SYSTEM, CheckpointError, GrHDP, PIBaseline, adp_kernel
 
 OBS = spaces.Box(-10, 10, (9,), np.float32)
 ACT = spaces.Box(-1, 1, (2,), np.float32)
@@ -19,8 +18,8 @@ def test_eq7_gradients_match_central_finite_differences(cls):
     x = np.random.default_rng(0).uniform(-1, 1, 9)
     w = ag.w
     names = ["wc1", "wc2", "wf1", "wf2", "wa1", "wa2"]
-    grads = dict(zip(names, K.grad_j(*(w[n] for n in ("wa1", "wa2", "wf1", "wf2", "wc1", "wc2")), x, ag.uses_reference),
-                     strict=True))  # fmt: skip
+    nets6 = (w[n] for n in ("wa1", "wa2", "wf1", "wf2", "wc1", "wc2"))
+    grads = dict(zip(names, adp_kernel.grad_j(*nets6, x, ag.uses_reference), strict=True))
     nets = ["wc1", "wc2", "wa1", "wa2"] + (["wf1", "wf2"] if ag.uses_reference else [])
     for name in nets:
         fd = np.zeros_like(w[name])
@@ -29,7 +28,7 @@ def test_eq7_gradients_match_central_finite_differences(cls):
             vals = []
             for d in (1e-6, -1e-6):
                 w[name][idx] = keep + d
-                vals.append(K.evaluate(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x,
+                vals.append(adp_kernel.evaluate(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x,
                                        ag.uses_reference)[2])  # fmt: skip
             w[name][idx] = keep
             fd[idx] = (vals[0] - vals[1]) / 2e-6
@@ -183,10 +182,10 @@ def test_thresholds_compare_e_squared_over_two():
     E just below Tc does not update the critic; just above it does."""
     ag, _ = _one_adaptation(HDP, 0.0, n_action_iters=0)
     x = np.array([0.3, -0.2, 0.5, 0.1]) * 1.1
-    from agents import adp_kernel as K
+    from agents import adp_kernel
 
     w = ag.w
-    _, _, j = K.evaluate(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, False)
+    _, _, j = adp_kernel.evaluate(w["wa1"], w["wa2"], w["wf1"], w["wf2"], w["wc1"], w["wc2"], x, False)
     j_prev = ag._j_prev
     for e_target, expect in ((0.99 * np.sqrt(2 * 0.05), 0), (1.01 * np.sqrt(2 * 0.05), 1)):
         # choose r so that e_c = alpha J(t) - [J(t-1) - r] equals e_target at the current weights

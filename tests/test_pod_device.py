@@ -22,7 +22,7 @@ from benchmarks.episodes import post_fault_metrics, run_episode
 from wind_grid_envs.envs import scenarios
 from wind_grid_envs.sim import CaseError, LineTrip, Simulation, build_system
 from wind_grid_envs.sim.case import CASES_DIR, parse_case
-from wind_grid_envs.sim.engine import kernel as K
+from wind_grid_envs.sim.engine import kernel
 from wind_grid_envs.sim.models.layout import NDP, PD_TIE0, PD_U0
 from wind_grid_envs.sim.models.pod import pod_inputs
 from wind_grid_envs.sim.studies.modal import linearise
@@ -147,7 +147,7 @@ def test_tie_power_input_drops_a_tripped_circuit_as_the_measurement_does():
     spec = []
     for k in system.tie_branches:
         from_in_1 = system.case["bus"]["area"][system.branches.f[k]] == 1
-        spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 0])
+        spec.append([kernel.M_PBRANCH_FROM if from_in_1 else kernel.M_PBRANCH_TO, k, 0, 0])
     sim.measurement_plan(spec)
     sim.advance(1.0)
     assert sim.topo[0] == 1

@@ -25,8 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sim.engine import kernel as K
-from ..sim.models import wecc as W
+from ..sim.engine import kernel
+from ..sim.models import wecc as wecc_model
 from ..sim.models.layout import DS_IR, DS_PE, DS_QE, DS_V, SS_Q
 
 
@@ -74,7 +74,7 @@ class TwoAreaTask(Task):
         return 2 if has_statcom else 1
 
     #: the farm's measurement rows (kind, signal) of its V, P, Q and current (measurement columns 0, 1, 4, 5)
-    farm_rows = ((K.M_FARM, DS_V), (K.M_FARM, DS_PE), (K.M_FARM, DS_QE), (K.M_FARM, DS_IR))
+    farm_rows = ((kernel.M_FARM, DS_V), (kernel.M_FARM, DS_PE), (kernel.M_FARM, DS_QE), (kernel.M_FARM, DS_IR))
     #: the info key of the farm's current (measurement column 5)
     current_key = "i_rotor_pu"
 
@@ -134,15 +134,15 @@ class TwoAreaTask(Task):
         for k in s0.tie_branches:
             br = s0.branches
             from_in_1 = s0.case["bus"]["area"][br.f[k]] == int(s0.case.header.get("tie_from_area", 1))
-            spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 2])
+            spec.append([kernel.M_PBRANCH_FROM if from_in_1 else kernel.M_PBRANCH_TO, k, 0, 2])
         pair = s0.case.header["angle_pair"]
         k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
-        spec.append([K.M_ANGLE_DIFF, k1, k2, 3])
+        spec.append([kernel.M_ANGLE_DIFF, k1, k2, 3])
         spec.append([kq, w, sq, 4])
         spec.append([ki, w, si, 5])
         if has_statcom:
-            spec.append([K.M_STATCOM, 0, SS_Q, 6])
-            spec.append([K.M_VBUS, s0.stat_bus[0], 0, 7])
+            spec.append([kernel.M_STATCOM, 0, SS_Q, 6])
+            spec.append([kernel.M_VBUS, s0.stat_bus[0], 0, 7])
         return spec
 
     @staticmethod
@@ -203,7 +203,12 @@ class TwoAreaWECCTask(TwoAreaTask):
     converter's (``i_conv_pu``, pu of the plant's rating) instead of the DFIG's rotor current."""
 
     name = "two_area_wecc"
-    farm_rows = ((K.M_WECC, W.WSIG_V), (K.M_WECC, W.WSIG_PE), (K.M_WECC, W.WSIG_QE), (K.M_WECC, W.WSIG_I))
+    farm_rows = (
+        (kernel.M_WECC, wecc_model.WSIG_V),
+        (kernel.M_WECC, wecc_model.WSIG_PE),
+        (kernel.M_WECC, wecc_model.WSIG_QE),
+        (kernel.M_WECC, wecc_model.WSIG_I),
+    )
     current_key = "i_conv_pu"
     metric_signals = ("p12_pu", "delta12_rad", "v_pcc_pu", "i_conv_pu", "q_statcom_mvar")
     report_columns = tuple(
@@ -217,7 +222,7 @@ class TwoAreaWECCTask(TwoAreaTask):
 
     @staticmethod
     def farm_mva(s0) -> float:
-        return float(s0.wp[0, W.WP_SRATIO] * s0.case.base_mva)
+        return float(s0.wp[0, wecc_model.WP_SRATIO] * s0.case.base_mva)
 
 
 class ZhangdongTask(Task):
@@ -272,8 +277,8 @@ class ZhangdongTask(Task):
         """Measurement columns: 0 bus-15 V, 1 farm P, 2 farm Q, 3 farm terminal V, 4 rotor current."""
         w = 0
         bus = s0.bus_pos[int(s0.case.header.get("farm_bus", 15))]
-        return [[K.M_VBUS, bus, 0, 0], [K.M_FARM, w, DS_PE, 1], [K.M_FARM, w, DS_QE, 2], [K.M_FARM, w, DS_V, 3],
-                [K.M_FARM, w, DS_IR, 4]]  # fmt: skip
+        return [[kernel.M_VBUS, bus, 0, 0], [kernel.M_FARM, w, DS_PE, 1], [kernel.M_FARM, w, DS_QE, 2],
+                [kernel.M_FARM, w, DS_V, 3], [kernel.M_FARM, w, DS_IR, 4]]  # fmt: skip
 
     @staticmethod
     def signals(m: np.ndarray, p12_to_unit: float) -> np.ndarray:
@@ -387,26 +392,26 @@ class IEEE39WindTask(Task):
                              f"{len(s0.dfig_ids)}")  # fmt: skip
         spec = []
         for j in range(cls.n_farms):
-            spec += [[K.M_FARM, j, DS_V, 2 * j], [K.M_FARM, j, DS_PE, 2 * j + 1]]
+            spec += [[kernel.M_FARM, j, DS_V, 2 * j], [kernel.M_FARM, j, DS_PE, 2 * j + 1]]
         br = s0.branches
         fa = int(s0.case.header.get("tie_from_area", 1))
         for k in s0.tie_branches:
             from_in_1 = s0.case["bus"]["area"][br.f[k]] == fa
-            spec.append([K.M_PBRANCH_FROM if from_in_1 else K.M_PBRANCH_TO, k, 0, 6])
+            spec.append([kernel.M_PBRANCH_FROM if from_in_1 else kernel.M_PBRANCH_TO, k, 0, 6])
         g10 = s0.bus_pos[int(s0.case["generator"]["bus"][s0.case["generator"].index_of(10)])]
         for name in cls.g10_lines:
             k = br.index(name)
-            spec.append([K.M_PBRANCH_FROM if br.f[k] == g10 else K.M_PBRANCH_TO, k, 0, 7])
+            spec.append([kernel.M_PBRANCH_FROM if br.f[k] == g10 else kernel.M_PBRANCH_TO, k, 0, 7])
         pair = s0.case.header["angle_pair"]
         k1, k2 = s0.machine_ids.index(int(pair[0])), s0.machine_ids.index(int(pair[1]))
-        spec.append([K.M_ANGLE_DIFF, k1, k2, 8])
+        spec.append([kernel.M_ANGLE_DIFF, k1, k2, 8])
         for j in range(cls.n_farms):
-            spec.append([K.M_FARM, j, DS_QE, 9 + j])
+            spec.append([kernel.M_FARM, j, DS_QE, 9 + j])
         for j in range(cls.n_farms):
-            spec.append([K.M_FARM, j, DS_IR, 12 + j])
+            spec.append([kernel.M_FARM, j, DS_IR, 12 + j])
         if has_statcom:
-            spec.append([K.M_STATCOM, 0, SS_Q, 15])
-            spec.append([K.M_VBUS, s0.stat_bus[0], 0, 16])
+            spec.append([kernel.M_STATCOM, 0, SS_Q, 15])
+            spec.append([kernel.M_VBUS, s0.stat_bus[0], 0, 16])
         return spec
 
     @staticmethod

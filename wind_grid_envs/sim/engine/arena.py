@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..jit import njit, njit_inline
+from ..models.layout import DeviceArrays, MachineArrays
 from ..models.registry import FAMILIES
 
 #: the engine's own blocks before the families': (name, array, source, dimensions per system; see BLOCKS)
@@ -211,22 +212,37 @@ def batch2(tab, arr, k):
 
 
 @njit_inline
-def system_views(tab, fpar, cpar, ipar, b):
-    """Every block of system ``b`` as a view: (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp,
-    sp, dfig_a, stat_a, pod_a, fam, podp, zaa, zba, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_on, mctl); the
-    first eleven in the order ``kernel.rk4_step`` takes them, podp, zaa, zba and gen_on with the network as first
-    index."""
-    return (
+def machine_arrays(tab, fpar, ipar, b):
+    """The machines' arrays of system ``b`` (:data:`..models.layout.MachineArrays`)."""
+    return MachineArrays(
         view1(tab, ipar, B_MTYPE, b), view1(tab, ipar, B_ETYPE, b), view1(tab, ipar, B_PTYPE, b),
         view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b),
         view2(tab, fpar, B_PP, b), view2(tab, fpar, B_GP, b), view1(tab, ipar, B_GEN_A, b),
-        view1(tab, ipar, B_NL_A, b), view2(tab, fpar, B_NLP, b), view2(tab, fpar, B_DP, b),
-        view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b), view1(tab, ipar, B_STAT_A, b),
-        view2(tab, ipar, B_POD_A, b), view2(tab, ipar, B_FAM, b), view3(tab, fpar, B_PODP, b),
-        view3(tab, cpar, B_ZAA, b), view3(tab, cpar, B_ZBA, b), view2(tab, ipar, B_WECC_A, b),
-        view2(tab, fpar, B_WP, b), view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b),
-        view1(tab, ipar, B_BUSFREQ_A, b), view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b),
-        view2(tab, ipar, B_MCTL, b),
+        view1(tab, ipar, B_NL_A, b), view2(tab, fpar, B_NLP, b),
+    )  # fmt: skip
+
+
+@njit_inline
+def device_arrays(tab, fpar, ipar, b, tp, ws, wsc, y_pod, y_pss):
+    """The device families' arrays of system ``b`` in network ``tp`` (:data:`..models.layout.DeviceArrays`), with
+    the network solution's work arrays ``ws``, ``wsc`` and the PODs' and PSSs' output scratch ``y_pod``,
+    ``y_pss``."""
+    return DeviceArrays(
+        view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b),
+        view1(tab, ipar, B_STAT_A, b), ws, wsc, view2(tab, ipar, B_FAM, b), view2(tab, ipar, B_POD_A, b),
+        view3(tab, fpar, B_PODP, b)[tp], y_pod, view2(tab, fpar, B_WP, b), view2(tab, ipar, B_WECC_A, b),
+        view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b), y_pss, view1(tab, ipar, B_BUSFREQ_A, b),
+        view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b)[tp], view2(tab, ipar, B_MCTL, b),
+    )  # fmt: skip
+
+
+@njit_inline
+def in_network(d, tab, fpar, b, tp):
+    """``d`` (:data:`..models.layout.DeviceArrays` of system ``b``) with network ``tp``'s per-network arrays (the
+    PODs' parameters, the machines' connections); every other field is ``d``'s own."""
+    return DeviceArrays(
+        d.dp, d.sp, d.dfig_a, d.stat_a, d.ws, d.wsc, d.fam, d.pod_a, view3(tab, fpar, B_PODP, b)[tp], d.y_pod, d.wp,
+        d.wecc_a, d.ieeest_a, d.ieeestp, d.y_pss, d.busfreq_a, d.bfp, view2(tab, fpar, B_GEN_ON, b)[tp], d.mctl,
     )  # fmt: skip
 
 

@@ -113,19 +113,23 @@ from .arena import (
     B_FAM,
     B_GEN_A,
     B_GEN_ON,
+    B_MCTL,
     B_MP,
     B_MTYPE,
     B_NL_A,
     B_NLP,
+    B_POD_A,
     B_SP,
     B_STAT_A,
     B_WECC_A,
     B_WP,
     B_ZAA,
     B_ZBA,
+    device_arrays,
+    in_network,
+    machine_arrays,
     plan_views,
     state_views,
-    system_views,
     view1,
     view2,
     view3,
@@ -250,10 +254,10 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
 
 
 @njit
-def _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, devs):
+def _wecc_post_step(xout, dt, machines, zaa, va, ia, trig, buf, devs):
     """After an accepted step: the WECC plants' non-windup clamps and discrete memory (hold timers, held values,
     :func:`..models.wecc.wecc_update`), from the network solved at the step's end. Returns success."""
-    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
+    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = machines
     wp, wecc_a, fam = devs.wp, devs.wecc_a, devs.fam
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
@@ -315,17 +319,17 @@ def _etd_final(x, k1, k2, k3, k4, xt, lam, cf, dt, xout):
 
 
 @njit
-def rk4_step(x, dt, sysv, zaa, va, ia, devs, work, stiff, xout):
+def rk4_step(x, dt, machines, zaa, va, ia, devs, work, stiff, xout):
     """One RK4 step of size ``dt`` from ``x`` into ``xout``; returns False on network failure.
 
     With ``stiff`` = 1 the states with a lag rate ``lam[i]`` != 0 take the exponential (ETDRK4) form of
     :mod:`.exponential` (its coefficients in ``cf``, recomputed when ``dt`` differs from ``cf_dt[0]``), the others
     the classical RK4 stages; with ``stiff`` = 0 every state is classical RK4, the arithmetic it always had.
 
-    ``sysv``: the system's model codes, parameters and index maps, ``work``: its work arrays (both as
-    :func:`_advance_one` packs them); ``devs``: the device families' arrays with the network in force
-    (:data:`..models.layout.DeviceArrays`)."""
-    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = sysv
+    ``machines``: the machines' codes, parameters and index maps (:data:`..models.layout.MachineArrays`),
+    ``work``: the work arrays (as :func:`_advance_one` packs them); ``devs``: the device families' arrays with
+    the network in force (:data:`..models.layout.DeviceArrays`)."""
+    mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = machines
     buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt = work
     n = x.shape[0]
     etd = stiff == 1
@@ -367,7 +371,7 @@ def rk4_step(x, dt, sysv, zaa, va, ia, devs, work, stiff, xout):
     for j in range(fam[F_DFIG, FT_COUNT]):
         dfig_clamp(xout, first_state(fam, F_DFIG, j), j, dp)
     if fam[F_WECC, FT_COUNT] > 0:
-        ok &= _wecc_post_step(xout, dt, sysv, zaa, va, ia, trig, buf, devs)
+        ok &= _wecc_post_step(xout, dt, machines, zaa, va, ia, trig, buf, devs)
     return ok
 
 
@@ -439,17 +443,17 @@ def _record_due(b, t_lim, x, va, ia, topo, rec_t, rec_p, rec_x, rec_v, rec_i, re
 
 
 @njit
-def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, sysv, z, devs, work, stiff, topo, rec_t, rec_p, rec_x,
+def _record_inside_step(b, tc, t_lim, xb, vab, vtmp, ia, xn, machines, z, devs, work, stiff, topo, rec_t, rec_p, rec_x,
                         rec_v, rec_i, rec_topo):  # fmt: skip
     """Records strictly inside the step from ``tc``, before ``t_lim``: integrate a copy of the state up to each of
     them (``xn``, ``vtmp``), without disturbing the step grid."""
-    mtype, _, _, _, mp, _, _, _, gen_a, nl_a, nlp = sysv
+    mtype, _, _, _, mp, _, _, _, gen_a, nl_a, nlp = machines
     trig = work[1]  # (buf, trig, ...), as rk4_step unpacks it
     while rec_p[b] < rec_t.shape[0] and rec_t[rec_p[b]] < t_lim:
         for i in range(vab.shape[0]):
             vtmp[i] = vab[i]
         dt_r = rec_t[rec_p[b]] - tc
-        rk4_step(xb, dt_r, sysv, z, vtmp, ia, devs, work, stiff, xn)
+        rk4_step(xb, dt_r, machines, z, vtmp, ia, devs, work, stiff, xn)
         fill_trig(xn, gen_a.shape[0], trig)
         solve_network(xn, mtype, mp, gen_a, z, nl_a, nlp, vtmp, ia, trig, devs)
         _record(b, rec_p[b], xn, vtmp, ia, topo, rec_x, rec_v, rec_i, rec_topo)
@@ -488,9 +492,12 @@ def _advance_one(
     rec_p,
     ang_limit,
 ):
-    (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb, dpb, spb, dfig_a, stat_a, pod_a, fam, podpb,
-     zaab, _, wecc_a, wpb, ieeest_a, ieeestpb, busfreq_a, bfpb, gen_onb, mctl) = system_views(tab, fpar, cpar, ipar,
-                                                                                             b)  # fmt: skip
+    machines = machine_arrays(tab, fpar, ipar, b)
+    mtype, etype, gen_a, nl_a, mpb, epb, nlpb = (machines.mtype, machines.etype, machines.gen_a, machines.nl_a,
+                                                 machines.mp, machines.ep, machines.nlp)  # fmt: skip
+    fam, mctl, pod_a = view2(tab, ipar, B_FAM, b), view2(tab, ipar, B_MCTL, b), view2(tab, ipar, B_POD_A, b)
+    dpb, spb, wecc_a = view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b), view2(tab, ipar, B_WECC_A, b)
+    zaab, gen_onb = view3(tab, cpar, B_ZAA, b), view2(tab, fpar, B_GEN_ON, b)
     n = x.shape[1]
     eps = 1e-9 * h
     xb = x[b]
@@ -511,8 +518,7 @@ def _advance_one(
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     y_pod = np.empty(pod_a.shape[0])
     y_pss = np.zeros(gen_a.shape[0])
-    devs = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a, ieeest_a,
-                        ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
+    devs = device_arrays(tab, fpar, ipar, b, topo[b], ws, wsc, y_pod, y_pss)
     ng = gen_a.shape[0]
     # the fast first-order lags take the exponential step with ``stiff`` = 1 (:mod:`.exponential`)
     lam = np.zeros(n)
@@ -520,7 +526,6 @@ def _advance_one(
         lag_rates(fam, mctl, etype, epb, dpb, spb, lam)
     cf = np.zeros((ETD_ROWS, n))
     cf_dt = np.full(1, np.nan)
-    sysv = (mtype, etype, ptype, gtype, mpb, epb, ppb, gpb, gen_a, nl_a, nlpb)
     work = (buf, trig, k1, k2, k3, k4, xt, lam, cf, cf_dt)
     while status[b] == ST_OK:
         tc = t[b]
@@ -537,12 +542,10 @@ def _advance_one(
             break
         k_next, t_grid, tn = _step_end(b, tc, kstep, evp, ev_t, ev_n, t_end, h, t0, n_coarse, window, eps)
         z = zaab[topo[b]]
-        # the network in force
-        devs = DeviceArrays(dpb, spb, dfig_a, stat_a, ws, wsc, fam, pod_a, podpb[topo[b]], y_pod, wpb, wecc_a,
-                            ieeest_a, ieeestpb, y_pss, busfreq_a, bfpb, gen_onb[topo[b]], mctl)  # fmt: skip
-        _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, sysv, z, devs, work, stiff, topo[b], rec_t, rec_p,
-                            rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
-        ok = rk4_step(xb, tn - tc, sysv, z, vab, ia, devs, work, stiff, xn)
+        devs = in_network(devs, tab, fpar, b, topo[b])  # the network in force
+        _record_inside_step(b, tc, tn - eps, xb, vab, vtmp, ia, xn, machines, z, devs, work, stiff, topo[b], rec_t,
+                            rec_p, rec_x, rec_v, rec_i, rec_topo)  # fmt: skip
+        ok = rk4_step(xb, tn - tc, machines, z, vab, ia, devs, work, stiff, xn)
         for i in range(n):
             xb[i] = xn[i]
         if abs(tn - t_grid) <= eps:
@@ -648,20 +651,19 @@ def advance_parallel(tab, fpar, cpar, ipar, rec_t, rec_x, rec_v, rec_i, rec_topo
 def eval_derivs(x, tab, fpar, cpar, ipar, va):
     """dx/dt of system 0, network 0 of an arena (:func:`.arena.pack_system`) at state ``x``, for initial-condition
     checks and linearisation; ``va`` (active-bus voltages) is the warm start and receives the solution."""
-    (mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp, dp, sp, dfig_a, stat_a, pod_a, fam, podps, zaas,
-     _, wecc_a, wp, ieeest_a, ieeestp, busfreq_a, bfp, gen_ons, mctl) = system_views(tab, fpar, cpar, ipar,
-                                                                                    0)  # fmt: skip
-    podp, zaa = podps[0], zaas[0]
+    m = machine_arrays(tab, fpar, ipar, 0)
+    zaa = view3(tab, cpar, B_ZAA, 0)[0]
     dx = np.zeros_like(x)
     ia = np.empty(va.shape[0], dtype=np.complex128)
     buf = np.empty(BUF_LEN)
-    trig = np.empty(2 * gen_a.shape[0])
-    nnl = n_nonlinear(nl_a, wecc_a)
+    trig = np.empty(2 * m.gen_a.shape[0])
+    nnl = n_nonlinear(m.nl_a, view2(tab, ipar, B_WECC_A, 0))
     ws = np.empty(2 * nnl + 4 * nnl * nnl + 1)
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
-    devs = DeviceArrays(dp, sp, dfig_a, stat_a, ws, wsc, fam, pod_a, podp, np.empty(pod_a.shape[0]), wp, wecc_a,
-                        ieeest_a, ieeestp, np.zeros(gen_a.shape[0]), busfreq_a, bfp, gen_ons[0], mctl)  # fmt: skip
-    ok = derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, nlp, va, ia, buf, trig, devs)
+    devs = device_arrays(tab, fpar, ipar, 0, 0, ws, wsc, np.empty(view2(tab, ipar, B_POD_A, 0).shape[0]),
+                         np.zeros(m.gen_a.shape[0]))  # fmt: skip
+    ok = derivs(x, dx, m.mtype, m.etype, m.ptype, m.gtype, m.mp, m.ep, m.pp, m.gp, m.gen_a, zaa, m.nl_a, m.nlp, va, ia,
+                buf, trig, devs)  # fmt: skip
     return dx, ok
 
 
@@ -742,7 +744,7 @@ M_VBUS, M_PBRANCH_FROM, M_ANGLE_DIFF, M_FARM, M_STATCOM, M_SPEED, M_PBRANCH_TO, 
 def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
                  br_f, br_t, br_yff, br_yft, br_ytf, br_ytt, br_on, spec, out):  # fmt: skip
     """The measurements of system ``bb`` (see :func:`measure`)."""
-    # the blocks it needs, not system_views: the others' views cost 0.5 us per call here (measured)
+    # the blocks it needs, not device_arrays: the other views cost 0.5 us per call here (measured)
     mtype, gen_a, nl_a = view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
     dfig_a, stat_a, fam = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_FAM, 0)
     mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
