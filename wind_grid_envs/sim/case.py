@@ -26,79 +26,78 @@ CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 
 
 # column spec: (type, default or REQUIRED, check) (models/schema.py); a device family declares its own tables
-_F, _I, _S = FLOAT, INT, STR
 
 SCHEMA: dict[str, dict[str, tuple]] = {
     "bus": {
-        "id": (_I, REQUIRED, "any"),
-        "name": (_S, REQUIRED, "any"),
-        "vn_kv": (_F, REQUIRED, "pos"),
-        "area": (_I, 1, "any"),
-        "v0_pu": (_F, 1.0, "pos"),
-        "a0_rad": (_F, 0.0, "any"),
+        "id": (INT, REQUIRED, "any"),
+        "name": (STR, REQUIRED, "any"),
+        "vn_kv": (FLOAT, REQUIRED, "pos"),
+        "area": (INT, 1, "any"),
+        "v0_pu": (FLOAT, 1.0, "pos"),
+        "a0_rad": (FLOAT, 0.0, "any"),
     },
     "line": {
-        "id": (_S, REQUIRED, "any"),
-        "from_bus": (_I, REQUIRED, "any"),
-        "to_bus": (_I, REQUIRED, "any"),
-        "r_pu": (_F, REQUIRED, "nonneg"),
-        "x_pu": (_F, REQUIRED, "pos"),
-        "b_pu": (_F, 0.0, "nonneg"),
-        "tap": (_F, 1.0, "pos"),
-        "phase_deg": (_F, 0.0, "any"),
-        "in_service": (_I, 1, "bool"),
+        "id": (STR, REQUIRED, "any"),
+        "from_bus": (INT, REQUIRED, "any"),
+        "to_bus": (INT, REQUIRED, "any"),
+        "r_pu": (FLOAT, REQUIRED, "nonneg"),
+        "x_pu": (FLOAT, REQUIRED, "pos"),
+        "b_pu": (FLOAT, 0.0, "nonneg"),
+        "tap": (FLOAT, 1.0, "pos"),
+        "phase_deg": (FLOAT, 0.0, "any"),
+        "in_service": (INT, 1, "bool"),
     },
     "transformer": {
-        "id": (_S, REQUIRED, "any"),
-        "from_bus": (_I, REQUIRED, "any"),
-        "to_bus": (_I, REQUIRED, "any"),
-        "r_pu": (_F, REQUIRED, "nonneg"),
-        "x_pu": (_F, REQUIRED, "pos"),
-        "tap": (_F, 1.0, "pos"),
-        "phase_deg": (_F, 0.0, "any"),
-        "in_service": (_I, 1, "bool"),
+        "id": (STR, REQUIRED, "any"),
+        "from_bus": (INT, REQUIRED, "any"),
+        "to_bus": (INT, REQUIRED, "any"),
+        "r_pu": (FLOAT, REQUIRED, "nonneg"),
+        "x_pu": (FLOAT, REQUIRED, "pos"),
+        "tap": (FLOAT, 1.0, "pos"),
+        "phase_deg": (FLOAT, 0.0, "any"),
+        "in_service": (INT, 1, "bool"),
     },
     "shunt": {
-        "id": (_S, REQUIRED, "any"),
-        "bus": (_I, REQUIRED, "any"),
-        "g_pu": (_F, 0.0, "any"),
-        "b_pu": (_F, 0.0, "any"),
+        "id": (STR, REQUIRED, "any"),
+        "bus": (INT, REQUIRED, "any"),
+        "g_pu": (FLOAT, 0.0, "any"),
+        "b_pu": (FLOAT, 0.0, "any"),
     },
     "load": {
-        "id": (_S, REQUIRED, "any"),
-        "bus": (_I, REQUIRED, "any"),
-        "p_pu": (_F, REQUIRED, "any"),
-        "q_pu": (_F, REQUIRED, "any"),
-        "p_z": (_F, 1.0, "frac"),
-        "p_i": (_F, 0.0, "frac"),
-        "p_p": (_F, 0.0, "frac"),
-        "q_z": (_F, 1.0, "frac"),
-        "q_i": (_F, 0.0, "frac"),
-        "q_p": (_F, 0.0, "frac"),
+        "id": (STR, REQUIRED, "any"),
+        "bus": (INT, REQUIRED, "any"),
+        "p_pu": (FLOAT, REQUIRED, "any"),
+        "q_pu": (FLOAT, REQUIRED, "any"),
+        "p_z": (FLOAT, 1.0, "frac"),
+        "p_i": (FLOAT, 0.0, "frac"),
+        "p_p": (FLOAT, 0.0, "frac"),
+        "q_z": (FLOAT, 1.0, "frac"),
+        "q_i": (FLOAT, 0.0, "frac"),
+        "q_p": (FLOAT, 0.0, "frac"),
     },
     "generator": {
-        "id": (_I, REQUIRED, "any"),
-        "bus": (_I, REQUIRED, "any"),
-        "kind": (_S, REQUIRED, "any"),
-        "p_pu": (_F, REQUIRED, "any"),
-        "v_pu": (_F, REQUIRED, "pos"),
-        "angle_rad": (_F, 0.0, "any"),
-        "q_pu": (_F, 0.0, "any"),  # kind "pq" only: its reactive injection
+        "id": (INT, REQUIRED, "any"),
+        "bus": (INT, REQUIRED, "any"),
+        "kind": (STR, REQUIRED, "any"),
+        "p_pu": (FLOAT, REQUIRED, "any"),
+        "v_pu": (FLOAT, REQUIRED, "pos"),
+        "angle_rad": (FLOAT, 0.0, "any"),
+        "q_pu": (FLOAT, 0.0, "any"),  # kind "pq" only: its reactive injection
     },
 }
 # every device family's tables (models/registry.py): machines, their controls, converters, PODs, WECC plants, ...
 SCHEMA |= {name: dict(spec.schema) for name, (_fam, spec) in DEVICE_TABLES.items()}
 
 SCHEMA["event"] = {
-    "id": (_S, REQUIRED, "any"),
-    "kind": (_S, REQUIRED, "any"),
-    "bus": (_I, 0, "any"),
-    "line": (_S, "", "any"),
-    "t_s": (_F, REQUIRED, "nonneg"),
-    "t_off_s": (_F, math.inf, "inf_ok"),
-    "r": (_F, 0.0, "nonneg"),
-    "x": (_F, 0.0, "nonneg"),
-    "unit": (_S, "pu", "any"),
+    "id": (STR, REQUIRED, "any"),
+    "kind": (STR, REQUIRED, "any"),
+    "bus": (INT, 0, "any"),
+    "line": (STR, "", "any"),
+    "t_s": (FLOAT, REQUIRED, "nonneg"),
+    "t_off_s": (FLOAT, math.inf, "inf_ok"),
+    "r": (FLOAT, 0.0, "nonneg"),
+    "x": (FLOAT, 0.0, "nonneg"),
+    "unit": (STR, "pu", "any"),
 }
 
 # named parameter sets: [dfig_types.NAME] / [statcom_types.NAME] with ``values``, ``units`` and ``source``
@@ -213,13 +212,13 @@ def _err(case: str, msg: str) -> CaseError:
 
 def _coerce(case: str, table: str, col: str, typ: str, check: str, value, row: int):
     where = f"table [{table}] row {row} column {col!r}"
-    if typ == _S:
+    if typ == STR:
         if not isinstance(value, str):
             raise _err(case, f"{where}: expected a string, got {value!r}")
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _err(case, f"{where}: expected a number, got {value!r}")
-    if typ == _I:
+    if typ == INT:
         if isinstance(value, float) and not value.is_integer():
             raise _err(case, f"{where}: expected an integer, got {value!r}")
         value = int(value)
@@ -266,7 +265,7 @@ def _parse_table(case: str, name: str, raw: dict) -> Table:
     if not isinstance(units, dict):
         raise _err(case, f"table [{name}]: 'units' must be a table")
     for c in cols:
-        if spec[c][0] == _F and c not in units:
+        if spec[c][0] == FLOAT and c not in units:
             raise _err(case, f"table [{name}]: column {c!r} has no unit in 'units'")
     if not isinstance(raw["source"], str) or not raw["source"].strip():
         raise _err(case, f"table [{name}]: 'source' must be a non-empty string")
@@ -283,7 +282,7 @@ def _parse_table(case: str, name: str, raw: dict) -> Table:
             data[c].append(_coerce(case, name, c, typ, check, v, i))
     arrays = {}
     for c, (typ, _, _) in spec.items():
-        dtype = {_F: np.float64, _I: np.int64, _S: object}[typ]
+        dtype = {FLOAT: np.float64, INT: np.int64, STR: object}[typ]
         arrays[c] = np.array(data[c], dtype=dtype)
     dup = _repeated(arrays["id"])
     if dup:

@@ -20,7 +20,7 @@ from ..models.pod import pod_inputs
 from ..network.events import BusFault
 from ..studies.modal import modal_analysis
 from ..system import build_system
-from . import kernel as K
+from . import kernel
 from .simulation import Simulation
 
 
@@ -43,9 +43,9 @@ def warmup(case: str = "two_area_wind_s1", report: Callable[[str, float], None] 
 
     def stepping(parallel: bool) -> None:
         sim = Simulation(system, events=[BusFault(bus, 0.0101, 0.0201)], batch=2, parallel=parallel)
-        plan = [[K.M_VBUS, 0, 0, 0], [K.M_ANGLE_DIFF, 0, len(system.machine_ids) - 1, 1]]
+        plan = [[kernel.M_VBUS, 0, 0, 0], [kernel.M_ANGLE_DIFF, 0, len(system.machine_ids) - 1, 1]]
         if system.dfig_ids:
-            plan += [[K.M_FARM, 0, DS_PE, 2], [K.M_FARM, 0, DS_IR, 3]]
+            plan += [[kernel.M_FARM, 0, DS_PE, 2], [kernel.M_FARM, 0, DS_IR, 3]]
         sim.measurement_plan(plan)
         sim.measure()
         traj = sim.run(0.03, record_dt=0.004, event_samples=True)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..models import wecc as W
+from ..models import wecc as wecc_model
 
 #: signals returned by :func:`replay` (plant base; ``Iqcmd`` with the PSS/E sign)
 SIGNALS = ("Pe", "Qe", "Ipcmd", "Iqcmd", "Ipout", "Iqout", "Pord", "Pref", "wt", "wg", "Tshaft", "Pm", "theta",
@@ -33,17 +33,18 @@ def replay(p: np.ndarray, x0: np.ndarray, t: np.ndarray, v_term: np.ndarray, v_f
         raise ValueError("replay: the voltages must be finite and have one sample per time")
     wa = np.array([[0, 1, 2]], np.int64)
     x = np.array(x0, float)
-    alg = np.empty(W.N_ALG)
+    alg = np.empty(wecc_model.N_ALG)
     out = np.empty((t.size, len(SIGNALS)))
 
     def inputs(va):
-        return W.plant_inputs(va, wa, 0, p)
+        return wecc_model.plant_inputs(va, wa, 0, p)
 
     def record(i, va):
         vm, vcomp, pl, ql = inputs(va)
-        W.wecc_algebra(x, 0, p, vm, vcomp, pl, ql, 1.0, alg)
-        out[i] = (alg[2], alg[3], alg[4], alg[5], alg[0], alg[1], x[W.WS_PORD], alg[6], x[W.WS_WT], x[W.WS_WG],
-                  x[W.WS_TSH], alg[7], x[W.WS_THETA], x[W.WS_WREF])  # fmt: skip
+        wecc_model.wecc_algebra(x, 0, p, vm, vcomp, pl, ql, 1.0, alg)
+        w = wecc_model
+        out[i] = (alg[2], alg[3], alg[4], alg[5], alg[0], alg[1], x[w.WS_PORD], alg[6], x[w.WS_WT], x[w.WS_WG],
+                  x[w.WS_TSH], alg[7], x[w.WS_THETA], x[w.WS_WREF])  # fmt: skip
 
     k = [np.zeros_like(x) for _ in range(4)]
     record(0, volts[0])
@@ -55,12 +56,12 @@ def replay(p: np.ndarray, x0: np.ndarray, t: np.ndarray, v_term: np.ndarray, v_f
             for st, (frac, xin) in enumerate(((0.0, None), (0.5, 0), (0.5, 1), (1.0, 2))):
                 xs = x if xin is None else x + (1.0 if frac == 1.0 else 0.5) * h * k[xin]
                 vm, vcomp, pl, ql = inputs(volts[i] + (a0 + frac / n_sub) * dv)
-                W.wecc_eval(xs, 0, p, vm, vcomp, pl, ql, 1.0, k[st], alg)
+                wecc_model.wecc_eval(xs, 0, p, vm, vcomp, pl, ql, 1.0, k[st], alg)
             x = x + h / 6.0 * (k[0] + 2.0 * k[1] + 2.0 * k[2] + k[3])
-            W.wecc_clamp(x, 0, p)
+            wecc_model.wecc_clamp(x, 0, p)
             vm, vcomp, pl, ql = inputs(volts[i] + (a0 + 1.0 / n_sub) * dv)
-            W.wecc_algebra(x, 0, p, vm, vcomp, pl, ql, 1.0, alg)
-            W.wecc_update(x, 0, p, h, alg)
+            wecc_model.wecc_algebra(x, 0, p, vm, vcomp, pl, ql, 1.0, alg)
+            wecc_model.wecc_update(x, 0, p, h, alg)
         record(i + 1, volts[i + 1])
     res = {name: out[:, c] for c, name in enumerate(SIGNALS)}
     res["t"] = t
