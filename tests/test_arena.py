@@ -74,11 +74,11 @@ def test_an_input_set_on_the_simulation_reaches_the_packed_array_the_kernel_read
     wind_sim.set_inputs(dq_ref=[0.1, 0.2, 0.3], dv_ref=-0.05)
     tab, fpar = wind_sim.arena.tab, wind_sim.arena.fpar
     for b in range(wind_sim.B):
-        dp = _block2(tab, fpar, arena.B_DP, b)
-        sp = _block2(tab, fpar, arena.B_SP, b)
+        dp = _block2(tab, fpar, arena.B_DFIG_PARAMS, b)
+        sp = _block2(tab, fpar, arena.B_STATCOM_PARAMS, b)
         assert dp[0, DP_DQREF] == pytest.approx(0.1 * (b + 1)) and sp[0, SP_DVREF] == -0.05
     wind_sim.reset()
-    assert _block2(tab, fpar, arena.B_DP, 1)[0, DP_DQREF] == 0.0
+    assert _block2(tab, fpar, arena.B_DFIG_PARAMS, 1)[0, DP_DQREF] == 0.0
 
 
 def test_compiled_views_read_every_block_of_every_system(wind_sim):
@@ -97,12 +97,12 @@ def test_repacking_after_new_events_keeps_the_parameters_and_inputs():
     system = build_system("two_area_wind_s1")
     sim = Simulation(system, events=[], batch=2)
     sim.set_inputs(dq_ref=0.25)
-    mp = sim.mp.copy()
+    mp = sim.machine_params.copy()
     sim.set_events([BusFault(int(system.bus_ids[-1]), 1.0, 1.1)])  # more networks: the arena is rebuilt
     assert sim.zaa.shape[1] > 1
-    np.testing.assert_array_equal(sim.mp, mp)
-    assert np.all(sim.dp[:, :, DP_DQREF] == 0.25)
-    assert np.shares_memory(sim.dp, sim.arena.fpar) and np.shares_memory(sim.zaa, sim.arena.cpar)
+    np.testing.assert_array_equal(sim.machine_params, mp)
+    assert np.all(sim.dfig_params[:, :, DP_DQREF] == 0.25)
+    assert np.shares_memory(sim.dfig_params, sim.arena.fpar) and np.shares_memory(sim.zaa, sim.arena.cpar)
 
 
 @pytest.mark.parametrize(
@@ -154,7 +154,7 @@ def test_a_copied_simulation_writes_its_inputs_into_its_own_arena(how):
     sim = Simulation(system, events=[BusFault(int(system.bus_ids[-1]), 0.1, 0.2)], batch=2)
     twin = copy.deepcopy(sim) if how == "deepcopy" else pickle.loads(pickle.dumps(sim))
     for s in (sim, twin):
-        assert np.shares_memory(s.dp, s.arena.fpar) and np.shares_memory(s.zaa, s.arena.cpar)
+        assert np.shares_memory(s.dfig_params, s.arena.fpar) and np.shares_memory(s.zaa, s.arena.cpar)
     assert not np.shares_memory(twin.arena.fpar, sim.arena.fpar)
     for s in (sim, twin):
         s.reset()
@@ -162,15 +162,15 @@ def test_a_copied_simulation_writes_its_inputs_into_its_own_arena(how):
         s.advance(0.4)
     np.testing.assert_array_equal(twin.x, sim.x)  # the copy steps as the original, its input applied
     sim.set_inputs(dq_ref=-0.3)  # the original's input does not reach the copy
-    assert np.all(twin.dp[:, 0, DP_DQREF] == 0.3)
+    assert np.all(twin.dfig_params[:, 0, DP_DQREF] == 0.3)
 
 
 def test_pack_names_a_block_of_the_wrong_shape_or_a_missing_one(wind_sim):
     arrays = {name: getattr(wind_sim, name) for name in arena.BLOCK_NAMES}
     with pytest.raises(ValueError, match="'mp'"):
-        arena.pack({**arrays, "mp": arrays["mp"][0]}, wind_sim.B)
+        arena.pack({**arrays, "machine_params": arrays["machine_params"][0]}, wind_sim.B)
     with pytest.raises(ValueError, match="'dp'.*B = 3"):
-        arena.pack(arrays | {"dp": arrays["dp"][:2]}, wind_sim.B)
+        arena.pack(arrays | {"dfig_params": arrays["dfig_params"][:2]}, wind_sim.B)
     with pytest.raises(ValueError, match="'zba' is missing"):
         arena.pack({k: v for k, v in arrays.items() if k != "zba"}, wind_sim.B)
 

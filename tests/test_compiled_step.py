@@ -64,13 +64,13 @@ def test_a_non_finite_action_changes_nothing_and_names_its_slot_and_element():
     venv = gym.make_vec("WindGrid/TwoArea-v0", num_envs=3, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
     core = venv.unwrapped.core
-    before = (core.sim.x.copy(), core.k.copy(), core.hist.copy(), core.sim.dp.copy(), core.queue.copy())
+    before = (core.sim.x.copy(), core.k.copy(), core.hist.copy(), core.sim.dfig_params.copy(), core.queue.copy())
     bad = np.zeros((3, 2))
     bad[2, 1] = np.inf
     with pytest.raises(NonFiniteActionError, match=r"actions\[2, 1\] is inf") as err:
         core.step(bad, [np.random.default_rng(0)] * 3)
     assert (err.value.slot, err.value.index) == (2, 1)
-    after = (core.sim.x, core.k, core.hist, core.sim.dp, core.queue)
+    after = (core.sim.x, core.k, core.hist, core.sim.dfig_params, core.queue)
     for a, b in zip(before, after, strict=True):
         np.testing.assert_array_equal(a, b)
     with pytest.raises(ValueError, match=r"actions\[2, 1\] is inf"):
@@ -118,7 +118,7 @@ def test_the_compiled_step_takes_the_actions_and_two_arenas_and_at_most_ten_arra
     assert len(sim.kernel_args()) == 10 and len(sim.measure_args()) == 4
     assert sim.kernel_args()[:4] == sim.measure_args() == tuple(sim.arena[:4])
     # the state the kernels advance, the farm's reference the step writes and the env's arrays are arena views
-    for name in ("x", "va", "t", "status", "t_end_target", "dp", "sp", "measurements"):
+    for name in ("x", "va", "t", "status", "t_end_target", "dfig_params", "statcom_params", "measurements"):
         store = sim.arena.cpar if name == "va" else sim.arena.fpar if name != "status" else sim.arena.ipar
         assert np.shares_memory(getattr(sim, name), store), name
     for name, kind, _, _ in ENV_BLOCKS:
@@ -143,7 +143,10 @@ def test_actions_reach_the_engine_through_its_named_input_ports():
     plant's) Delta Q_ref and the STATCOM's Delta V_ref; an unknown port or device is refused by name."""
     from wind_grid_envs.sim.engine.simulation import SimulationError
 
-    for env_id, names in (("WindGrid/TwoArea-v1", ("dp", "sp")), ("WindGrid/TwoAreaWECC-v0", ("wp", "sp"))):
+    for env_id, names in (
+        ("WindGrid/TwoArea-v1", ("dfig_params", "statcom_params")),
+        ("WindGrid/TwoAreaWECC-v0", ("wecc_params", "statcom_params")),
+    ):
         core = gym.make(env_id).unwrapped.core
         core.reset([0])
         core.step(np.array([[0.5, -0.5]]), [np.random.default_rng(0)])

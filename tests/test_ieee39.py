@@ -115,7 +115,7 @@ def test_ieeex1_regulator_and_ieeest_output_follow_andes_through_the_fault(ieee3
     sim = Simulation(ieee39, events=FAULT16, h=0.002)
     tr = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"])
     cols = tr.columns()
-    vmax = ieee39.ep[:, 9]  # EP_VRMAX
+    vmax = ieee39.exciter_params[:, 9]  # EP_VRMAX
     for k in (5, 6):
         g = f"G{k + 1}"
         oe = control_state(ieee39.fam, ieee39.mctl, k, MC_EXC)  # its exciter's first state
@@ -194,7 +194,9 @@ def test_ieeest_bus_frequency_input_mode2_matches_andes_on_kundur(kundur_ieeest_
 def test_ieeest_mode2_without_a_busfreq_gets_one_on_its_bus_as_andes_adds(kundur_ieeest_mode2):
     auto = build_system(parse_case(_kundur_ieeest_raw(2, busfreq=False), variant="ieeest"))
     assert auto.busfreq_ids == [1] and auto.state_names == kundur_ieeest_mode2.state_names
-    assert np.array_equal(auto.bfp, kundur_ieeest_mode2.bfp)  # the table's defaults = ANDES's (0.02 s, 0.1 s)
+    assert np.array_equal(
+        auto.busfreq_params, kundur_ieeest_mode2.busfreq_params
+    )  # the table's defaults = ANDES's (0.02 s, 0.1 s)
     runs = [Simulation(s, events=[BusFault(8, 1.0, 1.1, r=0.0, x=1e-4)], h=0.002).run(tf=2.0) for s in
             (auto, kundur_ieeest_mode2)]  # fmt: skip
     assert np.array_equal(runs[0].x, runs[1].x)

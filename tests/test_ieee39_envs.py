@@ -260,7 +260,7 @@ def test_a_statcom_set_above_its_bus_voltage_initialises_within_its_current_limi
     case["statcom"].columns["vs0_pu"][:] = 1.08
     s = build_system(case)
     p = s.bus_pos[16]
-    iq = s.pf.s_gen[p].imag / s.sp[0, SP_SRATIO] / abs(s.pf.v[p])
+    iq = s.pf.s_gen[p].imag / s.statcom_params[0, SP_SRATIO] / abs(s.pf.v[p])
     assert 0.6 < iq < 0.995 and abs(abs(s.pf.v[p]) - (1.08 - 0.03 * iq)) < 1e-9  # measured 0.681 pu, V 1.0596
     case["statcom"].columns["vs0_pu"][:] = 1.2  # beyond what it can hold
     with pytest.raises(DeviceInitError, match="steady reactive current"):

@@ -152,7 +152,7 @@ def test_tie_power_input_drops_a_tripped_circuit_as_the_measurement_does():
     sim.advance(1.0)
     assert sim.topo[0] == 1
     p_meas = sim.measure()[0, 0] * system.case.base_mva / system.case["pod_leadlag"]["input_base_mva"][0]
-    dp = np.ascontiguousarray(sim.dp[0].reshape(-1, NDP))
+    dp = np.ascontiguousarray(sim.dfig_params[0].reshape(-1, NDP))
     u = pod_inputs(sim.x[0], sim.va[0], sim.pod_a, sim.podp[0, 1], dp, sim.dfig_a, sim.systems[0].dfig_offset(0))
     assert abs(u[0] - p_meas) < 1e-12
     assert abs(u[0] - system.podp[0, PD_U0]) > 1e-3  # the flow moved after the trip

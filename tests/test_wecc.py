@@ -44,7 +44,7 @@ def test_case_initialises_the_chain_at_andes_operating_point(wecc_system):
     assert s.wecc_ids == [1] and len(s.machine_ids) == 3
     o = s.wecc_offset(0)
     x = s.x0[o : o + wecc_model.NS_WECC]
-    p = s.wp[0]
+    p = s.wecc_params[0]
     # ANDES: 7 + j1.0609 pu at 1.0 pu; Ipmax = sqrt(10^2 - 1.0609^2) = 9.9436; Temax raised to 7; Vref = |V_B10|
     assert x[wecc_model.WS_IP] == pytest.approx(7.0, abs=1e-6) and x[wecc_model.WS_IQ] == pytest.approx(
         1.0609094, abs=1e-6
@@ -62,7 +62,7 @@ def test_chain_driven_by_andes_voltages_reproduces_andes_plant_signals(wecc_syst
     s = wecc_system
     o = s.wecc_offset(0)
     v = {b: ref[f"V_B{b}"] * np.exp(1j * ref[f"theta_B{b}_rad"]) for b in (4, 10)}
-    out = replay(s.wp[0], s.x0[o : o + wecc_model.NS_WECC], ref["t"], v[4], v[4], v[10])
+    out = replay(s.wecc_params[0], s.x0[o : o + wecc_model.NS_WECC], ref["t"], v[4], v[4], v[10])
     keep = _outside_hold_artefact(ref["t"])
     for name in ("Pe", "Qe", "Ipcmd", "Iqcmd", "Pord", "Pref"):
         err = np.abs(out[name] - ref[f"{name}_{'REGCA1' if name in ('Pe', 'Qe') else 'REECA1'}"])[keep]
@@ -200,17 +200,17 @@ def test_reset_returns_the_wecc_plants_q_reference_to_zero():
     env.reset(seed=0)
     for _ in range(5):
         env.step(np.array([1.0, 0.0]))
-    assert env.unwrapped.core.sim.wp[0, 0, wecc_model.WP_DQREF] != 0.0
+    assert env.unwrapped.core.sim.wecc_params[0, 0, wecc_model.WP_DQREF] != 0.0
     env.reset(seed=0)
-    assert env.unwrapped.core.sim.wp[0, 0, wecc_model.WP_DQREF] == 0.0
+    assert env.unwrapped.core.sim.wecc_params[0, 0, wecc_model.WP_DQREF] == 0.0
     np.testing.assert_array_equal(zero_episode(env), expected)
     system = build_system("two_area_wecc")
     sim = Simulation(system, batch=2)
-    sim.wp[:, :, wecc_model.WP_DQREF] = 0.1
+    sim.wecc_params[:, :, wecc_model.WP_DQREF] = 0.1
     sim.reset_systems([1])
-    assert sim.wp[0, 0, wecc_model.WP_DQREF] == 0.1 and sim.wp[1, 0, wecc_model.WP_DQREF] == 0.0
+    assert sim.wecc_params[0, 0, wecc_model.WP_DQREF] == 0.1 and sim.wecc_params[1, 0, wecc_model.WP_DQREF] == 0.0
     sim.reset()
-    assert not sim.wp[:, :, wecc_model.WP_DQREF].any()
+    assert not sim.wecc_params[:, :, wecc_model.WP_DQREF].any()
 
 
 def test_two_area_wecc_episode_survives_the_scenario_fault_without_control():
@@ -242,7 +242,7 @@ def test_spec_reading_variant_starts_at_its_own_operating_point():
     notes): 0.78 pu of the plant base, w_ref = 0.984 from the WTTQA1 curve, the torque PI inside Temax = 1.2."""
     s = build_system("kundur_wtdta1", variant="spec")
     o = s.wecc_offset(0)
-    x, p = s.x0[o : o + wecc_model.NS_WECC], s.wp[0]
+    x, p = s.x0[o : o + wecc_model.NS_WECC], s.wecc_params[0]
     assert p[wecc_model.WP_SRATIO] == pytest.approx(9.0) and x[wecc_model.WS_IP] == pytest.approx(7.0 / 9.0, rel=1e-6)
     assert x[wecc_model.WS_WG] == pytest.approx(0.86 + (7.0 / 9.0 - 0.6) * 0.7, rel=1e-9)
     assert p[wecc_model.WP_TEMAX] == pytest.approx(1.2) and p[wecc_model.WP_KSHAFT] == pytest.approx(1.0)
@@ -276,7 +276,7 @@ def test_chain_limits_freezes_and_holds_through_a_voltage_dip():
     t = np.round(np.arange(0.0, 4.0, 0.001), 6)
     mag = np.where(t < 1.0, 1.0, np.where(t < 1.1, 0.3, 0.9)) * abs(v4_0)
     v4 = mag * np.exp(1j * np.angle(v4_0))
-    out = replay(s.wp[0], s.x0[o : o + wecc_model.NS_WECC], t, v4, v4, v4 - (v4_0 - v10_0))
+    out = replay(s.wecc_params[0], s.x0[o : o + wecc_model.NS_WECC], t, v4, v4, v4 - (v4_0 - v10_0))
 
     def at(name, when):
         return out[name][np.searchsorted(t, when)]

@@ -67,7 +67,9 @@ def _farm_signals(system, x):
     from wind_grid_envs.sim.engine import kernel
 
     va = system.network_solution(x)
-    return kernel.device_signals(x, system.fam, va, system.dp, system.sp, system.dfig_a, system.stat_a)
+    return kernel.device_signals(
+        x, system.fam, va, system.dfig_params, system.statcom_params, system.dfig_a, system.stat_a
+    )
 
 
 def test_each_wind_system_holds_10_s_at_its_setpoints(wind_system):
@@ -81,11 +83,11 @@ def test_each_wind_system_holds_10_s_at_its_setpoints(wind_system):
     for j in range(len(wind_system.dfig_ids)):
         o = wind_system.dfig_offset(j)
         assert abs(traj.x[0, -1, o + D_VDC] - 1.0) < 1e-9  # dc link at its reference
-        assert abs(sd[j, DS_QS] - wind_system.dp[j, 31]) < 1e-9  # stator Q at Qs0 (DP_QREF)
+        assert abs(sd[j, DS_QS] - wind_system.dfig_params[j, 31]) < 1e-9  # stator Q at Qs0 (DP_QREF)
         assert abs(sd[j, DS_PE] - sd[j, DS_PREF]) < 1e-9  # MPPT power reference met
     for j in range(len(wind_system.statcom_ids)):
         o = wind_system.statcom_offset(j)
-        sp = wind_system.sp[j]
+        sp = wind_system.statcom_params[j]
         vm, iq = traj.x[0, -1, o + SC_VM], traj.x[0, -1, o + SC_IQ]
         assert abs(vm - (sp[SP_VREF0] - sp[SP_DROOP] * iq)) < 1e-9  # on its droop line through Vs0 = 1
         assert abs(traj.x[0, -1, o + SC_VDC] - 1.0) < 1e-9
@@ -101,7 +103,7 @@ def test_farm_output_at_11_ms_matches_aerodynamic_power_less_losses(wind_system)
     radius = np.sqrt(half_rho_a / (0.5 * t["rho_kg_m3"] * np.pi))
     analytic_w = half_rho_a * cp_max * row["wind_ms"] ** 3 * row["n_turbines"]
     sd, _ = _farm_signals(wind_system, wind_system.x0)
-    dp = wind_system.dp[0]
+    dp = wind_system.dfig_params[0]
     o = wind_system.dfig_offset(0)
     x = wind_system.x0
     s_farm_w = row["n_turbines"] * t["unit_mva"] * 1e6
@@ -121,7 +123,7 @@ def test_farm_output_at_11_ms_matches_aerodynamic_power_less_losses(wind_system)
 
 def test_power_balance_and_dc_link_in_steady_state(wind_system):
     sd, _ = _farm_signals(wind_system, wind_system.x0)
-    dp = wind_system.dp[0]
+    dp = wind_system.dfig_params[0]
     x = wind_system.x0
     o = wind_system.dfig_offset(0)
     p_mech = sd[0, DS_TM] * x[o + 2]  # T_m * w_t
@@ -196,7 +198,7 @@ def test_pi_only_fault_run_is_stable_with_voltage_dip_recovery_and_decaying_p12(
 def test_dq_ref_step_moves_farm_reactive_power_with_rsc_dynamics_and_saturates(s1):
     sim = Simulation(s1)
     cols = sim.run(3.0, record_dt=0.01, inputs=[(0.5, {"dq_ref": 0.1})]).columns()
-    t, q = cols["t"], cols["Q_W1"] / s1.dp[0, DP_SRATIO]  # pu of the farm rating
+    t, q = cols["t"], cols["Q_W1"] / s1.dfig_params[0, DP_SRATIO]  # pu of the farm rating
     assert abs(q[t < 0.5]).max() < 1e-9
     assert abs(q[-1] - 0.1) < 2e-3  # reaches the new reference
     i63 = np.argmax(q > 0.063)
@@ -211,10 +213,10 @@ def test_dq_ref_step_moves_farm_reactive_power_with_rsc_dynamics_and_saturates(s
     cols = tr.columns()
     assert sim.stable[0]
     print(
-        f"Q step +0.6 pu: max |I_r| = {sd[:, 0, DS_IR].max():.4f} pu (limit {s1.dp[0, DP_IRMAX]}), "
+        f"Q step +0.6 pu: max |I_r| = {sd[:, 0, DS_IR].max():.4f} pu (limit {s1.dfig_params[0, DP_IRMAX]}), "
         f"P {cols['P_W1'][0]:.2f} -> {cols['P_W1'][-1]:.2f} MW"
     )
-    assert sd[:, 0, DS_IR].max() <= s1.dp[0, DP_IRMAX] + 0.01
+    assert sd[:, 0, DS_IR].max() <= s1.dfig_params[0, DP_IRMAX] + 0.01
     assert cols["P_W1"][-1] < 0.6 * cols["P_W1"][0]
 
 
@@ -225,9 +227,9 @@ def test_dv_ref_step_moves_statcom_voltage_and_is_bounded_by_its_rating(s1):
     assert v[-1] - v[0] > 0.01
     sim.reset()
     cols = sim.run(3.0, record_dt=0.01, inputs=[(0.5, {"dv_ref": 0.5})]).columns()
-    q_pu = cols["Q_S1"] / s1.sp[0, SP_SRATIO]
+    q_pu = cols["Q_S1"] / s1.statcom_params[0, SP_SRATIO]
     assert sim.stable[0]
-    imax = s1.sp[0, SP_IMAX]
+    imax = s1.statcom_params[0, SP_IMAX]
     assert np.all(q_pu <= imax * cols["V_S1"] + 1e-6)  # |I| <= rating
     assert q_pu[-1] > 0.95 * imax * cols["V_S1"][-1]  # it saturates there
 
@@ -316,10 +318,10 @@ def test_statcom_dc_link_energy_matches_table_iii(s1):
     # Table III Scenario I: 3333 uF at 12 kV on 10 MVA -> H_dc = C V^2 / (2 S) = 24 ms
     from wind_grid_envs.sim.models.layout import SP_HDC
 
-    assert s1.sp[0, SP_HDC] == pytest.approx(0.5 * 3333e-6 * 12e3**2 / 10e6)
+    assert s1.statcom_params[0, SP_HDC] == pytest.approx(0.5 * 3333e-6 * 12e3**2 / 10e6)
     s2 = build_system("two_area_wind_s2")
-    assert s2.sp[0, SP_HDC] == pytest.approx(0.5 * 20000e-6 * 40e3**2 / 200e6)
-    assert s1.dp[0, DP_HDC] == pytest.approx(0.5 * 10000e-6 * 1150**2 / 1.6667e6)
+    assert s2.statcom_params[0, SP_HDC] == pytest.approx(0.5 * 20000e-6 * 40e3**2 / 200e6)
+    assert s1.dfig_params[0, DP_HDC] == pytest.approx(0.5 * 10000e-6 * 1150**2 / 1.6667e6)
     assert NS_DFIG == 19
 
 
@@ -334,7 +336,7 @@ def test_statcom_power_is_v_times_conjugate_of_its_injected_current(s1):
     o = s1.statcom_offset(0)
     v = cols["V_B4"] * np.exp(1j * cols["theta_B4_rad"])
     for i in range(0, len(cols["t"]), 5):
-        inj = statcom_injection(tr.x[0, i], o, 0, s1.sp)  # system base
+        inj = statcom_injection(tr.x[0, i], o, 0, s1.statcom_params)  # system base
         s = v[i] * np.conj(inj)
         assert abs(s.real - cols["P_S1"][i]) < 1e-9
         assert abs(s.imag - cols["Q_S1"][i]) < 1e-9
@@ -355,7 +357,9 @@ def test_zhangdong_infinite_bus_variant_overrides_the_grid_equivalent():
     base = build_system("zhangdong")
     inf = build_system("zhangdong", variant="infinite_bus")
     k = inf.machine_ids.index(8)
-    assert inf.mp[k, 0] == pytest.approx(200000.0 * 10000 / 100) and base.mp[k, 0] == pytest.approx(10.0 * 10000 / 100)
+    assert inf.machine_params[k, 0] == pytest.approx(200000.0 * 10000 / 100) and base.machine_params[
+        k, 0
+    ] == pytest.approx(10.0 * 10000 / 100)
     sim = Simulation(inf)
     traj = sim.run(5.0, record_dt=0.5)
     assert np.max(np.abs(traj.x[0] - inf.x0)) < 1e-6

@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> list[tuple[str, str, str, str]]:
     sim = Simulation(system, batch=nb, parallel=False)
     rng = np.random.default_rng(0)
     x = np.ascontiguousarray(sim.x + rng.normal(0.0, 1e-3, sim.x.shape) * (sim.x != 0))  # distinct per system
-    mp = np.ascontiguousarray(sim.mp)
+    mp = np.ascontiguousarray(sim.machine_params)
     zaa = np.ascontiguousarray(sim.zaa[:, 0])
     ng, na = len(system.machine_ids), zaa.shape[1]
     trig = np.empty((nb, 2 * ng))

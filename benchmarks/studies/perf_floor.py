@@ -74,9 +74,30 @@ def per_call_us(fn, args, n, repeat=5) -> float:
 def evaluation_cost(case: str) -> tuple[float, float]:
     s = build_system(case)
     sim = Simulation(s)
-    args = (s.x0.copy(), sim.mtype, sim.etype, sim.ptype, sim.gtype, sim.mp[0], sim.ep[0], sim.pp[0], sim.gp[0],
-            sim.gen_a, sim.zaa[0, 0], sim.nl_a, sim.nlp[0], sim.dp[0], sim.sp[0], sim.dfig_a, sim.stat_a, sim.pod_a,
-            sim.podp[0, 0], sim.fam, sim.mctl, sim.va[0].copy())  # fmt: skip
+    args = (
+        s.x0.copy(),
+        sim.mtype,
+        sim.etype,
+        sim.ptype,
+        sim.gtype,
+        sim.machine_params[0],
+        sim.exciter_params[0],
+        sim.pss_params[0],
+        sim.governor_params[0],
+        sim.gen_a,
+        sim.zaa[0, 0],
+        sim.nl_a,
+        sim.nlp[0],
+        sim.dfig_params[0],
+        sim.statcom_params[0],
+        sim.dfig_a,
+        sim.stat_a,
+        sim.pod_a,
+        sim.podp[0, 0],
+        sim.fam,
+        sim.mctl,
+        sim.va[0].copy(),
+    )
     full = per_call_us(lambda n, *a: _loop(n, False, *a), args, 20000)
     net = per_call_us(lambda n, *a: _loop(n, True, *a), args, 20000)
     return full, net

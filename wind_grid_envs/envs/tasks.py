@@ -122,7 +122,7 @@ class TwoAreaTask(Task):
     @staticmethod
     def farm_mva(s0) -> float:
         """The farm's rating, MVA (its P and Q are measured in pu of it)."""
-        return float(s0.dp[0, 0] * s0.case.base_mva)
+        return float(s0.dfig_params[0, 0] * s0.case.base_mva)
 
     @classmethod
     def measurement_plan(cls, s0, has_statcom: bool) -> list[list[int]]:
@@ -170,7 +170,7 @@ class TwoAreaTask(Task):
             cls.current_key: m[5],
         }
         if core.has_statcom:
-            stat_mva = float(core.sim.sp[0, 0, 0] * base)
+            stat_mva = float(core.sim.statcom_params[0, 0, 0] * base)
             info["q_statcom_mvar"] = m[6] * stat_mva
             info["v_pcc_pu"] = m[7]
         info["ref"] = {"v_wind_pu": ref[0], "p_wind_pu": ref[1], "p12_pu": ref[2] * core.p12_to_unit,
@@ -191,7 +191,7 @@ class TwoAreaTask(Task):
         )
         out[cls.current_key] = m[:, 5].copy()
         if core.has_statcom:
-            out["q_statcom_mvar"] = m[:, 6] * core.sim.sp[:, 0, 0] * base
+            out["q_statcom_mvar"] = m[:, 6] * core.sim.statcom_params[:, 0, 0] * base
             out["v_pcc_pu"] = m[:, 7].copy()
         return out
 
@@ -222,7 +222,7 @@ class TwoAreaWECCTask(TwoAreaTask):
 
     @staticmethod
     def farm_mva(s0) -> float:
-        return float(s0.wp[0, wecc_model.WP_SRATIO] * s0.case.base_mva)
+        return float(s0.wecc_params[0, wecc_model.WP_SRATIO] * s0.case.base_mva)
 
 
 class ZhangdongTask(Task):
@@ -439,7 +439,7 @@ class IEEE39WindTask(Task):
         info["p_g10_mw"] = m[7] * base
         info["delta_5_10_rad"] = m[8]
         if core.has_statcom:
-            info["q_statcom_mvar"] = m[15] * float(core.sim.sp[0, 0, 0] * base)
+            info["q_statcom_mvar"] = m[15] * float(core.sim.statcom_params[0, 0, 0] * base)
             info["v_statcom_pu"] = m[16]
         info["ref"] = {k: (ref[i] * (core.p12_to_unit if i in (6, 7) else 1.0))
                        for i, k in enumerate(cls.reward_keys)} | {"delta_5_10_rad": ref[8]}  # fmt: skip
@@ -461,7 +461,7 @@ class IEEE39WindTask(Task):
         out["p_g10_mw"] = m[:, 7] * base
         out["delta_5_10_rad"] = m[:, 8].copy()
         if core.has_statcom:
-            out["q_statcom_mvar"] = m[:, 15] * core.sim.sp[:, 0, 0] * base
+            out["q_statcom_mvar"] = m[:, 15] * core.sim.statcom_params[:, 0, 0] * base
             out["v_statcom_pu"] = m[:, 16].copy()
         return out
 

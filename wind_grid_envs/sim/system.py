@@ -113,10 +113,10 @@ class System:
     etype: np.ndarray
     ptype: np.ndarray
     gtype: np.ndarray
-    mp: np.ndarray
-    ep: np.ndarray
-    pp: np.ndarray
-    gp: np.ndarray
+    machine_params: np.ndarray
+    exciter_params: np.ndarray
+    pss_params: np.ndarray
+    governor_params: np.ndarray
     active_bus: np.ndarray  # bus positions
     gen_a: np.ndarray  # active-bus index of each machine
     nl_a: np.ndarray  # active-bus index of each voltage-dependent load
@@ -127,8 +127,8 @@ class System:
     state_names: list[str] = field(default_factory=list)
     state_mask: np.ndarray | None = None
     tie_branches: list[int] = field(default_factory=list)
-    dp: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # wind-farm parameters (n_farm, NDP)
-    sp: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # STATCOM parameters (n_statcom, NSP)
+    dfig_params: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # wind-farm parameters (n_farm, NDP)
+    statcom_params: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # STATCOM parameters (n_statcom, NSP)
     dfig_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     stat_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     dfig_ids: list[int] = field(default_factory=list)
@@ -145,7 +145,7 @@ class System:
     #: to ends) (n, 3), parameters and set points (n, NWP), terminal bus positions
     wecc_ids: list[int] = field(default_factory=list)
     wecc_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
-    wp: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
+    wecc_params: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
     wecc_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     #: IEEEST stabilisers (:mod:`.models.ieeest`): case ids, integer maps (n, NIA: machine, MODE, active bus,
     #: the BusFreq of MODE 2),
@@ -156,7 +156,7 @@ class System:
     #: BusFreq measurements (:mod:`.models.busfreq`): case ids, active-bus index, parameters (n, NBP)
     busfreq_ids: list[int] = field(default_factory=list)
     busfreq_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    bfp: np.ndarray = field(default_factory=lambda: np.zeros((0, busfreq_model.NBP)))
+    busfreq_params: np.ndarray = field(default_factory=lambda: np.zeros((0, busfreq_model.NBP)))
     #: the machines' control map (ng, 3): each machine's device in the exciter, lead-lag PSS and governor families
     #: (:data:`.models.layout.MC_EXC` ...; -1 none), devices numbered in machine order
     mctl: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
@@ -214,7 +214,7 @@ class System:
         if gen_on is not None:
             for k in np.nonzero(~np.asarray(gen_on, bool))[0]:
                 b = self.machine_bus[k]
-                y[b, b] -= machines.machine_y(int(k), self.mtype[k], self.mp)
+                y[b, b] -= machines.machine_y(int(k), self.mtype[k], self.machine_params)
         br = self.branches
         for k in range(len(br)):
             if br.in_service[k] and not branch_on[k]:
@@ -374,10 +374,10 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         etype=ms.etype,
         ptype=ms.ptype,
         gtype=ms.gtype,
-        mp=ms.mp,
-        ep=ms.ep,
-        pp=ms.pp,
-        gp=ms.gp,
+        machine_params=ms.machine_params,
+        exciter_params=ms.exciter_params,
+        pss_params=ms.pss_params,
+        governor_params=ms.governor_params,
         active_bus=active_bus,
         gen_a=gen_a,
         nl_a=nl_a,
@@ -388,8 +388,8 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         state_names=names,
         state_mask=mask,
         tie_branches=tie,
-        dp=dp,
-        sp=sp,
+        dfig_params=dp,
+        statcom_params=sp,
         dfig_a=dfig_a,
         stat_a=stat_a,
         dfig_ids=dfig_ids,
@@ -402,14 +402,14 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         pod_tie=pod_tie,
         wecc_ids=wecc_ids,
         wecc_a=wecc_a,
-        wp=wp,
+        wecc_params=wp,
         wecc_bus=np.array(wecc_bus, np.int64),
         ieeest_ids=ieeest_ids,
         ieeest_a=ieeest_a,
         ieeestp=ieeestp,
         busfreq_ids=busfreq_ids,
         busfreq_a=busfreq_a,
-        bfp=bfp,
+        busfreq_params=bfp,
         mctl=ms.mctl,
     )
     _, _, zaa, _ = system.topology_matrices([])
@@ -486,7 +486,7 @@ def _base_network(pf, y_load, ms: MachineSet, dfig_bus, dp) -> np.ndarray:
     y_base[np.diag_indices(n)] += y_load
     for k in range(len(ms.ids)):
         b = ms.machine_bus[k]
-        y_base[b, b] += machines.machine_y(k, ms.mtype[k], ms.mp)
+        y_base[b, b] += machines.machine_y(k, ms.mtype[k], ms.machine_params)
     for j, b in enumerate(dfig_bus):
         y_base[b, b] += complex(dp[j, DP_YRE], dp[j, DP_YIM]) * dp[j, DP_SRATIO]
     return y_base
@@ -569,9 +569,9 @@ def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids
         k, mode, ab = (int(ieeest_a[j, c]) for c in (ieeest_model.IA_MACHINE, ieeest_model.IA_MODE,
                                                      ieeest_model.IA_BUS))  # fmt: skip
         ipj = ieeestp[j]
-        ipj[ieeest_model.IP_TM0] = ms.mp[k, MP_TM0]
+        ipj[ieeest_model.IP_TM0] = ms.machine_params[k, MP_TM0]
         if mode == ieeest_model.MODE_TE:
-            u0 = ms.mp[k, MP_TM0] * ipj[ieeest_model.IP_SNSB]  # te = tm at the steady state
+            u0 = ms.machine_params[k, MP_TM0] * ipj[ieeest_model.IP_SNSB]  # te = tm at the steady state
         elif mode == ieeest_model.MODE_V:
             u0 = float(abs(pf.v[active[ab]]))
         else:
@@ -579,7 +579,7 @@ def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids
         xs, used = ieeest_model.ieeest_steady_state(ipj, u0)
         if not ipj[ieeest_model.IP_WOK]:
             vs0 = min(max(xs[ieeest_model.IS_WO], ipj[ieeest_model.IP_LSMIN]), ipj[ieeest_model.IP_LSMAX])
-            ms.ep[k, EP_VREF] -= vs0
+            ms.exciter_params[k, EP_VREF] -= vs0
         x0 = np.concatenate([x0, xs])
         names += [f"{n}_PSS{pid}" for n in ieeest_model.STATE_NAMES]
         mask = np.concatenate([mask, used])

@@ -1,11 +1,12 @@
 """The packed system arena: every model family's parameters, codes and index maps in three flat arrays and one
 table of blocks, so the kernels' signatures do not depend on which families a system has.
 
-A block is one family's array, as the models use it: e.g. the machines' parameters ``mp`` (n_machine, NMP), the
-farms' ``dp`` (n_dfig, NDP), the impedance matrices ``zaa`` (n_topology, n_active, n_active). Per-system blocks
-hold one copy per batch member, one after another (block-major, the batch inside the block), so the numpy view
-``Simulation.mp`` of a block is the C-contiguous (B, ...) array it always was; shared blocks (model codes, bus
-positions) hold one copy. The three arrays are ``fpar`` (float64), ``cpar`` (complex128) and ``ipar`` (int64).
+A block is one family's array, as the models use it: e.g. the machines' parameters ``machine_params``
+(n_machine, NMP), the farms' ``dfig_params`` (n_dfig, NDP), the impedance matrices ``zaa`` (n_topology, n_active,
+n_active). Per-system blocks hold one copy per batch member, one after another (block-major, the batch inside the
+block), so the numpy view ``Simulation.machine_params`` of a block is the C-contiguous (B, ...) array it always was;
+shared blocks (model codes, bus positions) hold one copy. The three arrays are ``fpar`` (float64), ``cpar``
+(complex128) and ``ipar`` (int64).
 
 ``tab`` (N_BLOCKS, 6) int64, one row per block: offset into its array, stride between batch members (0 for a
 shared block), the block's shape per system (up to three dimensions, unused ones 1), its number of copies. A
@@ -75,18 +76,58 @@ BLOCKS = _ENGINE_BLOCKS + tuple((a.name, a.kind, a.source, a.ndim) for f in FAMI
 BLOCK_NAMES = tuple(b[0] for b in BLOCKS)
 if len(set(BLOCK_NAMES)) != len(BLOCK_NAMES):  # pragma: no cover (a family declaring an engine's block name)
     raise ImportError(f"arena blocks declared twice: {sorted({n for n in BLOCK_NAMES if BLOCK_NAMES.count(n) > 1})}")
-#: block ids (rows of ``tab``) the compiled code reads, by name
-(B_FAM, B_MTYPE, B_ETYPE, B_PTYPE, B_GTYPE, B_GEN_A, B_NL_A, B_DFIG_A, B_STAT_A, B_POD_A, B_MP, B_EP, B_PP, B_GP, B_NLP,
- B_DP, B_SP, B_PODP, B_ZAA, B_ZBA, B_WECC_A, B_WP, B_IEEEST_A, B_IEEESTP, B_BUSFREQ_A, B_BFP, B_GEN_ON, B_MCTL,
- B_X, B_VA, B_T, B_T_FAIL, B_T_END, B_KSTEP, B_TOPO, B_EVP, B_STATUS, B_EV_T, B_EV_TOPO, B_EV_N, B_FCONST, B_ICONST,
- B_BR_F, B_BR_T, B_BR_YFF, B_BR_YFT, B_BR_YTF, B_BR_YTT, B_BR_ON, B_MSPEC, B_MEAS) = (
-    BLOCK_NAMES.index(n)
-    for n in ("fam", "mtype", "etype", "ptype", "gtype", "gen_a", "nl_a", "dfig_a", "stat_a", "pod_a", "mp", "ep",
-              "pp", "gp", "nlp", "dp", "sp", "podp", "zaa", "zba", "wecc_a", "wp", "ieeest_a", "ieeestp", "busfreq_a",
-              "bfp", "gen_on", "mctl", "x", "va", "t", "t_fail", "t_end", "kstep", "topo", "evp", "status", "ev_t",
-              "ev_topo", "ev_n", "fconst", "iconst", "br_f", "br_t", "br_yff", "br_yft", "br_ytf", "br_ytt", "br_on",
-              "mspec", "meas")
-)  # fmt: skip
+#: block ids (rows of ``tab``) the compiled code reads: ``B_<NAME>`` is block ``name``'s
+B_FAM = BLOCK_NAMES.index("fam")
+B_MTYPE = BLOCK_NAMES.index("mtype")
+B_ETYPE = BLOCK_NAMES.index("etype")
+B_PTYPE = BLOCK_NAMES.index("ptype")
+B_GTYPE = BLOCK_NAMES.index("gtype")
+B_GEN_A = BLOCK_NAMES.index("gen_a")
+B_NL_A = BLOCK_NAMES.index("nl_a")
+B_DFIG_A = BLOCK_NAMES.index("dfig_a")
+B_STAT_A = BLOCK_NAMES.index("stat_a")
+B_POD_A = BLOCK_NAMES.index("pod_a")
+B_MACHINE_PARAMS = BLOCK_NAMES.index("machine_params")
+B_EXCITER_PARAMS = BLOCK_NAMES.index("exciter_params")
+B_PSS_PARAMS = BLOCK_NAMES.index("pss_params")
+B_GOVERNOR_PARAMS = BLOCK_NAMES.index("governor_params")
+B_NLP = BLOCK_NAMES.index("nlp")
+B_DFIG_PARAMS = BLOCK_NAMES.index("dfig_params")
+B_STATCOM_PARAMS = BLOCK_NAMES.index("statcom_params")
+B_PODP = BLOCK_NAMES.index("podp")
+B_ZAA = BLOCK_NAMES.index("zaa")
+B_ZBA = BLOCK_NAMES.index("zba")
+B_WECC_A = BLOCK_NAMES.index("wecc_a")
+B_WECC_PARAMS = BLOCK_NAMES.index("wecc_params")
+B_IEEEST_A = BLOCK_NAMES.index("ieeest_a")
+B_IEEESTP = BLOCK_NAMES.index("ieeestp")
+B_BUSFREQ_A = BLOCK_NAMES.index("busfreq_a")
+B_BUSFREQ_PARAMS = BLOCK_NAMES.index("busfreq_params")
+B_GEN_ON = BLOCK_NAMES.index("gen_on")
+B_MCTL = BLOCK_NAMES.index("mctl")
+B_X = BLOCK_NAMES.index("x")
+B_VA = BLOCK_NAMES.index("va")
+B_T = BLOCK_NAMES.index("t")
+B_T_FAIL = BLOCK_NAMES.index("t_fail")
+B_T_END = BLOCK_NAMES.index("t_end")
+B_KSTEP = BLOCK_NAMES.index("kstep")
+B_TOPO = BLOCK_NAMES.index("topo")
+B_EVP = BLOCK_NAMES.index("evp")
+B_STATUS = BLOCK_NAMES.index("status")
+B_EV_T = BLOCK_NAMES.index("ev_t")
+B_EV_TOPO = BLOCK_NAMES.index("ev_topo")
+B_EV_N = BLOCK_NAMES.index("ev_n")
+B_FCONST = BLOCK_NAMES.index("fconst")
+B_ICONST = BLOCK_NAMES.index("iconst")
+B_BR_F = BLOCK_NAMES.index("br_f")
+B_BR_T = BLOCK_NAMES.index("br_t")
+B_BR_YFF = BLOCK_NAMES.index("br_yff")
+B_BR_YFT = BLOCK_NAMES.index("br_yft")
+B_BR_YTF = BLOCK_NAMES.index("br_ytf")
+B_BR_YTT = BLOCK_NAMES.index("br_ytt")
+B_BR_ON = BLOCK_NAMES.index("br_on")
+B_MSPEC = BLOCK_NAMES.index("mspec")
+B_MEAS = BLOCK_NAMES.index("meas")
 #: ``fconst`` entries (float64): the step h (s), the start time t0 (s), the fine-step window after an event (s),
 #: the rotor-angle spread counted as loss of synchronism (rad); ``iconst`` entries (int64): the coarse-step
 #: multiple, the fast lags' stepping (``Simulation.STIFF_STEPS``)
@@ -216,8 +257,8 @@ def machine_arrays(tab, fpar, ipar, b):
     """The machines' arrays of system ``b`` (:data:`..models.layout.MachineArrays`)."""
     return MachineArrays(
         view1(tab, ipar, B_MTYPE, b), view1(tab, ipar, B_ETYPE, b), view1(tab, ipar, B_PTYPE, b),
-        view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MP, b), view2(tab, fpar, B_EP, b),
-        view2(tab, fpar, B_PP, b), view2(tab, fpar, B_GP, b), view1(tab, ipar, B_GEN_A, b),
+        view1(tab, ipar, B_GTYPE, b), view2(tab, fpar, B_MACHINE_PARAMS, b), view2(tab, fpar, B_EXCITER_PARAMS, b),
+        view2(tab, fpar, B_PSS_PARAMS, b), view2(tab, fpar, B_GOVERNOR_PARAMS, b), view1(tab, ipar, B_GEN_A, b),
         view1(tab, ipar, B_NL_A, b), view2(tab, fpar, B_NLP, b),
     )  # fmt: skip
 
@@ -228,11 +269,11 @@ def device_arrays(tab, fpar, ipar, b, tp, ws, wsc, y_pod, y_pss):
     the network solution's work arrays ``ws``, ``wsc`` and the PODs' and PSSs' output scratch ``y_pod``,
     ``y_pss``."""
     return DeviceArrays(
-        view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b), view1(tab, ipar, B_DFIG_A, b),
+        view2(tab, fpar, B_DFIG_PARAMS, b), view2(tab, fpar, B_STATCOM_PARAMS, b), view1(tab, ipar, B_DFIG_A, b),
         view1(tab, ipar, B_STAT_A, b), ws, wsc, view2(tab, ipar, B_FAM, b), view2(tab, ipar, B_POD_A, b),
-        view3(tab, fpar, B_PODP, b)[tp], y_pod, view2(tab, fpar, B_WP, b), view2(tab, ipar, B_WECC_A, b),
+        view3(tab, fpar, B_PODP, b)[tp], y_pod, view2(tab, fpar, B_WECC_PARAMS, b), view2(tab, ipar, B_WECC_A, b),
         view2(tab, ipar, B_IEEEST_A, b), view2(tab, fpar, B_IEEESTP, b), y_pss, view1(tab, ipar, B_BUSFREQ_A, b),
-        view2(tab, fpar, B_BFP, b), view2(tab, fpar, B_GEN_ON, b)[tp], view2(tab, ipar, B_MCTL, b),
+        view2(tab, fpar, B_BUSFREQ_PARAMS, b), view2(tab, fpar, B_GEN_ON, b)[tp], view2(tab, ipar, B_MCTL, b),
     )  # fmt: skip
 
 
@@ -241,9 +282,26 @@ def in_network(d, tab, fpar, b, tp):
     """``d`` (:data:`..models.layout.DeviceArrays` of system ``b``) with network ``tp``'s per-network arrays (the
     PODs' parameters, the machines' connections); every other field is ``d``'s own."""
     return DeviceArrays(
-        d.dp, d.sp, d.dfig_a, d.stat_a, d.ws, d.wsc, d.fam, d.pod_a, view3(tab, fpar, B_PODP, b)[tp], d.y_pod, d.wp,
-        d.wecc_a, d.ieeest_a, d.ieeestp, d.y_pss, d.busfreq_a, d.bfp, view2(tab, fpar, B_GEN_ON, b)[tp], d.mctl,
-    )  # fmt: skip
+        d.dfig_params,
+        d.statcom_params,
+        d.dfig_a,
+        d.stat_a,
+        d.ws,
+        d.wsc,
+        d.fam,
+        d.pod_a,
+        view3(tab, fpar, B_PODP, b)[tp],
+        d.y_pod,
+        d.wecc_params,
+        d.wecc_a,
+        d.ieeest_a,
+        d.ieeestp,
+        d.y_pss,
+        d.busfreq_a,
+        d.busfreq_params,
+        view2(tab, fpar, B_GEN_ON, b)[tp],
+        d.mctl,
+    )
 
 
 @njit_inline
@@ -272,21 +330,19 @@ def plan_views(tab, fpar, cpar, ipar):
     )  # fmt: skip
 
 
-def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dp: np.ndarray | None = None,
-                sp: np.ndarray | None = None, wp: np.ndarray | None = None,
+def pack_system(system, zaa: np.ndarray, podp: np.ndarray, dfig_params: np.ndarray | None = None,
+                statcom_params: np.ndarray | None = None, wecc_params: np.ndarray | None = None,
                 gen_on: np.ndarray | None = None) -> Arena:  # fmt: skip
     """A one-system arena of ``system`` (a :class:`..system.System`) in one network: its impedance matrix
     ``zaa`` (n_active, n_active), POD parameters ``podp`` (n_pod, NPODP) and machine connections ``gen_on``
-    (n_machines; 0.0 tripped, default all 1.0); ``dp``/``sp``/``wp`` replace the farms', STATCOMs' and WECC
-    plants' rows (for perturbed inputs). For the study-time kernels (:func:`.kernel.eval_derivs`)."""
+    (n_machines; 0.0 tripped, default all 1.0); ``dfig_params``/``statcom_params``/``wecc_params`` replace the
+    farms', STATCOMs' and WECC plants' rows (for perturbed inputs). For the study-time kernels
+    (:func:`.kernel.eval_derivs`)."""
     one = {name: getattr(system, name) for name in SHARED_BLOCKS}
     one |= {name: getattr(system, name)[None] for name in SYSTEM_BLOCKS}
-    if dp is not None:
-        one["dp"] = dp[None]
-    if sp is not None:
-        one["sp"] = sp[None]
-    if wp is not None:
-        one["wp"] = np.asarray(wp)[None]
+    for name, rows in (("dfig_params", dfig_params), ("statcom_params", statcom_params), ("wecc_params", wecc_params)):
+        if rows is not None:
+            one[name] = np.asarray(rows)[None]
     one["podp"] = np.asarray(podp)[None, None]
     one["zaa"] = np.asarray(zaa)[None, None]
     one["zba"] = np.zeros((1, 1, 0, zaa.shape[0]), complex)  # not used by the study kernels

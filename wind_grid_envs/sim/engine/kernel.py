@@ -109,20 +109,20 @@ from ..models.wecc import N_ALG, plant_inputs, wecc_algebra, wecc_clamp, wecc_ev
 from ..network.netsolve import n_nonlinear, solve_network
 from .arena import (
     B_DFIG_A,
-    B_DP,
+    B_DFIG_PARAMS,
     B_FAM,
     B_GEN_A,
     B_GEN_ON,
+    B_MACHINE_PARAMS,
     B_MCTL,
-    B_MP,
     B_MTYPE,
     B_NL_A,
     B_NLP,
     B_POD_A,
-    B_SP,
     B_STAT_A,
+    B_STATCOM_PARAMS,
     B_WECC_A,
-    B_WP,
+    B_WECC_PARAMS,
     B_ZAA,
     B_ZBA,
     device_arrays,
@@ -166,12 +166,12 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     ng = gen_a.shape[0]
     fill_trig(x, ng, trig)
     ok = solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, devs)
-    dp, sp, dfig_a, stat_a, fam = devs.dp, devs.sp, devs.dfig_a, devs.stat_a, devs.fam
+    dp, sp, dfig_a, stat_a, fam = devs.dfig_params, devs.statcom_params, devs.dfig_a, devs.stat_a, devs.fam
     pod_a, podp, y_pod = devs.pod_a, devs.podp, devs.y_pod
     o_dfig = fam[F_DFIG, FT_STATE0]
     ieeest_a, ieeestp, y_pss, gen_on, mctl = devs.ieeest_a, devs.ieeestp, devs.y_pss, devs.gen_on, devs.mctl
     o0 = fam[F_IEEEST, FT_STATE0]
-    busfreq_a, bfp = devs.busfreq_a, devs.bfp
+    busfreq_a, bfp = devs.busfreq_a, devs.busfreq_params
     for j in range(ieeest_a.shape[0]):  # the PSSs first: a PSS's output enters its machine's exciter
         k = ieeest_a[j, IA_MACHINE]
         _, y_pss[k] = ieeest_device(x, o0 + j * NS_IEEEST, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, trig,
@@ -242,7 +242,7 @@ def derivs(x, dx, mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, zaa, nl_a, 
     o0 = fam[F_STATCOM, FT_STATE0]
     for j in range(stat_a.shape[0]):
         statcom_eval(x, o0 + j * NS_STAT, j, sp, va[stat_a[j]], dx, buf, _pod_sum(pod_a, y_pod, PO_STATCOM_DV, j))
-    wp, wecc_a = devs.wp, devs.wecc_a
+    wp, wecc_a = devs.wecc_params, devs.wecc_a
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         vm, vcomp, pline, qline = plant_inputs(va, wecc_a, j, wp[j])
@@ -258,7 +258,7 @@ def _wecc_post_step(xout, dt, machines, zaa, va, ia, trig, buf, devs):
     """After an accepted step: the WECC plants' non-windup clamps and discrete memory (hold timers, held values,
     :func:`..models.wecc.wecc_update`), from the network solved at the step's end. Returns success."""
     mtype, etype, ptype, gtype, mp, ep, pp, gp, gen_a, nl_a, nlp = machines
-    wp, wecc_a, fam = devs.wp, devs.wecc_a, devs.fam
+    wp, wecc_a, fam = devs.wecc_params, devs.wecc_a, devs.fam
     o0 = fam[F_WECC, FT_STATE0]
     for j in range(wecc_a.shape[0]):
         wecc_clamp(xout, o0 + j * NS_WECC, wp[j])
@@ -360,7 +360,7 @@ def rk4_step(x, dt, machines, zaa, va, ia, devs, work, stiff, xout):
     else:
         for i in range(n):
             xout[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-    dp, fam, mctl = devs.dp, devs.fam, devs.mctl
+    dp, fam, mctl = devs.dfig_params, devs.fam, devs.mctl
     for k in range(gen_a.shape[0]):  # the anti-windup states of the exciters and governors
         oe = control_state(fam, mctl, k, MC_EXC)
         if oe >= 0:
@@ -493,10 +493,21 @@ def _advance_one(
     ang_limit,
 ):
     machines = machine_arrays(tab, fpar, ipar, b)
-    mtype, etype, gen_a, nl_a, mpb, epb, nlpb = (machines.mtype, machines.etype, machines.gen_a, machines.nl_a,
-                                                 machines.mp, machines.ep, machines.nlp)  # fmt: skip
+    mtype, etype, gen_a, nl_a, mpb, epb, nlpb = (
+        machines.mtype,
+        machines.etype,
+        machines.gen_a,
+        machines.nl_a,
+        machines.machine_params,
+        machines.exciter_params,
+        machines.nlp,
+    )
     fam, mctl, pod_a = view2(tab, ipar, B_FAM, b), view2(tab, ipar, B_MCTL, b), view2(tab, ipar, B_POD_A, b)
-    dpb, spb, wecc_a = view2(tab, fpar, B_DP, b), view2(tab, fpar, B_SP, b), view2(tab, ipar, B_WECC_A, b)
+    dpb, spb, wecc_a = (
+        view2(tab, fpar, B_DFIG_PARAMS, b),
+        view2(tab, fpar, B_STATCOM_PARAMS, b),
+        view2(tab, ipar, B_WECC_A, b),
+    )
     zaab, gen_onb = view3(tab, cpar, B_ZAA, b), view2(tab, fpar, B_GEN_ON, b)
     n = x.shape[1]
     eps = 1e-9 * h
@@ -662,8 +673,27 @@ def eval_derivs(x, tab, fpar, cpar, ipar, va):
     wsc = np.empty(3 * nnl + 1, dtype=np.complex128)
     devs = device_arrays(tab, fpar, ipar, 0, 0, ws, wsc, np.empty(view2(tab, ipar, B_POD_A, 0).shape[0]),
                          np.zeros(m.gen_a.shape[0]))  # fmt: skip
-    ok = derivs(x, dx, m.mtype, m.etype, m.ptype, m.gtype, m.mp, m.ep, m.pp, m.gp, m.gen_a, zaa, m.nl_a, m.nlp, va, ia,
-                buf, trig, devs)  # fmt: skip
+    ok = derivs(
+        x,
+        dx,
+        m.mtype,
+        m.etype,
+        m.ptype,
+        m.gtype,
+        m.machine_params,
+        m.exciter_params,
+        m.pss_params,
+        m.governor_params,
+        m.gen_a,
+        zaa,
+        m.nl_a,
+        m.nlp,
+        va,
+        ia,
+        buf,
+        trig,
+        devs,
+    )
     return dx, ok
 
 
@@ -747,10 +777,10 @@ def _measure_one(bb, x, va, topo, tab, fpar, cpar, ipar,
     # the blocks it needs, not device_arrays: the other views cost 0.5 us per call here (measured)
     mtype, gen_a, nl_a = view1(tab, ipar, B_MTYPE, 0), view1(tab, ipar, B_GEN_A, 0), view1(tab, ipar, B_NL_A, 0)
     dfig_a, stat_a, fam = view1(tab, ipar, B_DFIG_A, 0), view1(tab, ipar, B_STAT_A, 0), view2(tab, ipar, B_FAM, 0)
-    mpb, nlpb, dpb, spb = (view2(tab, fpar, B_MP, bb), view2(tab, fpar, B_NLP, bb), view2(tab, fpar, B_DP, bb),
-                           view2(tab, fpar, B_SP, bb))  # fmt: skip
+    mpb, nlpb = view2(tab, fpar, B_MACHINE_PARAMS, bb), view2(tab, fpar, B_NLP, bb)
+    dpb, spb = view2(tab, fpar, B_DFIG_PARAMS, bb), view2(tab, fpar, B_STATCOM_PARAMS, bb)
     zaab, zbab = view3(tab, cpar, B_ZAA, bb), view3(tab, cpar, B_ZBA, bb)
-    wecc_a, wpb = view2(tab, ipar, B_WECC_A, 0), view2(tab, fpar, B_WP, bb)
+    wecc_a, wpb = view2(tab, ipar, B_WECC_A, 0), view2(tab, fpar, B_WECC_PARAMS, bb)
     ng = gen_a.shape[0]
     nnl = n_nonlinear(nl_a, wecc_a)
     nodx = np.empty(0)

@@ -57,9 +57,9 @@ KERNEL_ARG_NAMES = ("tab", "fpar", "cpar", "ipar", "rec_t", "rec_x", "rec_v", "r
 #: the supplementary control inputs (paper Fig. 6) by name: (arena block, parameter column). A reset zeroes
 #: every one of them: a wind farm's and a WECC plant's Delta Q_ref, a STATCOM's Delta V_ref
 SUPPLEMENTARY_INPUTS = {
-    "dfig_dq_ref": ("dp", DP_DQREF),
-    "wecc_dq_ref": ("wp", wecc_model.WP_DQREF),
-    "statcom_dv_ref": ("sp", SP_DVREF),
+    "dfig_dq_ref": ("dfig_params", DP_DQREF),
+    "wecc_dq_ref": ("wecc_params", wecc_model.WP_DQREF),
+    "statcom_dv_ref": ("statcom_params", SP_DVREF),
 }
 
 
@@ -99,9 +99,33 @@ def _check_step(h: float) -> float:
 
 
 #: the :class:`Simulation` attributes a :class:`Trajectory` reads (copied at the end of each run)
-_TRAJECTORY_READS = ("systems", "zba", "gen_on", "branch_on", "dp", "sp", "wp", "mp", "ep", "pp", "gp", "bfp",
-                     "ieeestp", "fam", "gen_a", "mtype", "etype", "ptype", "gtype", "mctl", "dfig_a", "stat_a",
-                     "busfreq_a", "ieeest_a", "ng")  # fmt: skip
+_TRAJECTORY_READS = (
+    "systems",
+    "zba",
+    "gen_on",
+    "branch_on",
+    "dfig_params",
+    "statcom_params",
+    "wecc_params",
+    "machine_params",
+    "exciter_params",
+    "pss_params",
+    "governor_params",
+    "busfreq_params",
+    "ieeestp",
+    "fam",
+    "gen_a",
+    "mtype",
+    "etype",
+    "ptype",
+    "gtype",
+    "mctl",
+    "dfig_a",
+    "stat_a",
+    "busfreq_a",
+    "ieeest_a",
+    "ng",
+)
 
 
 @dataclass
@@ -140,10 +164,10 @@ class Trajectory:
                 s.etype,
                 s.ptype,
                 s.gtype,
-                s.mp[b],
-                s.ep[b],
-                s.pp[b],
-                s.gp[b],
+                s.machine_params[b],
+                s.exciter_params[b],
+                s.pss_params[b],
+                s.governor_params[b],
                 s.gen_a,
                 self.va[b, i],
                 s.fam,
@@ -217,9 +241,21 @@ class Trajectory:
         sig = np.empty((n, len(sys0.ieeest_ids), 2))
         f = np.empty((n, len(sys0.busfreq_ids)))
         for i in range(n):
-            sig[i], f[i] = kernel.pss_busfreq_signals(self.x[b, i], s.mtype, s.gtype, s.mp[b], s.gp[b], s.gen_a,
-                                                      s.fam, self.va[b, i], s.ieeest_a, s.ieeestp[b], s.busfreq_a,
-                                                      s.bfp[b], s.mctl)  # fmt: skip
+            sig[i], f[i] = kernel.pss_busfreq_signals(
+                self.x[b, i],
+                s.mtype,
+                s.gtype,
+                s.machine_params[b],
+                s.governor_params[b],
+                s.gen_a,
+                s.fam,
+                self.va[b, i],
+                s.ieeest_a,
+                s.ieeestp[b],
+                s.busfreq_a,
+                s.busfreq_params[b],
+                s.mctl,
+            )
         cols = {}
         for j, pid in enumerate(sys0.ieeest_ids):
             cols[f"sig_IEEEST{pid}"] = sig[:, j, 0]
@@ -243,7 +279,7 @@ class Trajectory:
         alg = np.empty(wecc_model.N_ALG)
         cols: dict[str, np.ndarray] = {}
         for j, rid in enumerate(sys0.wecc_ids):
-            p = s.wp[b, j]
+            p = s.wecc_params[b, j]
             o = sys0.wecc_offset(j)
             out = np.empty((n, 5))
             for i in range(n):
@@ -278,7 +314,7 @@ class Trajectory:
         out_s = np.empty((n, ns, NSS))
         for i in range(n):
             out_d[i], out_s[i] = kernel.device_signals(
-                self.x[b, i], s.fam, self.va[b, i], s.dp[b], s.sp[b], s.dfig_a, s.stat_a
+                self.x[b, i], s.fam, self.va[b, i], s.dfig_params[b], s.statcom_params[b], s.dfig_a, s.stat_a
             )
         return out_d, out_s
 
@@ -291,7 +327,7 @@ class Trajectory:
         n = int(self.n_valid[b])
         cols: dict[str, np.ndarray] = {}
         for j, fid in enumerate(sys0.dfig_ids):
-            r = s.dp[b, j, DP_SRATIO]
+            r = s.dfig_params[b, j, DP_SRATIO]
             cols[f"P_W{fid}"] = sd[:, j, DS_PE] * r
             cols[f"Q_W{fid}"] = sd[:, j, DS_QE] * r
             cols[f"V_W{fid}"] = sd[:, j, DS_V]
@@ -301,7 +337,7 @@ class Trajectory:
             cols[f"pitch_W{fid}_deg"] = sd[:, j, DS_BETA]
             cols[f"vdc_W{fid}"] = sd[:, j, DS_VDC]
         for j, sid in enumerate(sys0.statcom_ids):
-            r = s.sp[b, j, SP_SRATIO]
+            r = s.statcom_params[b, j, SP_SRATIO]
             cols[f"P_S{sid}"] = ss[:, j, SS_P] * r
             cols[f"Q_S{sid}"] = ss[:, j, SS_Q] * r
             cols[f"V_S{sid}"] = ss[:, j, SS_V]
@@ -488,7 +524,7 @@ class Simulation:
 
     def _pack(self) -> None:
         """Pack every model family's arrays, the state, the integration settings and the measurement plan into
-        the arena the kernels take (:mod:`.arena`) and rebind them as its views, so a write through ``self.dp``
+        the arena the kernels take (:mod:`.arena`) and rebind them as its views, so a write through ``self.dfig_params``
         (or any other block) reaches the kernels. Views taken before are stale after: read them from the
         simulation (as the env core does), not from a copy kept across ``set_events`` or ``measurement_plan``."""
         self.arena, views = arena.pack({name: getattr(self, name) for name in arena.BLOCK_NAMES}, self.B)
@@ -504,8 +540,8 @@ class Simulation:
         :raises SimulationError: for a non-finite value or a wrong shape.
         """
         for name, val, arr, col, n in (
-            ("dq_ref", dq_ref, self.dp, DP_DQREF, self.dp.shape[1]),
-            ("dv_ref", dv_ref, self.sp, SP_DVREF, self.sp.shape[1]),
+            ("dq_ref", dq_ref, self.dfig_params, DP_DQREF, self.dfig_params.shape[1]),
+            ("dv_ref", dv_ref, self.statcom_params, SP_DVREF, self.statcom_params.shape[1]),
         ):
             if val is None:
                 continue

@@ -54,7 +54,7 @@ def warmup(case: str = "two_area_wind_s1", report: Callable[[str, float], None] 
     part("serial stepping, recording, measurements, signals", lambda: stepping(False))
     part("threaded stepping and measurements", lambda: stepping(True))
     part("linearisation", lambda: modal_analysis(system))
-    dp = np.ascontiguousarray(system.dp.reshape(len(system.dfig_ids), NDP))
+    dp = np.ascontiguousarray(system.dfig_params.reshape(len(system.dfig_ids), NDP))
     o_dfig = system.dfig_offset(0)
     part("POD inputs", lambda: pod_inputs(system.x0, system.va0, system.pod_a, system.podp, dp, system.dfig_a, o_dfig))
     return times

@@ -98,6 +98,6 @@ FAMILY = Family(
     tables={"busfreq": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS})},
     arrays=(
         ArraySpec("busfreq_a", "i", "shared", 1, "each BusFreq's active-bus position"),
-        ArraySpec("bfp", "f", "system", 2, "BusFreq parameters (n, NBP)"),
+        ArraySpec("busfreq_params", "f", "system", 2, "BusFreq parameters (n, NBP)"),
     ),
 )

@@ -507,6 +507,12 @@ FAMILY = Family(
     check=check_buses,
     arrays=(
         ArraySpec("dfig_a", "i", "shared", 1, "each wind farm's active-bus position"),
-        ArraySpec("dp", "f", "system", 2, "wind farm (DFIG) parameters and set points (n_dfig, layout.NDP), farm base"),
+        ArraySpec(
+            "dfig_params",
+            "f",
+            "system",
+            2,
+            "wind farm (DFIG) parameters and set points (n_dfig, layout.NDP), farm base",
+        ),
     ),
 )

@@ -44,7 +44,7 @@ per machine that has one, at most one per machine).
 
 Inputs: the machine's terminal voltage magnitude, its speed (EXDC2) and its PSS output Vs; output: the field
 voltage of its machine (:func:`field_voltage`, read by the machine pass of :func:`..engine.kernel.derivs`).
-Parameters sit in the machine-indexed rows ``ep`` (NEP columns of :mod:`.layout`, time constants as their
+Parameters sit in the machine-indexed rows ``exciter_params`` (NEP columns of :mod:`.layout`, time constants as their
 reciprocals after :func:`.synchronous.derive_parameters`), the model code in ``etype``; the device's states at
 its first state (``NS_EXC`` slots, :data:`.layout.EX_VP` ...; ST_TGR uses two, the rest stay zero and masked).
 """
@@ -78,7 +78,7 @@ EX_S3_LG, EX_S3_LL, EX_S3_VR, EX_S3_VM = 0, 1, 2, 3
 #: an ESST3A inner loop whose closed-loop time constant at the operating point is below this is algebraic, s
 ESST3A_ALGEBRAIC_S = 1e-3
 NS_EXC = 5
-#: parameter columns (machine-indexed rows ``System.ep``)
+#: parameter columns (machine-indexed rows ``System.exciter_params``)
 (
     EP_TR,
     EP_TA,
@@ -588,10 +588,17 @@ FAMILY = Family(
     },
     one_per_machine="exciter",
     control=MachineControl(
-        "etype", "ep", NEP, MC_EXC, lambda code: code != ET_NONE, derive, exciter_steady_state, exciter_state_names
+        "etype",
+        "exciter_params",
+        NEP,
+        MC_EXC,
+        lambda code: code != ET_NONE,
+        derive,
+        exciter_steady_state,
+        exciter_state_names,
     ),  # fmt: skip
     arrays=(
         ArraySpec("etype", "i", "shared", 1, "each machine's exciter code (ET_*, 0 none)"),
-        ArraySpec("ep", "f", "system", 2, "exciter parameters (ng, NEP), system base"),
+        ArraySpec("exciter_params", "f", "system", 2, "exciter parameters (ng, NEP), system base"),
     ),
 )

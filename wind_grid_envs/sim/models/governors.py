@@ -24,8 +24,8 @@ converted to the system base by Tn / S_b; UO and UC are in system-base pu/s, not
 its rate limits act at exactly +-UO on the system base). The second machine gets the code ``GT_IEEEG1_LP``: its
 torque is the unit's low-pressure output, it has no states of its own and no other governor.
 
-Parameters in the machine-indexed rows ``gp`` (NGP columns), states (``NS_GOV``): TGOV1's valve lag and lead-lag;
-IEEEG1's lead-lag, valve and four stages.
+Parameters in the machine-indexed rows ``governor_params`` (NGP columns), states (``NS_GOV``): TGOV1's valve lag and
+lead-lag; IEEEG1's lead-lag, valve and four stages.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ G1_LL, G1_P, G1_L4, G1_L5, G1_L6, G1_L7 = range(6)
 #: (``MODEL_WIDTH``; the family table's width column), so TGOV1 alone keeps its two slots
 NS_GOV = 6
 MODEL_WIDTH = {GT_TGOV1: 2, GT_IEEEG1: 6}
-#: parameter columns (machine-indexed rows ``System.gp``, system base)
+#: parameter columns (machine-indexed rows ``System.governor_params``, system base)
 GP_R, GP_VMAX, GP_VMIN, GP_T1, GP_T2, GP_T3, GP_DT, GP_PREF, GP_WREF = range(9)
 #: derived: 1/R, 1/T1, 1/T3, T2/T3
 GP_IR, GP_IT1, GP_IT3, GP_R23 = range(9, 13)
@@ -292,7 +292,7 @@ FAMILY = Family(
     check=_check_units,
     control=MachineControl(
         "gtype",
-        "gp",
+        "governor_params",
         NGP,
         MC_GOV,
         lambda code: code in (GT_TGOV1, GT_IEEEG1),
@@ -303,6 +303,6 @@ FAMILY = Family(
     ),  # fmt: skip
     arrays=(
         ArraySpec("gtype", "i", "shared", 1, "each machine's governor code (GT_*, 0 none)"),
-        ArraySpec("gp", "f", "system", 2, "governor parameters (ng, NGP), system base"),
+        ArraySpec("governor_params", "f", "system", 2, "governor parameters (ng, NGP), system base"),
     ),
 )

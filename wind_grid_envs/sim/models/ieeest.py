@@ -147,7 +147,7 @@ def ieeest_device(x, o, j, ieeest_a, ieeestp, mtype, gtype, mp, gp, gen_a, va, t
                   bfp):  # fmt: skip
     """Input u and output Vs of IEEEST ``j`` (its states at ``x[o:o + 7]``; ``ieeest_a``, ``ieeestp``: the
     family's maps and parameters) with the network solved (``va``, the machines' ``trig``); its derivatives into
-    ``dx`` if ``dx`` has entries. MODE 2's frequency is its BusFreq's output (``busfreq_a``, ``bfp``: that
+    ``dx`` if ``dx`` has entries. MODE 2's frequency is its BusFreq's output (``busfreq_a``, ``busfreq_params``: that
     family's buses and parameters; :func:`.busfreq.busfreq_eval`, which writes no derivative here: the BusFreq
     pass does), MODE 3's electrical torque its machine's (:func:`.machines.genrou_eval`, which ``buf`` receives;
     it does not depend on the field voltage), MODE 4's mechanical torque its governor's (``fam``, ``mctl``: the

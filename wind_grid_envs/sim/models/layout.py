@@ -17,12 +17,15 @@ from ..jit import njit
 #: tripped) and the per-machine control map. A field a pass does not read may hold a placeholder of its type.
 DeviceArrays = namedtuple(
     "DeviceArrays",
-    "dp sp dfig_a stat_a ws wsc fam pod_a podp y_pod wp wecc_a ieeest_a ieeestp y_pss busfreq_a bfp gen_on mctl",
+    "dfig_params statcom_params dfig_a stat_a ws wsc fam pod_a podp y_pod wecc_params wecc_a ieeest_a ieeestp y_pss "
+    "busfreq_a busfreq_params gen_on mctl",
 )
 #: the machines' arrays one system's compiled passes read (:func:`..engine.kernel._advance_one` builds it once): the
 #: machine, exciter, PSS and governor model codes and parameters (system base), the machines' and the
 #: voltage-dependent loads' active-bus positions and the loads' parameters
-MachineArrays = namedtuple("MachineArrays", "mtype etype ptype gtype mp ep pp gp gen_a nl_a nlp")
+MachineArrays = namedtuple(
+    "MachineArrays", "mtype etype ptype gtype machine_params exciter_params pss_params governor_params gen_a nl_a nlp"
+)
 
 # --- model type codes -------------------------------------------------------------------------------------------
 #: machine model codes (the machine family's; each control family declares its own codes, e.g. exciters.ET_*)

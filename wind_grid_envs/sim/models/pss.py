@@ -3,7 +3,7 @@ one). IEEEST, the IEEE 421.5 PSS1A-type stabiliser with input filters, is a fami
 
 Vs = clamp( KSTAB * sTW/(1 + sTW) * (1 + sT1)/(1 + sT2) * (1 + sT3)/(1 + sT4) * (omega - 1), VS_MIN, VS_MAX )
 (Kundur (1994) Example 12.6, Fig. 12.13). Input: its machine's speed; output: Vs into its machine's exciter.
-Parameters in the machine-indexed rows ``pp`` (NPP columns of :mod:`.layout`), code ``PT_LEADLAG`` in ``ptype``;
+Parameters in the machine-indexed rows ``pss_params`` (NPP columns of :mod:`.layout`), code ``PT_LEADLAG`` in ``ptype``;
 states (``NS_PSS``): the washout's and the two lead-lags' low-pass states, zero at the steady state.
 """
 
@@ -23,7 +23,7 @@ PT_NONE, PT_LEADLAG, PT_IEEEST = 0, 1, 2
 #: state slots: washout, lead-lag 1, lead-lag 2
 PS_W, PS_L1, PS_L2 = 0, 1, 2
 NS_PSS = 3
-#: parameter columns (machine-indexed rows ``System.pp``)
+#: parameter columns (machine-indexed rows ``System.pss_params``)
 PP_K, PP_TW, PP_T1, PP_T2, PP_T3, PP_T4, PP_MAX, PP_MIN = range(8)
 #: derived: 1/TW, 1/T2, 1/T4, T1/T2, T3/T4
 PP_ITW, PP_IT2, PP_IT4, PP_R12, PP_R34 = range(8, 13)
@@ -102,10 +102,10 @@ FAMILY = Family(
     tables={"pss_leadlag": TableSpec(TABLE_SCHEMA, {"machine": REF_MACHINE}, PT_LEADLAG, pss_row)},
     one_per_machine="PSS",
     control=MachineControl(
-        "ptype", "pp", NPP, MC_PSS, lambda code: code == PT_LEADLAG, derive, pss_steady_state, pss_state_names
+        "ptype", "pss_params", NPP, MC_PSS, lambda code: code == PT_LEADLAG, derive, pss_steady_state, pss_state_names
     ),  # fmt: skip
     arrays=(
         ArraySpec("ptype", "i", "shared", 1, "each machine's PSS code (PT_*, 0 none)"),
-        ArraySpec("pp", "f", "system", 2, "lead-lag PSS parameters (ng, NPP)"),
+        ArraySpec("pss_params", "f", "system", 2, "lead-lag PSS parameters (ng, NPP)"),
     ),
 )

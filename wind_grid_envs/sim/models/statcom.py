@@ -185,6 +185,8 @@ FAMILY = Family(
     param_sets={"statcom_types": TYPES_SCHEMA},
     arrays=(
         ArraySpec("stat_a", "i", "shared", 1, "each STATCOM's active-bus position"),
-        ArraySpec("sp", "f", "system", 2, "STATCOM parameters and set points (n_statcom, layout.NSP), own base"),
+        ArraySpec(
+            "statcom_params", "f", "system", 2, "STATCOM parameters and set points (n_statcom, layout.NSP), own base"
+        ),
     ),
 )

@@ -159,7 +159,7 @@ FAMILY = Family(
             2,
             "each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*, -1 none)",
         ),  # fmt: skip
-        ArraySpec("mp", "f", "system", 2, "machine parameters (ng, layout.NMP), system base"),
+        ArraySpec("machine_params", "f", "system", 2, "machine parameters (ng, layout.NMP), system base"),
         ArraySpec("gen_on", "f", "network", 2, "per network, each machine 1.0 connected, 0.0 tripped (n_topology, ng)"),
     ),
 )
@@ -169,7 +169,7 @@ def derive_parameters(ms: MachineSet) -> None:
     """Fill the derived parameter columns of the machines (Norton admittance, reciprocals) and of every control
     family (its ``derive``) in place. Arrays may carry a leading batch axis. Call again after changing any base
     parameter."""
-    derive_machine_parameters(ms.mtype, ms.mp)
+    derive_machine_parameters(ms.mtype, ms.machine_params)
     for fam in CONTROL_FAMILIES:
         c = fam.control
         c.derive(getattr(ms, c.codes), getattr(ms, c.params))
@@ -195,10 +195,10 @@ class MachineSet:
     etype: np.ndarray
     ptype: np.ndarray
     gtype: np.ndarray
-    mp: np.ndarray
-    ep: np.ndarray
-    pp: np.ndarray
-    gp: np.ndarray
+    machine_params: np.ndarray
+    exciter_params: np.ndarray
+    pss_params: np.ndarray
+    governor_params: np.ndarray
     machine_bus: np.ndarray
 
     @property
@@ -313,8 +313,18 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
         _XL_WARNED.add(case.name)
         warnings.warn(f"case {case.name!r}: genrou {', '.join(map(str, xl_above))}: xl is not below xd2 (kept, as "
                       "ANDES and PSS/E do: the equations hold)", stacklevel=3)  # fmt: skip
-    ms = MachineSet(rows, mtype, codes["etype"], codes["ptype"], codes["gtype"], mp, params["ep"], params["pp"],
-                    params["gp"], machine_bus)  # fmt: skip
+    ms = MachineSet(
+        rows,
+        mtype,
+        codes["etype"],
+        codes["ptype"],
+        codes["gtype"],
+        mp,
+        params["exciter_params"],
+        params["pss_params"],
+        params["governor_params"],
+        machine_bus,
+    )
     derive_parameters(ms)
 
     # machines take the whole generation at their bus (a WECC plant's generator has its converter instead)
@@ -381,7 +391,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
     references that hold them there (exciter V_ref, field voltage, mechanical torque, governor P_ref) and
     refills the derived columns. ``InitError`` names a machine whose control output is outside its limits."""
     ng = len(ms.rows)
-    mtype, mp, machine_bus = ms.mtype, ms.mp, ms.machine_bus
+    mtype, mp, machine_bus = ms.mtype, ms.machine_params, ms.machine_bus
     x0 = np.zeros(ng * NS_MACH)
     x_ctl: list[list[np.ndarray]] = [[] for _ in CONTROL_FAMILIES]
     ops: list[dict] = []

@@ -197,12 +197,20 @@ def solve_network(x, mtype, mp, gen_a, zaa, nl_a, nlp, va, ia, trig, devs):
     for k in range(ng):
         if gen_on[k] != 0.0:  # a tripped machine injects nothing (its admittance is out of zaa too)
             ia[gen_a[k]] += machine_norton(x, k * NS_MACH, k, mtype[k], mp, trig[k], trig[ng + k])
-    dp, sp, dfig_a, stat_a, ws, wsc, fam = devs.dp, devs.sp, devs.dfig_a, devs.stat_a, devs.ws, devs.wsc, devs.fam
+    dp, sp, dfig_a, stat_a, ws, wsc, fam = (
+        devs.dfig_params,
+        devs.statcom_params,
+        devs.dfig_a,
+        devs.stat_a,
+        devs.ws,
+        devs.wsc,
+        devs.fam,
+    )
     for j in range(fam[F_DFIG, FT_COUNT]):
         ia[dfig_a[j]] += dfig_injection(x, first_state(fam, F_DFIG, j), j, dp)
     for j in range(fam[F_STATCOM, FT_COUNT]):
         ia[stat_a[j]] += statcom_injection(x, first_state(fam, F_STATCOM, j), j, sp)
-    wp, wecc_a = devs.wp, devs.wecc_a
+    wp, wecc_a = devs.wecc_params, devs.wecc_a
     if n_nonlinear(nl_a, wecc_a) > 0:
         if not solve_loads(zaa, nl_a, nlp, va, ia, ws, wsc, x, fam, wp, wecc_a):
             return False

@@ -129,7 +129,7 @@ def _for_linearisation(system: System) -> System:
     if not system.wecc_ids:
         return system
     lin = copy.copy(system)
-    lin.wp = wecc_model.linearisation_parameters(system.wp)
+    lin.wecc_params = wecc_model.linearisation_parameters(system.wecc_params)
     return lin
 
 
@@ -229,10 +229,12 @@ def _perturbed_inputs(system: System, k: int, value: float) -> tuple[np.ndarray,
     """Copies of the farm, STATCOM and WECC plant parameter rows with input ``k`` (of :func:`input_names`) at
     ``value``: (dp, sp, wp)."""
     nd, nw = len(system.dfig_ids), len(system.wecc_ids)
-    dp = np.ascontiguousarray(system.dp.reshape(nd, -1) if nd else system.dp).copy()
-    sp = np.ascontiguousarray(system.sp.reshape(len(system.statcom_ids), -1) if system.statcom_ids else system.sp)
+    dp = np.ascontiguousarray(system.dfig_params.reshape(nd, -1) if nd else system.dfig_params).copy()
+    sp = np.ascontiguousarray(
+        system.statcom_params.reshape(len(system.statcom_ids), -1) if system.statcom_ids else system.statcom_params
+    )
     sp = sp.copy()
-    wp = np.array(system.wp, float)
+    wp = np.array(system.wecc_params, float)
     if k < nd:
         dp[k, DP_DQREF] = value
     elif k < nd + nw:
@@ -272,14 +274,14 @@ def output_matrices(system: System, spec, eps: float = 1e-6, events=(),
     sim.topo[0] = topology
     used = [int(i) for i in np.nonzero(system.state_mask)[0]]
     x0 = system.x0
-    dp0, sp0, wp0 = sim.dp.copy(), sim.sp.copy(), sim.wp.copy()
+    dp0, sp0, wp0 = sim.dfig_params.copy(), sim.statcom_params.copy(), sim.wecc_params.copy()
 
     def meas(x, dp=None, sp=None, wp=None):
         sim.x[0] = x
         sim.va[0] = system.va0
-        sim.dp[:] = dp0 if dp is None else dp
-        sim.sp[:] = sp0 if sp is None else sp
-        sim.wp[:] = wp0 if wp is None else wp
+        sim.dfig_params[:] = dp0 if dp is None else dp
+        sim.statcom_params[:] = sp0 if sp is None else sp
+        sim.wecc_params[:] = wp0 if wp is None else wp
         return sim.measure()[0].copy()
 
     y0 = meas(x0)

@@ -71,7 +71,7 @@ def _family():
     refs = {"regca1": {"bus": REF_BUS}, "repca1": {"line": REF_BRANCH}}
     arrays = (
         ArraySpec("wecc_a", "i", "shared", 2, "each plant's active buses: terminal, measured branch's two ends (n, 3)"),
-        ArraySpec("wp", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base"),
+        ArraySpec("wecc_params", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base"),
     )
     return Family("wecc", NS_WECC, tables={t: TableSpec(s, refs.get(t, {})) for t, s in TABLE_SCHEMAS.items()},
                   check=_check_plants, arrays=arrays)  # fmt: skip

@@ -1,5 +1,5 @@
 """The WECC type-3 chain's layout: its states, discrete memory slots and parameter columns (one row per plant,
-``wp``), shared by the seven block modules of :mod:`wind_grid_envs.sim.models.wecc` (sources and units there).
+``wecc_params``), shared by the seven block modules of :mod:`wind_grid_envs.sim.models.wecc` (sources and units there).
 
 The chain is one device of the engine's device table: its 26 continuous states (``WS_*``) are followed by 6
 discrete memory slots (``WM_*``: the hold timers' time left and the held values), kept in the state vector with
