@@ -167,9 +167,9 @@ def test_a_copied_simulation_writes_its_inputs_into_its_own_arena(how):
 
 def test_pack_names_a_block_of_the_wrong_shape_or_a_missing_one(wind_sim):
     arrays = {name: getattr(wind_sim, name) for name in arena.BLOCK_NAMES}
-    with pytest.raises(ValueError, match="'mp'"):
+    with pytest.raises(ValueError, match="'machine_params'"):
         arena.pack({**arrays, "machine_params": arrays["machine_params"][0]}, wind_sim.B)
-    with pytest.raises(ValueError, match="'dp'.*B = 3"):
+    with pytest.raises(ValueError, match="'dfig_params'.*B = 3"):
         arena.pack(arrays | {"dfig_params": arrays["dfig_params"][:2]}, wind_sim.B)
     with pytest.raises(ValueError, match="'zba' is missing"):
         arena.pack({k: v for k, v in arrays.items() if k != "zba"}, wind_sim.B)

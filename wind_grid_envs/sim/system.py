@@ -1,9 +1,10 @@
 """Assembly of a case into engine arrays, and the steady-state initialisation from the power flow.
 
 ``build_system`` runs named steps: the converters' tables and the power flow with their set-points
-(:mod:`.models.converter_tables`), the synchronous machines and their controls (:mod:`.models.synchronous`), the loads,
-the tie, the active buses and the base network, the initial state, the PODs, and a check that it is an
-equilibrium.
+(:mod:`.models.converter_tables`), the synchronous machines and their controls (:mod:`.models.synchronous`), the
+loads and the tie; then every device family's own steps in registry order (:class:`Assembly`: its tables and
+buses, the active buses, its maps, parameters and initial states, and what needs the assembled system); the base
+network and a check that the initial state is an equilibrium.
 """
 
 from __future__ import annotations
@@ -23,11 +24,7 @@ from .models import pod as pod_model
 from .models import wecc as wecc_model
 from .models.converter_tables import device_tables
 from .models.dfig import cp_optimum, dfig_steady_state
-from .models.exciters import (
-    EP_VREF,
-)
 from .models.layout import (
-    DFIG_STATE_NAMES,
     DP_C1,
     DP_C6,
     DP_KOPT,
@@ -59,25 +56,16 @@ from .models.layout import (
     MC_EXC,
     MC_GOV,
     MC_PSS,
-    MP_TM0,
-    NDP,
     NLP,
     NPODA,
     NPODP,
-    NS_BUSFREQ,
-    NS_POD,
-    PD_U0,
     POD_MAX_TIE,
-    POD_STATE_NAMES,
     SP_DROOP,
     SP_SRATIO,
     SP_VREF0,
-    STAT_STATE_NAMES,
     first_state,
 )
-from .models.registry import (
-    family_table,
-)
+from .models.registry import FAMILIES, family_table
 from .models.statcom import statcom_steady_state
 from .models.synchronous import (
     InitError,
@@ -317,8 +305,57 @@ class System:
         return va
 
 
+@dataclass
+class Assembly:
+    """What ``build_system`` has assembled so far, for the device families' steps (``Family.buses``, ``states``,
+    ``finish``; every family's run in registry order): the case, its buses, the power flow with the converters'
+    set points and their steady states, the machines, the loads' buses and the tie; what the families set."""
+
+    case: Case
+    bus_pos: dict
+    pf: PowerFlowResult
+    machines: MachineSet
+    farms: list
+    stats: list
+    dfig_params: np.ndarray
+    statcom_params: np.ndarray
+    x_farm: list
+    x_stat: list
+    nl_bus: list
+    tie: list
+    #: the System fields the families have set
+    arrays: dict = field(default_factory=dict)
+    #: the buses the network solution must see, after the machines' and the loads', in the families' order
+    requested: list = field(default_factory=list)
+    #: the active buses (bus positions), fixed between the families' two steps
+    active: list = field(default_factory=list)
+    x0: list = field(default_factory=list)
+    names: list = field(default_factory=list)
+    mask: list = field(default_factory=list)
+    #: the BusFreq rows, the case's and those a MODE-2 IEEEST adds (its step runs before BusFreq's)
+    busfreq_rows: list | None = None
+
+    def need_buses(self, buses) -> None:
+        """Ask for ``buses`` (bus positions) among the active buses."""
+        self.requested += [int(b) for b in buses]
+
+    def active_index(self, buses) -> np.ndarray:
+        """Each of ``buses``' (bus positions) position among the active buses."""
+        return np.array([self.active.index(int(b)) for b in buses], np.int64)
+
+    def add_states(self, x, names, mask) -> None:
+        """Append one device's initial states, their names and which are used."""
+        self.x0.append(np.asarray(x, float))
+        self.names += list(names)
+        self.mask.append(np.asarray(mask, bool))
+
+
 def build_system(case: Case | str, variant: str | None = None) -> System:
-    """Assemble and initialise ``case`` (a :class:`Case` or a case name)."""
+    """Assemble and initialise ``case`` (a :class:`Case` or a case name): the converters' tables and the power
+    flow with their set points, the machines and their controls, the loads and the tie; then every device
+    family's steps in registry order (:attr:`.models.family.Family.buses`: its tables and the buses it needs
+    active; the active buses; ``states``: its maps, parameters and initial states; ``finish``); the base network,
+    and a check that x0 is an equilibrium."""
     if isinstance(case, str):
         case = load_case(case, variant=variant)
     bus_pos = bus_positions(case)
@@ -328,40 +365,20 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
     gen_bus = {int(gen["id"][i]): bus_pos[int(gen["bus"][i])] for i in range(len(gen))}
     ms = machine_parameters(case, gen_bus)
     y_load, nl_bus, nlp = _loads(case, pf, bus_pos)
-    dfig_bus = np.array([bus_pos[int(r["bus"])] for r, _ in farms], np.int64)
-    stat_bus = np.array([bus_pos[int(r["bus"])] for r, _ in stats], np.int64)
-    tie = _tie_branches(case, pf)
-    pod_buses = pod_model.pod_buses(case, bus_pos, pf.branches, tie)
-    plants = wecc_model.plant_tables(case)
-    wecc_bus, wecc_line, wecc_z = _wecc_buses(case, plants, bus_pos, pf, nl_bus)
-    sn_mva = {int(r[0]): float(r[2]["sn_mva"]) for r in ms.rows}
-    bf_rows = busfreq_model.busfreq_rows(case, bus_pos)
-    ieeest_ids, ieeest_a, ieeestp, bf_rows = ieeest_model.ieeest_arrays(case, ms.ids, ms.machine_bus, sn_mva, bus_pos,
-                                                                        bf_rows)  # fmt: skip
-    busfreq_ids, busfreq_bus, bfp = busfreq_model.busfreq_arrays(case, bf_rows, pf.v)
-    pss_bus = [int(b) for b in ieeest_a[:, ieeest_model.IA_BUS]]
-    active = _active_buses(ms.machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses + list(wecc_bus) +
-                           [b for ends in wecc_line for b in ends] + pss_bus + busfreq_bus)  # fmt: skip
-    active_bus = np.array(active, np.int64)
-    gen_a, nl_a, dfig_a, stat_a = (np.array([active.index(b) for b in buses], np.int64)
-                                   for buses in (ms.machine_bus, nl_bus, dfig_bus, stat_bus))  # fmt: skip
-    y_base = _base_network(pf, y_load, ms, dfig_bus, dp)
-    x0 = machine_steady_state(case, ms, pf)
+    ctx = Assembly(case, bus_pos, pf, ms, farms, stats, dp, sp, x_farm, x_stat, nl_bus, _tie_branches(case, pf))
+    device_families = [f for f in FAMILIES if f.name != "machine"]  # the machines' and their controls' come first
+    for f in device_families:
+        if f.buses is not None:
+            f.buses(ctx)
+    ctx.active = _active_buses(ms.machine_bus, nl_bus, ctx.requested)
+    active_bus = np.array(ctx.active, np.int64)
+    x_machines = machine_steady_state(case, ms, pf)  # first: it settles which states a model uses (ESST3A's loop)
     names, mask = machine_state_names(ms)
-    x0, names, mask = _with_converter_states(x0, names, mask, farms, stats, x_farm, x_stat)
-    dfig_ids = [int(r["id"]) for r, _ in farms]
-    statcom_ids = [int(r["id"]) for r, _ in stats]
-    pod_ids, pod_a, podp, pod_tie = pod_model.pod_arrays(case, active, dfig_ids, statcom_ids, dfig_a, pf.branches,
-                                                         tie)  # fmt: skip
-    x0, names, mask = _with_pod_states(x0, names, mask, pod_ids, podp)
-    wecc_ids, wp, x0, names, mask = _with_wecc_plants(case, plants, pf, wecc_bus, wecc_line, wecc_z, x0, names,
-                                                     mask)  # fmt: skip
-    ieeest_a[:, ieeest_model.IA_BUS] = [active.index(int(b)) for b in ieeest_a[:, ieeest_model.IA_BUS]]
-    busfreq_a = np.array([active.index(b) for b in busfreq_bus], np.int64)
-    x0, names, mask = _with_ieeest_busfreq(x0, names, mask, ms, pf, active, ieeest_ids, ieeest_a, ieeestp, busfreq_ids,
-                                           bfp)  # fmt: skip
-    wecc_a = np.array([[active.index(b), active.index(f), active.index(t)]
-                       for b, (f, t) in zip(wecc_bus, wecc_line, strict=True)], np.int64).reshape(-1, 3)  # fmt: skip
+    ctx.add_states(x_machines, names, mask)
+    for f in device_families:
+        if f.states is not None:
+            f.states(ctx)
+    y_base = _base_network(pf, y_load, ms, ctx.arrays.get("dfig_bus", ()), dp)
     system = System(
         case=case,
         pf=pf,
@@ -378,47 +395,24 @@ def build_system(case: Case | str, variant: str | None = None) -> System:
         exciter_params=ms.exciter_params,
         pss_params=ms.pss_params,
         governor_params=ms.governor_params,
+        mctl=ms.mctl,
         active_bus=active_bus,
-        gen_a=gen_a,
-        nl_a=nl_a,
+        gen_a=ctx.active_index(ms.machine_bus),
+        nl_a=ctx.active_index(nl_bus),
         nlp=nlp,
         y_base=y_base,
-        x0=x0,
+        x0=np.concatenate(ctx.x0),
         va0=pf.v[active_bus].astype(complex),
-        state_names=names,
-        state_mask=mask,
-        tie_branches=tie,
-        dfig_params=dp,
-        statcom_params=sp,
-        dfig_a=dfig_a,
-        stat_a=stat_a,
-        dfig_ids=dfig_ids,
-        statcom_ids=statcom_ids,
-        dfig_bus=dfig_bus,
-        stat_bus=stat_bus,
-        pod_ids=pod_ids,
-        pod_a=pod_a,
-        podp=podp,
-        pod_tie=pod_tie,
-        wecc_ids=wecc_ids,
-        wecc_a=wecc_a,
-        wecc_params=wp,
-        wecc_bus=np.array(wecc_bus, np.int64),
-        ieeest_ids=ieeest_ids,
-        ieeest_a=ieeest_a,
-        ieeestp=ieeestp,
-        busfreq_ids=busfreq_ids,
-        busfreq_a=busfreq_a,
-        busfreq_params=bfp,
-        mctl=ms.mctl,
+        state_names=ctx.names,
+        state_mask=np.concatenate(ctx.mask),
+        tie_branches=ctx.tie,
+        **ctx.arrays,
     )
     _, _, zaa, _ = system.topology_matrices([])
     system._zaa0 = zaa[0]
-    if pod_ids:  # each POD's input at the steady state, from the network solution at x0
-        va = system.network_solution(x0)
-        nd = len(dfig_ids)
-        podp[:, PD_U0] = pod_model.pod_inputs(x0, va, pod_a, podp, np.ascontiguousarray(dp.reshape(nd, NDP)),
-                                              dfig_a, system.dfig_offset(0))  # fmt: skip
+    for f in device_families:
+        if f.finish is not None:
+            f.finish(system, ctx)
     _check_equilibrium(case, system)
     return system
 
@@ -468,11 +462,11 @@ def _tie_branches(case: Case, pf) -> list[int]:
     return tie
 
 
-def _active_buses(machine_bus, nl_bus, dfig_bus, stat_bus, pod_buses) -> list[int]:
-    """The buses the network solution sees directly: machines, voltage-dependent loads, converters, and the PODs'
-    measured buses (no injection of their own), each once, in that order."""
-    active = list(machine_bus)
-    for b in list(nl_bus) + list(dfig_bus) + list(stat_bus) + list(pod_buses):
+def _active_buses(machine_bus, nl_bus, requested) -> list[int]:
+    """The buses the network solution sees directly: machines, voltage-dependent loads, then the buses the device
+    families asked for (converters, measured buses), each once, in that order."""
+    active = [int(b) for b in machine_bus]
+    for b in list(nl_bus) + list(requested):
         if b not in active:
             active.append(b)
     return active
@@ -490,104 +484,6 @@ def _base_network(pf, y_load, ms: MachineSet, dfig_bus, dp) -> np.ndarray:
     for j, b in enumerate(dfig_bus):
         y_base[b, b] += complex(dp[j, DP_YRE], dp[j, DP_YIM]) * dp[j, DP_SRATIO]
     return y_base
-
-
-def _with_converter_states(x0, names, mask, farms, stats, x_farm, x_stat):
-    """The farms' and STATCOMs' states after the machines' (all used), with their names."""
-    x0 = np.concatenate([x0, *x_farm, *x_stat]) if (x_farm or x_stat) else x0
-    for r, _ in farms:
-        names += [f"{n}_W{int(r['id'])}" for n in DFIG_STATE_NAMES]
-    for r, _ in stats:
-        names += [f"{n}_S{int(r['id'])}" for n in STAT_STATE_NAMES]
-    return x0, names, np.concatenate([mask, np.ones(len(x0) - len(mask), bool)])
-
-
-def _with_pod_states(x0, names, mask, pod_ids, podp):
-    """The PODs' states last (washout output 0 at the steady state); a bypassed stage's state stays at 0, unused."""
-    if not pod_ids:
-        return x0, names, mask
-    x0 = np.concatenate([x0, np.zeros(len(pod_ids) * NS_POD)])
-    for i, pid in enumerate(pod_ids):
-        names += [f"{n}_P{pid}" for n in POD_STATE_NAMES]
-        ll1, ll2 = pod_model.uses_stage(podp[i])
-        mask = np.concatenate([mask, [True, ll1, ll2]])
-    return x0, names, mask
-
-
-def _wecc_buses(case: Case, plants, bus_pos, pf, nl_bus) -> tuple[list[int], list[tuple[int, int]], list[complex]]:
-    """Bus positions of each WECC plant's terminal and of its REPCA1 branch's from and to ends, and that branch's
-    series impedance r + jx (system pu, from its [line] or [transformer] row: REPCA1 measures through it)."""
-    buses, line_ends, z_lines = [], [], []
-    for chain in plants:
-        b = bus_pos[int(chain["regca1"]["bus"])]
-        if b in nl_bus:
-            raise CaseError(f"case {case.name!r}: REGCA1 {chain['regca1']['id']} shares bus "
-                            f"{chain['regca1']['bus']} with a voltage-dependent load (not supported)")  # fmt: skip
-        name = str(chain["repca1"]["line"])
-        k = pf.branches.index(name)
-        tb = next(t for t in ("line", "transformer") if case.has(t) and name in {str(i) for i in case[t]["id"]})
-        row = case[tb].row(case[tb].index_of(name))
-        buses.append(b)
-        line_ends.append((int(pf.branches.f[k]), int(pf.branches.t[k])))
-        z_lines.append(complex(row["r_pu"], row["x_pu"]))
-    return buses, line_ends, z_lines
-
-
-def _with_wecc_plants(case: Case, plants, pf, wecc_bus, wecc_line, z_lines, x0, names, mask):
-    """The WECC plants' parameters and states (after the PODs'): each at its generator's power-flow injection,
-    the measured branch's current from its series impedance (as REPCA1 measures it)."""
-    wp = np.zeros((len(plants), wecc_model.NWP))
-    ids = []
-    for j, chain in enumerate(plants):
-        rid = int(chain["regca1"]["id"])
-        where = f"case {case.name!r}: WECC plant (REGCA1 {rid})"
-        z_line = z_lines[j]
-        try:
-            p = wecc_model.chain_parameters(chain, case.base_mva, z_line, where)
-            b = wecc_bus[j]
-            f, t = wecc_line[j]
-            v1 = pf.v[f]
-            i_line = (v1 - pf.v[t]) / z_line
-            x = wecc_model.wecc_steady_state(p, complex(pf.s_gen[b]) / p[wecc_model.WP_SRATIO], complex(pf.v[b]),
-                                             i_line, v1, where)  # fmt: skip
-        except ValueError as e:
-            raise InitError(str(e)) from None
-        wp[j] = p
-        ids.append(rid)
-        x0 = np.concatenate([x0, x])
-        names += [f"{n}_R{rid}" for n in wecc_model.STATE_NAMES]
-        mask = np.concatenate([mask, wecc_model.STATE_MASK])
-    return ids, wp, x0, names, mask
-
-
-def _with_ieeest_busfreq(x0, names, mask, ms: MachineSet, pf, active, ieeest_ids, ieeest_a, ieeestp, busfreq_ids,
-                         bfp):  # fmt: skip
-    """The IEEEST stabilisers' states (after the WECC plants'), at their inputs' steady-state values, then the
-    BusFreq measurements' (zero). A PSS whose steady-state output is not zero (a lag in place of the washout)
-    has it taken off its exciter's reference, so the machine's operating point holds."""
-    for j, pid in enumerate(ieeest_ids):
-        k, mode, ab = (int(ieeest_a[j, c]) for c in (ieeest_model.IA_MACHINE, ieeest_model.IA_MODE,
-                                                     ieeest_model.IA_BUS))  # fmt: skip
-        ipj = ieeestp[j]
-        ipj[ieeest_model.IP_TM0] = ms.machine_params[k, MP_TM0]
-        if mode == ieeest_model.MODE_TE:
-            u0 = ms.machine_params[k, MP_TM0] * ipj[ieeest_model.IP_SNSB]  # te = tm at the steady state
-        elif mode == ieeest_model.MODE_V:
-            u0 = float(abs(pf.v[active[ab]]))
-        else:
-            u0 = 0.0
-        xs, used = ieeest_model.ieeest_steady_state(ipj, u0)
-        if not ipj[ieeest_model.IP_WOK]:
-            vs0 = min(max(xs[ieeest_model.IS_WO], ipj[ieeest_model.IP_LSMIN]), ipj[ieeest_model.IP_LSMAX])
-            ms.exciter_params[k, EP_VREF] -= vs0
-        x0 = np.concatenate([x0, xs])
-        names += [f"{n}_PSS{pid}" for n in ieeest_model.STATE_NAMES]
-        mask = np.concatenate([mask, used])
-    for j, fid in enumerate(busfreq_ids):
-        x0 = np.concatenate([x0, np.zeros(NS_BUSFREQ)])
-        names += [f"{n}_F{fid}" for n in busfreq_model.STATE_NAMES]
-        mask = np.concatenate([mask, busfreq_model.busfreq_state_mask(bfp[j])])
-    return x0, names, mask
 
 
 def _check_equilibrium(case: Case, system: System) -> None:

@@ -91,11 +91,32 @@ def busfreq_state_mask(bpj: np.ndarray) -> np.ndarray:
     return np.array([bpj[BP_TF] > 0, True])
 
 
+def _assembly_buses(ctx) -> None:
+    """``build_system``'s step (:attr:`.family.Family.buses`): the BusFreq rows (the case's, and those a MODE-2
+    IEEEST added before, ``ctx.busfreq_rows``: IEEEST comes first in the registry), their parameters at the power
+    flow's angles; their buses are active."""
+    rows = ctx.busfreq_rows if ctx.busfreq_rows is not None else busfreq_rows(ctx.case, ctx.bus_pos)
+    ids, buses, bfp = busfreq_arrays(ctx.case, rows, ctx.pf.v)
+    ctx.arrays.update(busfreq_ids=ids, busfreq_params=bfp)
+    ctx.busfreq_bus = buses
+    ctx.need_buses(buses)
+
+
+def _assembly_states(ctx) -> None:
+    """The BusFreqs' active-bus positions and their initial states (zero: no frequency deviation)."""
+    ctx.arrays["busfreq_a"] = ctx.active_index(ctx.busfreq_bus)
+    for j, fid in enumerate(ctx.arrays["busfreq_ids"]):
+        ctx.add_states(np.zeros(NS_BUSFREQ), [f"{n}_F{fid}" for n in STATE_NAMES],
+                       busfreq_state_mask(ctx.arrays["busfreq_params"][j]))  # fmt: skip
+
+
 #: the family's declaration (:mod:`.family`)
 FAMILY = Family(
     "busfreq",
     NS_BUSFREQ,
     tables={"busfreq": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS})},
+    buses=_assembly_buses,
+    states=_assembly_states,
     arrays=(
         ArraySpec("busfreq_a", "i", "shared", 1, "each BusFreq's active-bus position"),
         ArraySpec("busfreq_params", "f", "system", 2, "BusFreq parameters (n, NBP)"),

@@ -69,6 +69,7 @@ from .layout import (
     D_XP,
     D_XQ,
     D_XVDC,
+    DFIG_STATE_NAMES,
     DP_BMAX,
     DP_BRATE,
     DP_C1,
@@ -499,12 +500,29 @@ def check_buses(case) -> None:
 
 
 #: the family's declaration (:mod:`.family`)
+def _assembly_buses(ctx) -> None:
+    """``build_system``'s step (:attr:`.family.Family.buses`): the farms' ids, buses and parameters (from the
+    device power flow, ``ctx.farms``, ``ctx.dfig_params``); their buses are active."""
+    bus = np.array([ctx.bus_pos[int(r["bus"])] for r, _ in ctx.farms], np.int64)
+    ctx.arrays.update(dfig_ids=[int(r["id"]) for r, _ in ctx.farms], dfig_bus=bus, dfig_params=ctx.dfig_params)
+    ctx.need_buses(bus)
+
+
+def _assembly_states(ctx) -> None:
+    """The farms' active-bus positions and their initial states (the device power flow's, every slot used)."""
+    ctx.arrays["dfig_a"] = ctx.active_index(ctx.arrays["dfig_bus"])
+    for (r, _), x in zip(ctx.farms, ctx.x_farm, strict=True):
+        ctx.add_states(x, [f"{n}_W{int(r['id'])}" for n in DFIG_STATE_NAMES], np.ones(len(x), bool))
+
+
 FAMILY = Family(
     "dfig",
     NS_DFIG,
     tables={"dfig": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "dfig_types"})},
     param_sets={"dfig_types": TYPES_SCHEMA},
     check=check_buses,
+    buses=_assembly_buses,
+    states=_assembly_states,
     arrays=(
         ArraySpec("dfig_a", "i", "shared", 1, "each wind farm's active-bus position"),
         ArraySpec(

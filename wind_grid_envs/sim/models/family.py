@@ -107,6 +107,12 @@ class Family:
     :param check: ``check(case)``: the family's own consistency checks beyond references (``CaseError``).
     :param control: set for a machine's control family.
     :param arrays: the arrays its devices are held in (:class:`ArraySpec`), in the engine's arena in this order.
+    :param buses: ``buses(ctx)``, its first step in ``system.build_system`` (which runs every family's steps in
+        registry order on its assembly context ``ctx``, :class:`..system.Assembly`): read its tables, set the
+        arrays it can (``ctx.arrays``) and ask for the buses the network solution must see (``ctx.need_buses``).
+    :param states: ``states(ctx)``, its second step, once the active buses are fixed (``ctx.active``): its index
+        maps, its parameters and its devices' initial states (``ctx.add_states``), in the state vector's order.
+    :param finish: ``finish(system, ctx)``, its last step, on the assembled system (what needs a network solution).
     """
 
     name: str
@@ -117,3 +123,6 @@ class Family:
     check: Callable | None = None
     control: MachineControl | None = None
     arrays: tuple[ArraySpec, ...] = ()
+    buses: Callable | None = None
+    states: Callable | None = None
+    finish: Callable | None = None

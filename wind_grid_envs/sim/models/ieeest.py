@@ -33,10 +33,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..jit import njit
-from .busfreq import busfreq_eval, default_busfreq
+from .busfreq import busfreq_eval, busfreq_rows, default_busfreq
+from .exciters import EP_VREF
 from .family import REF_MACHINE, ArraySpec, Family, TableSpec
 from .governors import mech_torque
-from .layout import F_BUSFREQ, NS_IEEEST, NS_MACH, S_OMEGA, first_state
+from .layout import F_BUSFREQ, MP_TM0, NS_IEEEST, NS_MACH, S_OMEGA, first_state
 from .machines import genrou_eval
 from .pss import PT_IEEEST
 from .schema import FLOAT, INT, REQUIRED, CaseError
@@ -301,11 +302,48 @@ def ieeest_steady_state(ipj: np.ndarray, u0: float) -> tuple[np.ndarray, np.ndar
 
 #: the family's declaration (:mod:`.family`): a row marks its machine's PSS code as IEEEST (``System.ptype``), and
 #: a machine has one PSS, of this family or the lead-lag one ("PSS")
+def _assembly_buses(ctx) -> None:
+    """``build_system``'s step (:attr:`.family.Family.buses`): the stabilisers' maps and parameters
+    (:func:`ieeest_arrays`, which adds a MODE-2 device's BusFreq to ``ctx.busfreq_rows`` for the BusFreq
+    family's step); their sensed buses are active."""
+    ms = ctx.machines
+    sn_mva = {int(r[0]): float(r[2]["sn_mva"]) for r in ms.rows}
+    rows = busfreq_rows(ctx.case, ctx.bus_pos)
+    ids, ia, ip, ctx.busfreq_rows = ieeest_arrays(ctx.case, ms.ids, ms.machine_bus, sn_mva, ctx.bus_pos, rows)
+    ctx.arrays.update(ieeest_ids=ids, ieeest_a=ia, ieeestp=ip)
+    ctx.need_buses(ia[:, IA_BUS])
+
+
+def _assembly_states(ctx) -> None:
+    """Each stabiliser's sensed bus as an active-bus position, its states at its input's steady-state value; a PSS
+    whose steady-state output is not zero (a lag in place of the washout) has it taken off its exciter's
+    reference, so the machine's operating point holds."""
+    ms, ia, ip = ctx.machines, ctx.arrays["ieeest_a"], ctx.arrays["ieeestp"]
+    ia[:, IA_BUS] = ctx.active_index(ia[:, IA_BUS])
+    for j, pid in enumerate(ctx.arrays["ieeest_ids"]):
+        k, mode, ab = (int(ia[j, c]) for c in (IA_MACHINE, IA_MODE, IA_BUS))
+        ipj = ip[j]
+        ipj[IP_TM0] = ms.machine_params[k, MP_TM0]
+        if mode == MODE_TE:
+            u0 = ms.machine_params[k, MP_TM0] * ipj[IP_SNSB]  # te = tm at the steady state
+        elif mode == MODE_V:
+            u0 = float(abs(ctx.pf.v[ctx.active[ab]]))
+        else:
+            u0 = 0.0
+        xs, used = ieeest_steady_state(ipj, u0)
+        if not ipj[IP_WOK]:
+            vs0 = min(max(xs[IS_WO], ipj[IP_LSMIN]), ipj[IP_LSMAX])
+            ms.exciter_params[k, EP_VREF] -= vs0
+        ctx.add_states(xs, [f"{n}_PSS{pid}" for n in STATE_NAMES], used)
+
+
 FAMILY = Family(
     "ieeest",
     NS_IEEEST,
     tables={"ieeest": TableSpec(TABLE_SCHEMA, {"machine": REF_MACHINE}, marks=("ptype", PT_IEEEST))},
     one_per_machine="PSS",
+    buses=_assembly_buses,
+    states=_assembly_states,
     arrays=(
         ArraySpec("ieeest_a", "i", "shared", 2, "each IEEEST's machine, MODE, active bus and BusFreq (n, NIA)"),
         ArraySpec("ieeestp", "f", "system", 2, "IEEEST parameters (n, NIP)"),

@@ -38,6 +38,7 @@ from .dfig import dfig_eval
 from .family import ArraySpec, Family, TableSpec
 from .layout import (
     DS_PE,
+    NDP,
     NPODA,
     NPODP,
     NS_DFIG,
@@ -69,6 +70,7 @@ from .layout import (
     PO_FARM_DQ,
     PO_STATCOM_DV,
     POD_MAX_TIE,
+    POD_STATE_NAMES,
     S_POD_L1,
     S_POD_L2,
     S_POD_W,
@@ -291,6 +293,34 @@ __all__ = ["INPUTS", "OUTPUTS", "TABLE", "check_table", "derive", "pod_arrays", 
            "pod_input", "pod_inputs", "topology_params", "uses_stage", "PD_U0"]  # fmt: skip
 
 
+def _assembly_buses(ctx) -> None:
+    """``build_system``'s step (:attr:`.family.Family.buses`): the buses the PODs measure are active."""
+    ctx.need_buses(pod_buses(ctx.case, ctx.bus_pos, ctx.pf.branches, ctx.tie))
+
+
+def _assembly_states(ctx) -> None:
+    """The PODs' maps and parameters (:func:`pod_arrays`) and their states (washout output 0 at the steady
+    state; a bypassed stage's state stays 0, unused)."""
+    a = ctx.arrays
+    ids, pod_a, podp, pod_tie = pod_arrays(ctx.case, ctx.active, a["dfig_ids"], a["statcom_ids"], a["dfig_a"],
+                                           ctx.pf.branches, ctx.tie)  # fmt: skip
+    a.update(pod_ids=ids, pod_a=pod_a, podp=podp, pod_tie=pod_tie)
+    for i, pid in enumerate(ids):
+        ll1, ll2 = uses_stage(podp[i])
+        ctx.add_states(np.zeros(NS_POD), [f"{n}_P{pid}" for n in POD_STATE_NAMES], np.array([True, ll1, ll2]))
+
+
+def _assembly_finish(system, ctx) -> None:
+    """Each POD's input at the steady state (``PD_U0``), from the network solved at x0."""
+    if not system.pod_ids:
+        return
+    va = system.network_solution(system.x0)
+    nd = len(system.dfig_ids)
+    system.podp[:, PD_U0] = pod_inputs(system.x0, va, system.pod_a, system.podp,
+                                       np.ascontiguousarray(system.dfig_params.reshape(nd, NDP)), system.dfig_a,
+                                       system.dfig_offset(0))  # fmt: skip
+
+
 #: the family's declaration (:mod:`.family`); its input and output ids name buses, farms or STATCOMs by the row's
 #: kinds, so :func:`check_table` checks them
 FAMILY = Family(
@@ -298,6 +328,9 @@ FAMILY = Family(
     NS_POD,
     tables={TABLE: TableSpec(TABLE_SCHEMA)},
     check=check_table,
+    buses=_assembly_buses,
+    states=_assembly_states,
+    finish=_assembly_finish,
     arrays=(
         ArraySpec("pod_a", "i", "shared", 2, "each POD's input and output map (n_pod, NPODA; PA_*)"),
         ArraySpec("podp", "f", "network", 3, "POD parameters per network (n_topology, n_pod, NPODP)"),

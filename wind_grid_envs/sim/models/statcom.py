@@ -59,6 +59,7 @@ from .layout import (
     SP_VDCREF,
     SP_VREF0,
     SP_WB,
+    STAT_STATE_NAMES,
 )
 from .schema import FLOAT, INT, REQUIRED, STR
 
@@ -178,11 +179,29 @@ def statcom_steady_state(sp: np.ndarray, v: complex, q_pu: float, where: str, ch
 
 
 #: the family's declaration (:mod:`.family`)
+def _assembly_buses(ctx) -> None:
+    """``build_system``'s step (:attr:`.family.Family.buses`): the STATCOMs' ids, buses and parameters (from the
+    device power flow, ``ctx.stats``, ``ctx.statcom_params``); their buses are active."""
+    bus = np.array([ctx.bus_pos[int(r["bus"])] for r, _ in ctx.stats], np.int64)
+    ctx.arrays.update(statcom_ids=[int(r["id"]) for r, _ in ctx.stats], stat_bus=bus,
+                      statcom_params=ctx.statcom_params)  # fmt: skip
+    ctx.need_buses(bus)
+
+
+def _assembly_states(ctx) -> None:
+    """The STATCOMs' active-bus positions and their initial states (the device power flow's, every slot used)."""
+    ctx.arrays["stat_a"] = ctx.active_index(ctx.arrays["stat_bus"])
+    for (r, _), x in zip(ctx.stats, ctx.x_stat, strict=True):
+        ctx.add_states(x, [f"{n}_S{int(r['id'])}" for n in STAT_STATE_NAMES], np.ones(len(x), bool))
+
+
 FAMILY = Family(
     "statcom",
     NS_STAT,
     tables={"statcom": TableSpec(TABLE_SCHEMA, {"bus": REF_BUS, "type": "statcom_types"})},
     param_sets={"statcom_types": TYPES_SCHEMA},
+    buses=_assembly_buses,
+    states=_assembly_states,
     arrays=(
         ArraySpec("stat_a", "i", "shared", 1, "each STATCOM's active-bus position"),
         ArraySpec(

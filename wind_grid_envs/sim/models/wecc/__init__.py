@@ -73,8 +73,10 @@ def _family():
         ArraySpec("wecc_a", "i", "shared", 2, "each plant's active buses: terminal, measured branch's two ends (n, 3)"),
         ArraySpec("wecc_params", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base"),
     )
+    from .assembly import assembly_buses, assembly_states
+
     return Family("wecc", NS_WECC, tables={t: TableSpec(s, refs.get(t, {})) for t, s in TABLE_SCHEMAS.items()},
-                  check=_check_plants, arrays=arrays)  # fmt: skip
+                  check=_check_plants, arrays=arrays, buses=assembly_buses, states=assembly_states)  # fmt: skip
 
 
 #: the family's declaration (:mod:`..family`): the seven WECC tables make one plant (a device) per REGCA1 row
