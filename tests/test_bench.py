@@ -365,6 +365,13 @@ def test_evaluate_prints_the_reports_metrics_of_the_pi_baseline(tmp_path, capsys
     assert json.loads((tmp_path / "m.json").read_text())["metrics"]["cost"] == pytest.approx(ref["cost"])
 
 
+def test_evaluate_prints_the_wecc_tasks_own_metrics(capsys):
+    """A scenario of another task (the WECC plant's) gets its task's report columns (it had none: KeyError)."""
+    assert bench_main(["evaluate", "pi", "--scenario", "two-area-wecc"]) == 0
+    text = capsys.readouterr().out
+    assert "| peak I_conv (pu, plant base) |" in text and "| cost Σ(−r) |" in text and "I_r" not in text
+
+
 def test_evaluate_loads_an_adp_checkpoint_and_an_sb3_model_by_their_headers(tmp_path, capsys):
     import gymnasium as gym
     from stable_baselines3 import SAC
