@@ -205,6 +205,14 @@ def test_each_familys_declared_arrays_are_its_system_attributes_and_arena_blocks
             assert np.asarray(getattr(system, a.name)).ndim == a.ndim, a.name
         assert getattr(wind_sim, a.name).ndim == a.ndim + (a.source != "shared"), a.name
     assert {n for n, _ in STRUCTURE} >= {a.name for a in declared if a.source == "shared"}
+    # System's family fields are derived from the same declarations (and from each family's other fields)
+    import dataclasses
+
+    from wind_grid_envs.sim.system import System, SystemCore
+
+    core = {f.name for f in dataclasses.fields(SystemCore)}
+    extra = {fl.name for f in FAMILIES for fl in f.fields}
+    assert {f.name for f in dataclasses.fields(System)} == core | {a.name for a in declared if a.in_system} | extra
 
 
 def test_a_batch_of_two_structures_is_refused_naming_what_differs():

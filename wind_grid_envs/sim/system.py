@@ -10,18 +10,15 @@ network and a check that the initial state is an equilibrium.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, make_dataclass
 
 import numpy as np
 
 from .case import Case, CaseError, load_case
 from .engine import kernel
 from .engine.arena import pack_system
-from .models import busfreq as busfreq_model
-from .models import ieeest as ieeest_model
 from .models import machines
 from .models import pod as pod_model
-from .models import wecc as wecc_model
 from .models.converter_tables import device_tables
 from .models.dfig import cp_optimum, dfig_steady_state
 from .models.layout import (
@@ -57,9 +54,6 @@ from .models.layout import (
     MC_GOV,
     MC_PSS,
     NLP,
-    NPODA,
-    NPODP,
-    POD_MAX_TIE,
     SP_DROOP,
     SP_SRATIO,
     SP_VREF0,
@@ -81,14 +75,10 @@ from .network.powerflow import PowerFlowResult, solve_power_flow
 
 
 @dataclass(kw_only=True)
-class System:
-    """One case, assembled and initialised: engine arrays for a single system (batch axis added later), built by
-    keyword. The device families' arrays are the ones each family declares (``Family.arrays``; the engine's
-    arena and the simulation take them by those names, tests/test_arena.py checks the two agree).
-
-    Attributes a user or an env may read: ``machine_ids``, ``machine_bus``, ``bus_ids``, ``x0`` (initial state),
-    ``pf`` (power-flow result), ``active_bus`` (bus positions the engine solves directly).
-    """
+class SystemCore:
+    """What every system has, whatever its families: the case, its power flow and network, the machines' ids and
+    buses, the active buses, the loads, the base network, the initial state. :class:`System` adds each device
+    family's fields from its declaration."""
 
     case: Case
     pf: PowerFlowResult
@@ -97,57 +87,15 @@ class System:
     bus_pos: dict[int, int]
     machine_ids: list[int]
     machine_bus: np.ndarray  # bus position of each machine
-    mtype: np.ndarray
-    etype: np.ndarray
-    ptype: np.ndarray
-    gtype: np.ndarray
-    machine_params: np.ndarray
-    exciter_params: np.ndarray
-    pss_params: np.ndarray
-    governor_params: np.ndarray
     active_bus: np.ndarray  # bus positions
-    gen_a: np.ndarray  # active-bus index of each machine
     nl_a: np.ndarray  # active-bus index of each voltage-dependent load
-    nlp: np.ndarray
+    nlp: np.ndarray  # their parameters (n, layout.NLP)
     y_base: np.ndarray  # dynamic Y (branches + shunts + impedance loads + machine Norton admittances)
     x0: np.ndarray
     va0: np.ndarray
     state_names: list[str] = field(default_factory=list)
     state_mask: np.ndarray | None = None
     tie_branches: list[int] = field(default_factory=list)
-    dfig_params: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # wind-farm parameters (n_farm, NDP)
-    statcom_params: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # STATCOM parameters (n_statcom, NSP)
-    dfig_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    stat_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    dfig_ids: list[int] = field(default_factory=list)
-    statcom_ids: list[int] = field(default_factory=list)
-    dfig_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    stat_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    #: POD devices (:mod:`.pod`): case ids, integer table (n_pod, NPODA), parameters in the pre-disturbance network
-    #: (n_pod, NPODP), branch index of each tie term (n_pod, POD_MAX_TIE; -1 none)
-    pod_ids: list[int] = field(default_factory=list)
-    pod_a: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODA), np.int64))
-    podp: np.ndarray = field(default_factory=lambda: np.zeros((0, NPODP)))
-    pod_tie: np.ndarray = field(default_factory=lambda: np.zeros((0, POD_MAX_TIE), np.int64))
-    #: WECC type-3 plants (:mod:`.models.wecc`): REGCA1 ids, active buses (terminal, measured branch's from and
-    #: to ends) (n, 3), parameters and set points (n, NWP), terminal bus positions
-    wecc_ids: list[int] = field(default_factory=list)
-    wecc_a: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
-    wecc_params: np.ndarray = field(default_factory=lambda: np.zeros((0, wecc_model.NWP)))
-    wecc_bus: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    #: IEEEST stabilisers (:mod:`.models.ieeest`): case ids, integer maps (n, NIA: machine, MODE, active bus,
-    #: the BusFreq of MODE 2),
-    #: parameters (n, NIP)
-    ieeest_ids: list[int] = field(default_factory=list)
-    ieeest_a: np.ndarray = field(default_factory=lambda: np.zeros((0, ieeest_model.NIA), np.int64))
-    ieeestp: np.ndarray = field(default_factory=lambda: np.zeros((0, ieeest_model.NIP)))
-    #: BusFreq measurements (:mod:`.models.busfreq`): case ids, active-bus index, parameters (n, NBP)
-    busfreq_ids: list[int] = field(default_factory=list)
-    busfreq_a: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    busfreq_params: np.ndarray = field(default_factory=lambda: np.zeros((0, busfreq_model.NBP)))
-    #: the machines' control map (ng, 3): each machine's device in the exciter, lead-lag PSS and governor families
-    #: (:data:`.models.layout.MC_EXC` ...; -1 none), devices numbered in machine order
-    mctl: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.int64))
 
     def pod_params(self, branch_on: np.ndarray) -> np.ndarray:
         """The POD parameters (n_pod, NPODP) in a network with branch statuses ``branch_on`` (a circuit that is
@@ -303,6 +251,38 @@ class System:
         va = self.va0.copy()
         self.derivs(x, va=va)
         return va
+
+
+def _family_fields() -> list[tuple]:
+    """Every family's ``System`` fields, from the registry: its declared arrays (those ``System`` holds) and its
+    other fields, each with its empty default."""
+    out = []
+    for f in FAMILIES:
+        out += [(a.name, np.ndarray, field(default_factory=a.empty)) for a in f.arrays if a.in_system]
+        out += [(fl.name, object, field(default_factory=fl.default)) for fl in f.fields]
+    return out
+
+
+#: One case, assembled and initialised: engine arrays for a single system (batch axis added later), built by
+#: keyword: :class:`SystemCore`'s fields and every device family's (``Family.arrays`` and ``Family.fields``,
+#: derived from the registry; the engine's arena and the simulation take the arrays by the same names).
+System = make_dataclass(
+    "System",
+    _family_fields(),
+    bases=(SystemCore,),
+    kw_only=True,
+    namespace={
+        "__module__": __name__,
+        "__doc__": """One case, assembled and initialised: engine arrays for a single system (batch axis added
+    later), built by keyword. Its fields are :class:`SystemCore`'s and every device family's, as the family declares
+    them (``Family.arrays``: the machines' codes and parameters ``mtype``, ``machine_params``, the exciters'
+    ``etype``, ``exciter_params``, the farms' ``dfig_params``, ``dfig_a``, ...; ``Family.fields``: their case ids
+    and buses, ``dfig_ids``, ``dfig_bus``, ...).
+
+    Attributes a user or an env may read: ``machine_ids``, ``machine_bus``, ``bus_ids``, ``x0`` (initial state),
+    ``pf`` (power-flow result), ``active_bus`` (bus positions the engine solves directly).""",
+    },
+)
 
 
 @dataclass

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from ..jit import njit
-from .family import REF_BUS, ArraySpec, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, SystemField, TableSpec
 from .layout import NS_BUSFREQ
 from .schema import FLOAT, INT, REQUIRED, CaseError
 
@@ -119,6 +119,7 @@ FAMILY = Family(
     states=_assembly_states,
     arrays=(
         ArraySpec("busfreq_a", "i", "shared", 1, "each BusFreq's active-bus position"),
-        ArraySpec("busfreq_params", "f", "system", 2, "BusFreq parameters (n, NBP)"),
+        ArraySpec("busfreq_params", "f", "system", 2, "BusFreq parameters (n, NBP)", columns=NBP),
     ),
+    fields=(SystemField("busfreq_ids", list, "the BusFreqs' case ids (the case's, then those MODE-2 IEEESTs add)"),),
 )

@@ -48,7 +48,7 @@ import numpy as np
 
 from ..jit import njit
 from .converter_control import T_AW, DeviceInitError, srf_pll
-from .family import REF_BUS, ArraySpec, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, SystemField, TableSpec
 from .layout import (
     D_BETA,
     D_EIM,
@@ -531,6 +531,11 @@ FAMILY = Family(
             "system",
             2,
             "wind farm (DFIG) parameters and set points (n_dfig, layout.NDP), farm base",
-        ),
+            columns=NDP,
+        ),  # fmt: skip
+    ),
+    fields=(
+        SystemField("dfig_ids", list, "the farms' case ids"),
+        SystemField("dfig_bus", lambda: np.zeros(0, np.int64), "each farm's bus position"),
     ),
 )

@@ -599,6 +599,6 @@ FAMILY = Family(
     ),  # fmt: skip
     arrays=(
         ArraySpec("etype", "i", "shared", 1, "each machine's exciter code (ET_*, 0 none)"),
-        ArraySpec("exciter_params", "f", "system", 2, "exciter parameters (ng, NEP), system base"),
+        ArraySpec("exciter_params", "f", "system", 2, "exciter parameters (ng, NEP), system base", columns=NEP),
     ),
 )

@@ -17,6 +17,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+import numpy as np
+
 #: what a reference column names: a bus id, a [generator] id, a synchronous machine ([genrou]/[gencls] id), a
 #: branch ([line]/[transformer] id); a key of the case's parameter sets names a set of that kind
 REF_BUS, REF_GENERATOR, REF_MACHINE, REF_BRANCH = "bus", "generator", "machine", "branch"
@@ -32,12 +34,32 @@ class ArraySpec(NamedTuple):
         batch: parameters) or "network" (one per system and network, built for each event list).
     :param ndim: dimensions per system (a "network" array's first is the network).
     :param meaning: what it holds, with its shape and units.
+    :param columns: a 2-D array's columns per device (its empty default in a system without the family).
+    :param in_system: whether ``System`` holds it (a per-network array the simulation builds from its events may
+        have no ``System`` field; ``System.podp`` is the pre-disturbance network's, without the network axis).
     """
 
     name: str
     kind: str
     source: str
     ndim: int
+    meaning: str
+    columns: int = 0
+    in_system: bool = True
+
+    def empty(self) -> np.ndarray:
+        """The ``System`` field's value in a system without the family's devices."""
+        dims = self.ndim - (self.source == "network")
+        shape = (0,) if dims == 1 else (0, self.columns) if dims == 2 else (0, 0, self.columns)
+        return np.zeros(shape, {"i": np.int64, "f": np.float64, "c": np.complex128}[self.kind])
+
+
+class SystemField(NamedTuple):
+    """A ``System`` field of a family that no compiled pass reads (its devices' case ids, their buses):
+    ``default()`` its value in a system without the family's devices."""
+
+    name: str
+    default: Callable
     meaning: str
 
 
@@ -113,6 +135,8 @@ class Family:
     :param states: ``states(ctx)``, its second step, once the active buses are fixed (``ctx.active``): its index
         maps, its parameters and its devices' initial states (``ctx.add_states``), in the state vector's order.
     :param finish: ``finish(system, ctx)``, its last step, on the assembled system (what needs a network solution).
+    :param fields: its other ``System`` fields (:class:`SystemField`); with ``arrays`` they are ``System``'s family
+        fields (:mod:`..system` derives the dataclass from the registry).
     """
 
     name: str
@@ -126,3 +150,4 @@ class Family:
     buses: Callable | None = None
     states: Callable | None = None
     finish: Callable | None = None
+    fields: tuple[SystemField, ...] = ()

@@ -303,6 +303,6 @@ FAMILY = Family(
     ),  # fmt: skip
     arrays=(
         ArraySpec("gtype", "i", "shared", 1, "each machine's governor code (GT_*, 0 none)"),
-        ArraySpec("governor_params", "f", "system", 2, "governor parameters (ng, NGP), system base"),
+        ArraySpec("governor_params", "f", "system", 2, "governor parameters (ng, NGP), system base", columns=NGP),
     ),
 )

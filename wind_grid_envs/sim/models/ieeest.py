@@ -35,7 +35,7 @@ import numpy as np
 from ..jit import njit
 from .busfreq import busfreq_eval, busfreq_rows, default_busfreq
 from .exciters import EP_VREF
-from .family import REF_MACHINE, ArraySpec, Family, TableSpec
+from .family import REF_MACHINE, ArraySpec, Family, SystemField, TableSpec
 from .governors import mech_torque
 from .layout import F_BUSFREQ, MP_TM0, NS_IEEEST, NS_MACH, S_OMEGA, first_state
 from .machines import genrou_eval
@@ -345,7 +345,10 @@ FAMILY = Family(
     buses=_assembly_buses,
     states=_assembly_states,
     arrays=(
-        ArraySpec("ieeest_a", "i", "shared", 2, "each IEEEST's machine, MODE, active bus and BusFreq (n, NIA)"),
-        ArraySpec("ieeestp", "f", "system", 2, "IEEEST parameters (n, NIP)"),
+        ArraySpec(
+            "ieeest_a", "i", "shared", 2, "each IEEEST's machine, MODE, active bus and BusFreq (n, NIA)", columns=NIA
+        ),  # fmt: skip
+        ArraySpec("ieeestp", "f", "system", 2, "IEEEST parameters (n, NIP)", columns=NIP),
     ),
+    fields=(SystemField("ieeest_ids", list, "the stabilisers' case ids"),),
 )

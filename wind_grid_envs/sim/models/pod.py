@@ -35,7 +35,7 @@ import numpy as np
 
 from ..jit import njit
 from .dfig import dfig_eval
-from .family import ArraySpec, Family, TableSpec
+from .family import ArraySpec, Family, SystemField, TableSpec
 from .layout import (
     DS_PE,
     NDP,
@@ -332,7 +332,18 @@ FAMILY = Family(
     states=_assembly_states,
     finish=_assembly_finish,
     arrays=(
-        ArraySpec("pod_a", "i", "shared", 2, "each POD's input and output map (n_pod, NPODA; PA_*)"),
-        ArraySpec("podp", "f", "network", 3, "POD parameters per network (n_topology, n_pod, NPODP)"),
+        ArraySpec("pod_a", "i", "shared", 2, "each POD's input and output map (n_pod, NPODA; PA_*)", columns=NPODA),
+        ArraySpec(
+            "podp",
+            "f",
+            "network",
+            3,
+            "POD parameters per network (n_topology, n_pod, NPODP; System.podp: the pre-disturbance network's)",
+            columns=NPODP,
+        ),  # fmt: skip
+    ),
+    fields=(
+        SystemField("pod_ids", list, "the PODs' case ids"),
+        SystemField("pod_tie", lambda: np.zeros((0, POD_MAX_TIE), np.int64), "each POD tie term's branch (-1 none)"),
     ),
 )

@@ -106,6 +106,6 @@ FAMILY = Family(
     ),  # fmt: skip
     arrays=(
         ArraySpec("ptype", "i", "shared", 1, "each machine's PSS code (PT_*, 0 none)"),
-        ArraySpec("pss_params", "f", "system", 2, "lead-lag PSS parameters (ng, NPP)"),
+        ArraySpec("pss_params", "f", "system", 2, "lead-lag PSS parameters (ng, NPP)", columns=NPP),
     ),
 )

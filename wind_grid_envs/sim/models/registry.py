@@ -3,10 +3,11 @@
 Everything that enumerates the families is derived from :data:`FAMILIES`: the case tables and parameter sets the
 loader accepts and their reference checks (:mod:`..case`), the "one device per machine" rules, each family's
 state width and the family table (:func:`family_table`), the machines' control families (:mod:`.synchronous`),
-the arena's blocks and the batch's structure (:mod:`..engine.arena`, :mod:`..engine.simulation`) and
-``build_system``'s device steps (:mod:`..system`). Adding a model to a family is its family module alone; adding a
-family is its module, its name in :data:`.layout.FAMILY_ORDER`, one line here, its ``System`` fields and its
-compiled pass in :func:`..engine.kernel.derivs`.
+the arena's blocks and the batch's structure (:mod:`..engine.arena`, :mod:`..engine.simulation`), ``System``'s
+family fields and ``build_system``'s device steps (:mod:`..system`). Adding a model to a family is its family
+module alone; adding a family is its module, its name in :data:`.layout.FAMILY_ORDER`, one line here and its
+compiled pass in :func:`..engine.kernel.derivs` (its ``System`` fields, arena blocks and build steps come from its
+declaration).
 """
 
 from __future__ import annotations

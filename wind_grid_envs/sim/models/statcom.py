@@ -29,7 +29,7 @@ import numpy as np
 
 from ..jit import njit
 from .converter_control import T_AW, DeviceInitError, srf_pll
-from .family import REF_BUS, ArraySpec, Family, TableSpec
+from .family import REF_BUS, ArraySpec, Family, SystemField, TableSpec
 from .layout import (
     NS_STAT,
     NSP,
@@ -205,7 +205,16 @@ FAMILY = Family(
     arrays=(
         ArraySpec("stat_a", "i", "shared", 1, "each STATCOM's active-bus position"),
         ArraySpec(
-            "statcom_params", "f", "system", 2, "STATCOM parameters and set points (n_statcom, layout.NSP), own base"
-        ),
+            "statcom_params",
+            "f",
+            "system",
+            2,
+            "STATCOM parameters and set points (n_statcom, layout.NSP), own base",
+            columns=NSP,
+        ),  # fmt: skip
+    ),
+    fields=(
+        SystemField("statcom_ids", list, "the STATCOMs' case ids"),
+        SystemField("stat_bus", lambda: np.zeros(0, np.int64), "each STATCOM's bus position"),
     ),
 )

@@ -158,9 +158,17 @@ FAMILY = Family(
             "shared",
             2,
             "each machine's device in the exciter, PSS and governor families (ng, 3; layout.MC_*, -1 none)",
+            columns=3,
         ),  # fmt: skip
-        ArraySpec("machine_params", "f", "system", 2, "machine parameters (ng, layout.NMP), system base"),
-        ArraySpec("gen_on", "f", "network", 2, "per network, each machine 1.0 connected, 0.0 tripped (n_topology, ng)"),
+        ArraySpec("machine_params", "f", "system", 2, "machine parameters (ng, layout.NMP), system base", columns=NMP),
+        ArraySpec(
+            "gen_on",
+            "f",
+            "network",
+            2,
+            "per network, each machine 1.0 connected, 0.0 tripped (n_topology, ng)",
+            in_system=False,
+        ),  # fmt: skip
     ),
 )
 

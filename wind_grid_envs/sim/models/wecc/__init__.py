@@ -35,7 +35,7 @@ from .chain import (  # noqa: F401  (named for readers and linters)
     wecc_update,
 )
 from .indices import *  # noqa: F403
-from .indices import NS_WECC
+from .indices import NS_WECC, NWP
 from .regca1 import lvg_gain, lvpl_limit, regca1_currents, wecc_current_jac  # noqa: F401
 from .repca1 import plant_inputs  # noqa: F401
 from .wttqa1 import speed_curve  # noqa: F401
@@ -66,17 +66,33 @@ def _check_plants(case) -> None:
 
 
 def _family():
-    from ..family import REF_BRANCH, REF_BUS, ArraySpec, Family, TableSpec
+    import numpy as np
+
+    from ..family import REF_BRANCH, REF_BUS, ArraySpec, Family, SystemField, TableSpec
 
     refs = {"regca1": {"bus": REF_BUS}, "repca1": {"line": REF_BRANCH}}
     arrays = (
-        ArraySpec("wecc_a", "i", "shared", 2, "each plant's active buses: terminal, measured branch's two ends (n, 3)"),
-        ArraySpec("wecc_params", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base"),
+        ArraySpec(
+            "wecc_a",
+            "i",
+            "shared",
+            2,
+            "each plant's active buses: terminal, measured branch's two ends (n, 3)",
+            columns=3,
+        ),  # fmt: skip
+        ArraySpec(
+            "wecc_params", "f", "system", 2, "WECC plant parameters and set points (n, NWP), plant base", columns=NWP
+        ),  # fmt: skip
+    )
+    fields = (
+        SystemField("wecc_ids", list, "the plants' REGCA1 ids"),
+        SystemField("wecc_bus", lambda: np.zeros(0, np.int64), "each plant's terminal bus position"),
     )
     from .assembly import assembly_buses, assembly_states
 
     return Family("wecc", NS_WECC, tables={t: TableSpec(s, refs.get(t, {})) for t, s in TABLE_SCHEMAS.items()},
-                  check=_check_plants, arrays=arrays, buses=assembly_buses, states=assembly_states)  # fmt: skip
+                  check=_check_plants, arrays=arrays, buses=assembly_buses, states=assembly_states,
+                  fields=fields)  # fmt: skip
 
 
 #: the family's declaration (:mod:`..family`): the seven WECC tables make one plant (a device) per REGCA1 row
