@@ -363,6 +363,21 @@ def test_dyr_record_without_its_slash_names_its_line(tmp_path):
         load_case(_bad_dyr(tmp_path, drop_last_slash))
 
 
+def test_dyr_lines_of_andes_own_models_are_reported_and_skipped(tmp_path):
+    """ANDES's DYR files carry records of its own (a Toggle, a Fault), which start with a model name instead of a
+    bus number: the import reports each with its line and goes on (it aborted on the first)."""
+    lines = DYR.read_text().splitlines()
+    edited = lines + ["Line 'Toggle' Line_8 2.0 /", "Bus 'Fault' 16 1.0 1.1 /"]
+    imp = import_case(_bad_dyr(tmp_path, lambda _: edited))
+    skipped = "\n".join(imp.report.skipped_lines())
+    assert f"bad.dyr line {len(lines) + 1}: record 'Line Toggle Line_8'" in skipped
+    assert (
+        f"bad.dyr line {len(lines) + 2}: record 'Bus Fault 16'" in skipped and "not a PSS/E dynamic record" in skipped
+    )
+    reference = import_case(RAW).case()
+    assert sorted(imp.case().tables) == sorted(reference.tables)  # everything else read as before
+
+
 def test_dyr_record_with_too_few_parameters_names_its_line(tmp_path):
     def drop_param(lines):
         k = next(i for i, t in enumerate(lines) if "'IEEEX1'" in t)

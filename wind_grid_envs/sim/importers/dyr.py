@@ -218,8 +218,12 @@ def read_dyr(
             bus = int(toks[0]) if not toks[0].quoted else None
         except ValueError:
             bus = None
-        if bus is None:
-            raise file_error(path, line, f"a DYR record starts with its bus number, got {str(toks[0])!r}")
+        if bus is None:  # not a PSS/E dynamic record: ANDES's own lines (Toggle, Fault, Alter, ...) are of this kind
+            what = " ".join(str(t) for t in toks[:3])
+            rep.skip(
+                fname, line, f"record {what!r}", "not a PSS/E dynamic record (it does not start with a bus number)"
+            )
+            continue
         model = str(toks[1]).strip().upper() if len(toks) > 1 else ""
         if model not in PARAMS:
             rep.skip(fname, line, f"model {model or '?'} at bus {bus}", "model not supported by the engine")
