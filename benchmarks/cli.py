@@ -357,7 +357,7 @@ COMMANDS = {
     "compare": (compare, "the paper's comparison: agents x scenarios x seeds, report and figures"),
     "evaluate": (evaluate_cmd, "a saved SB3 model, ADP checkpoint or the PI baseline on a scenario"),
     "perf": (perf, "the performance suite (engine, envs, agents) with a table of ratios"),
-    "warmup": (warmup, "compile every kernel once (about 10 s; cached on disk)"),
+    "warmup": (warmup, "compile every kernel once (about 2 min from a cold cache; then cached on disk)"),
 }
 
 

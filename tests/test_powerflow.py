@@ -53,5 +53,35 @@ def test_power_flow_that_cannot_converge_raises_power_flow_error():
     raw = tomllib.loads((CASES_DIR / "kundur_book.toml").read_text())
     for row in raw["load"]["rows"]:
         row[2] *= 8.0  # far beyond the transfer limit
-    with pytest.raises(PowerFlowError, match="did not converge"):
+    with pytest.raises(PowerFlowError, match=r"did not converge .*the tolerance is 1e-12 pu and this case's "
+                       r"floating-point floor"):  # fmt: skip
         solve_power_flow(parse_case(raw))
+
+
+def _kundur_book_scaled(k: float):
+    """kundur_book with every power and admittance k times larger in pu (the same voltages solve it): its mismatch
+    cannot get below the default tolerance (1e-12 pu) in floating point once k is large."""
+    import tomllib
+
+    raw = tomllib.loads((CASES_DIR / "kundur_book.toml").read_text())
+    for table, cols, f in (("line", ("r_pu", "x_pu"), 1 / k), ("line", ("b_pu",), k),
+                           ("transformer", ("r_pu", "x_pu"), 1 / k), ("shunt", ("g_pu", "b_pu"), k),
+                           ("load", ("p_pu", "q_pu"), k), ("generator", ("p_pu",), k)):  # fmt: skip
+        c = raw[table]["columns"]
+        for row in raw[table]["rows"]:
+            for name in cols:
+                row[c.index(name)] *= f
+    return parse_case(raw)
+
+
+@pytest.mark.parametrize("k", [1e2, 1e4])
+def test_a_power_flow_at_its_floating_point_floor_is_converged_not_failed(k):
+    """Such a case was reported as "did not converge (largest mismatch 3.6e-12 pu)" at k = 100: a converged flow,
+    its mismatch at the rounding floor of its large admittances (powerflow.mismatch_floor)."""
+    from wind_grid_envs.sim.network.powerflow import mismatch_floor
+
+    ref = solve_power_flow(load_case("kundur_book"))
+    pf = solve_power_flow(_kundur_book_scaled(k))
+    assert pf.mismatch > 1e-12 and pf.mismatch <= mismatch_floor(pf.ybus, pf.v)
+    assert np.max(np.abs(pf.v - ref.v)) < 1e-12
+    assert np.allclose(pf.s_gen / k, ref.s_gen, rtol=0, atol=1e-9)

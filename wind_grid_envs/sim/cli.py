@@ -259,7 +259,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--out", default=None, help="TOML case file to write (default: FILE's stem + .toml, here)")
     sp.set_defaults(func=_cmd_import)
-    sp = sub.add_parser("warmup", help="compile every engine kernel once (about 10 s; cached on disk)")
+    sp = sub.add_parser(
+        "warmup", help="compile every engine kernel once (about 2 min from a cold cache; cached on disk)"
+    )
     sp.set_defaults(func=_cmd_warmup)
     return p
 

@@ -1,7 +1,8 @@
 """Compile every engine kernel once (``wind-grid-sim warmup``).
 
-The kernels are compiled by numba on their first call, about 10 s in all on the 2-core project machine, and the
-machine code is cached on disk beside the sources (``__pycache__``), so the next process starts in about a second.
+The kernels are compiled by numba on their first call, 105 s in all from a cold cache on the 2-core project machine
+(measured 2026-12-23), and the machine code is cached on disk beside the sources (``__pycache__``), so the next
+process starts in about a second.
 :func:`warmup` makes each compiled entry point run once on a small batch of one wind case: the serial and the
 threaded stepping (with an event inside a step and recording), the measurements, the trajectory's machine and
 device signals, the linearisation and the POD inputs (the case's POD table, empty or not). Every case gives the

@@ -47,7 +47,9 @@ def solve_power_flow(
 ) -> PowerFlowResult:
     """Solve the case's power flow.
 
-    :param tol: convergence tolerance on the largest P/Q mismatch, pu on the system base.
+    :param tol: convergence tolerance on the largest P/Q mismatch, pu on the system base. A case whose
+        mismatch cannot get below it in floating point (large per-unit powers and admittances) has converged when,
+        after ``max_iter`` iterations, the mismatch lies within its floating-point floor, :func:`mismatch_floor`.
     :param max_iter: Newton iterations before :class:`PowerFlowError` is raised.
     :param extra_pq: constant complex injections (pu) by bus position, e.g. a wind farm's output.
     :param extra_pv: (P injection, |V| set-point) by bus position: voltage-controlled buses such as a STATCOM's.
@@ -103,6 +105,9 @@ def solve_power_flow(
             s_gen = s + s_load
             return PowerFlowResult(v, s_gen, s_load, ybus, branches, it, mis)
         if it == max_iter:
+            floor = mismatch_floor(ybus, v)
+            if mis <= floor:  # converged to working precision: the tolerance is below this case's rounding
+                return PowerFlowResult(v, s + s_load, s_load, ybus, branches, it, mis)
             break
         # dS/dVa and dS/dVm (MATPOWER dSbus_dV formulation)
         ibus = ybus @ v
@@ -121,7 +126,17 @@ def solve_power_flow(
         va[pvpq] += dx[: len(pvpq)]
         vm[pq] += dx[len(pvpq) :]
     worst = int(np.argmax(np.abs(np.nan_to_num(np.concatenate([dp, dq]), nan=np.inf)))) % n
+    floor = mismatch_floor(ybus, v) if np.all(np.isfinite(v)) else float("nan")
     raise PowerFlowError(
         f"case {case.name!r}: power flow did not converge in {max_iter} iterations "
-        f"(largest mismatch {mis:.3g} pu at bus {int(case['bus']['id'][worst])})"
+        f"(largest mismatch {mis:.3g} pu at bus {int(case['bus']['id'][worst])}; the tolerance is {tol:.3g} pu and "
+        f"this case's floating-point floor {floor:.3g} pu)"
     )
+
+
+def mismatch_floor(ybus: np.ndarray, v: np.ndarray) -> float:
+    """The size of the rounding error in a bus's power mismatch at voltages ``v``, pu: 16 machine epsilons of the
+    largest sum |V_i| sum_j |Y_ij| |V_j| (the terms of S_i = V_i conj(sum_j Y_ij V_j) cancel to the mismatch, so
+    their rounding errors are what is left when Newton's method has converged)."""
+    vm = np.abs(v)
+    return float(16.0 * np.finfo(float).eps * np.max(vm * (np.abs(ybus) @ vm)))
