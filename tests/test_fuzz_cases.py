@@ -130,8 +130,12 @@ def test_each_kind_of_mutation_is_refused_with_the_item_named():
         parse_case(raw)
     raw = copy.deepcopy(RAW["kundur_book"])
     i = raw["line"]["columns"].index("x_pu")
-    raw["line"]["rows"][0][i] = -0.1
+    raw["line"]["rows"][0][i] = "0.1"
     with pytest.raises(CaseError, match=r"\[line\] row 0 column 'x_pu'"):
+        parse_case(raw)
+    for col in ("r_pu", "x_pu"):  # a zero impedance (a negative one is a series capacitor, accepted)
+        raw["line"]["rows"][0][raw["line"]["columns"].index(col)] = 0.0
+    with pytest.raises(CaseError, match=r"\[line\] row 0 \(.*\): zero impedance"):
         parse_case(raw)
     raw = copy.deepcopy(RAW["kundur_book"])
     raw["bus"]["rows"].append([99] + list(raw["bus"]["rows"][0][1:]))

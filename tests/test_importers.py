@@ -202,8 +202,8 @@ def test_psse_fields_read_as_the_manual_defines_them(tmp_path):
     two = _psse_variant(tmp_path, "two30", lambda ls: [x for t in ls for x in ((t, twin) if t == gen30 else (t,))],
                         dyr=False)  # fmt: skip
     imp = import_case(two)
-    assert sorted(imp.case()["gencls"]["id"]) == list(range(1, 11))
-    assert any("bus 30" in a and "summed" in a for a in imp.report.assumptions)
+    assert sorted(imp.case()["gencls"]["id"]) == list(range(1, 12))  # the second generator at bus 30: its own
+    assert any("bus 30" in a and "its own machine" in a for a in imp.report.assumptions)
     heading = "0 / END OF GENERATOR DATA, BEGIN BRANCH DATA"
     ntb = edit(heading, heading.replace("BRANCH", "NON-TRANSFORMER BRANCH"))
     imp = import_case(_psse_variant(tmp_path, "ntb", ntb))
@@ -486,22 +486,22 @@ mpc.gencost = [2 0 0 3 0.1 1 0; 2 0 0 3 0.1 1 0; 2 0 0 3 0.1 1 0; 2 0 0 3 0.1 1 
 """
 
 
-def test_matpower_syntax_isolated_bus_summed_generators_and_taps_match_pypower(tmp_path):
+def test_matpower_syntax_isolated_bus_shared_bus_generators_and_taps_match_pypower(tmp_path):
     p = tmp_path / "features.m"
     p.write_text(FEATURES_M)
     imp = import_case(p)
     case = imp.case()
     assert list(case["bus"]["id"]) == [1, 2, 3, 4] and list(case["bus"]["name"]) == ["ONE", "TWO", "THREE", "FOUR"]
     gen = case["generator"]
-    assert list(gen["bus"]) == [1, 3] and gen["p_pu"][1] == 1.0  # 60 + 40 MW on bus 3, summed
+    assert list(gen["bus"]) == [1, 3, 3] and list(gen["p_pu"][1:]) == [0.6, 0.4]  # 60 and 40 MW on bus 3, each
     assert list(case["line"]["in_service"]) == [1, 1, 1, 1, 0] and case["line"]["tap"][3] == 1.05
-    assert list(case["gencls"]["sn_mva"]) == [100.0, 150.0]
+    assert list(case["gencls"]["sn_mva"]) == [100.0, 100.0, 50.0]  # each machine on its own MBASE
     skipped = "\n".join(imp.report.skipped_lines())
     assert "features.m line 11: bus 5: isolated" in skipped
     assert "features.m line 24: generator at bus 2: out of service" in skipped
     assert "features.m line 25: generator at bus 5: on an isolated bus" in skipped
     assert "Line_6 (4-5)" in skipped
-    assert any("summed" in a and "bus 3" in a for a in imp.report.assumptions)
+    assert any("its own machine" in a and "bus 3" in a for a in imp.report.assumptions)
 
     pf = solve_power_flow(case)
     rows = [r for r in FEATURES_M.split("mpc.bus = [")[1].split("];")[0].replace("...\n", " ").split("\n")]
@@ -514,6 +514,10 @@ def test_matpower_syntax_isolated_bus_summed_generators_and_taps_match_pypower(t
     live = res["bus"][:, 1] != 4
     assert np.max(np.abs(pf.vm - res["bus"][live, 7])) < 1e-9
     assert np.max(np.abs(pf.va_rad - np.radians(res["bus"][live, 8]))) < 1e-9
+    # each generator's output as PYPOWER dispatches it (equal Q ranges on bus 3: its Q shared equally)
+    on = res["gen"][:, 7] > 0
+    ours = np.array([pf.s_unit[g] for g in gen["id"]]) * 100.0
+    assert np.max(np.abs(ours - (res["gen"][on, 1] + 1j * res["gen"][on, 2])[:3])) < 1e-6
 
 
 def test_cli_import_matpower_writes_a_loadable_case(tmp_path, capsys):

@@ -40,9 +40,11 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "id": (STR, REQUIRED, "any"),
         "from_bus": (INT, REQUIRED, "any"),
         "to_bus": (INT, REQUIRED, "any"),
-        "r_pu": (FLOAT, REQUIRED, "nonneg"),
-        "x_pu": (FLOAT, REQUIRED, "pos"),
-        "b_pu": (FLOAT, 0.0, "nonneg"),
+        # series compensation (a capacitor: x < 0) and network equivalents (r < 0, b < 0) are real data;
+        # only a zero impedance is refused (_check_refs)
+        "r_pu": (FLOAT, REQUIRED, "any"),
+        "x_pu": (FLOAT, REQUIRED, "any"),
+        "b_pu": (FLOAT, 0.0, "any"),
         "tap": (FLOAT, 1.0, "pos"),
         "phase_deg": (FLOAT, 0.0, "any"),
         "in_service": (INT, 1, "bool"),
@@ -51,8 +53,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "id": (STR, REQUIRED, "any"),
         "from_bus": (INT, REQUIRED, "any"),
         "to_bus": (INT, REQUIRED, "any"),
-        "r_pu": (FLOAT, REQUIRED, "nonneg"),
-        "x_pu": (FLOAT, REQUIRED, "pos"),
+        "r_pu": (FLOAT, REQUIRED, "any"),  # a three-winding star's winding may be negative
+        "x_pu": (FLOAT, REQUIRED, "any"),
         "tap": (FLOAT, 1.0, "pos"),
         "phase_deg": (FLOAT, 0.0, "any"),
         "in_service": (INT, 1, "bool"),
@@ -83,6 +85,8 @@ SCHEMA: dict[str, dict[str, tuple]] = {
         "v_pu": (FLOAT, REQUIRED, "pos"),
         "angle_rad": (FLOAT, 0.0, "any"),
         "q_pu": (FLOAT, 0.0, "any"),  # kind "pq" only: its reactive injection
+        # several voltage-controlling generators on one bus share its reactive power in proportion to q_share
+        "q_share": (FLOAT, 1.0, "pos"),
     },
 }
 # every device family's tables (models/registry.py): machines, their controls, converters, PODs, WECC plants, ...
@@ -315,6 +319,9 @@ def _check_refs(case: Case) -> None:
             for i in range(len(tb)):
                 if tb["from_bus"][i] == tb["to_bus"][i]:
                     raise _err(n, f"table [{t}] row {i} ({tb['id'][i]}): from_bus equals to_bus")
+                if tb["r_pu"][i] == 0.0 and tb["x_pu"][i] == 0.0:
+                    raise _err(n, f"table [{t}] row {i} ({tb['id'][i]}): zero impedance (r_pu = x_pu = 0), a "
+                                  "jumper: merge its two buses, or give it its small reactance")  # fmt: skip
     for t in ("shunt", "load", "generator"):
         need_bus(t, "bus")
     gen = case["generator"]
@@ -323,9 +330,7 @@ def _check_refs(case: Case) -> None:
             raise _err(n, f"table [generator] row {i}: kind must be 'slack', 'pv' or 'pq', got {k!r}")
     if list(gen["kind"]).count("slack") != 1:
         raise _err(n, "table [generator]: exactly one generator must have kind 'slack'")
-    gb = gen["bus"].tolist()
-    if len(set(gb)) != len(gb):
-        raise _err(n, "table [generator]: two generators share a bus")
+    _check_shared_buses(n, gen)
     if case.has("load"):
         ld = case["load"]
         for i in range(len(ld)):
@@ -370,6 +375,23 @@ def _check_refs(case: Case) -> None:
         if fam.check is not None:
             fam.check(case)
     _check_connected(case)
+
+
+def _check_shared_buses(n: str, gen: Table) -> None:
+    """Several generators may share a bus (each with its own machine): the voltage-controlling ones (slack, pv) of
+    one bus must hold the same set-point v_pu."""
+    first: dict[int, int] = {}
+    for i in range(len(gen)):
+        if gen["kind"][i] == "pq":
+            continue
+        b = int(gen["bus"][i])
+        if b not in first:
+            first[b] = i
+        elif gen["v_pu"][i] != gen["v_pu"][first[b]]:
+            j = first[b]
+            raise _err(n, f"table [generator] rows {j} and {i} (generators {gen['id'][j]} and {gen['id'][i]}): "
+                          f"both control bus {b}'s voltage, to different set-points v_pu {gen['v_pu'][j]} and "
+                          f"{gen['v_pu'][i]}")  # fmt: skip
 
 
 def _check_connected(case: Case) -> None:

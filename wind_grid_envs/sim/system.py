@@ -445,10 +445,10 @@ def _tie_branches(case: Case, pf) -> list[int]:
 def _active_buses(machine_bus, nl_bus, requested) -> list[int]:
     """The buses the network solution sees directly: machines, voltage-dependent loads, then the buses the device
     families asked for (converters, measured buses), each once, in that order."""
-    active = [int(b) for b in machine_bus]
-    for b in list(nl_bus) + list(requested):
+    active: list[int] = []
+    for b in list(machine_bus) + list(nl_bus) + list(requested):
         if b not in active:
-            active.append(b)
+            active.append(int(b))
     return active
 
 

@@ -256,13 +256,6 @@ def read_dyr(
             continue
         origin = f"{fname} line {line}"
         if model in MACHINE_MODELS:
-            if m.lumped:
-                raise file_error(
-                    path,
-                    line,
-                    f"{what}: bus {bus} has several generators in service; the engine has "
-                    "one machine per bus (lump them in the RAW and DYR files)",
-                )
             if m.mid in have:
                 raise file_error(path, line, f"{what}: a second machine model (the first is at line {have[m.mid]})")
             have[m.mid] = line
@@ -310,6 +303,7 @@ def read_dyr(
             why = cm.unread(p) if cm.unread else None
             if why:
                 rep.skip(fname, line, what, why)
+                del seen[(kind, m.mid)]  # (a stabiliser of this machine then has no exciter)
                 continue
             more = cm.extra(p, m) if cm.extra else {}
             vals = {c: more[c] if c in more else p[c] * (sbase / m.mbase if c in cm.per_system_current else 1.0)
@@ -325,4 +319,18 @@ def read_dyr(
             tabs[model].add(
                 origin, id=m.mid, machine=m.mid, MODE=int(ics), bus=abs(int(ib)), **{c: p[c] for c in PSS_COLUMNS[4:]}
             )
+    _drop_stabilisers_without_exciter(tabs["IEEEST"], seen, fname, rep)
     return list(tabs.values())
+
+
+def _drop_stabilisers_without_exciter(pss: TableBuilder, seen: dict, fname: str, rep: ImportReport) -> None:
+    """A stabiliser acts through its machine's exciter: one whose machine has no exciter read (none in the file,
+    or one skipped) would drive nothing, so it is reported and skipped. ``seen``: (kind, machine id) -> line."""
+    keep = [i for i, row in enumerate(pss.rows) if ("exciter", row[1]) in seen]
+    for i in sorted(set(range(len(pss.rows))) - set(keep)):
+        mid = pss.rows[i][1]
+        line = int(pss.origins[i].rsplit(" ", 1)[1])
+        rep.skip(fname, line, f"IEEEST of machine {mid}", "its machine has no exciter read (its output would drive "
+                                                               "nothing)")  # fmt: skip
+    pss.rows = [pss.rows[i] for i in keep]
+    pss.origins = [pss.origins[i] for i in keep]

@@ -15,7 +15,8 @@ Reading (each stated in the import report and the case notes):
   GS, BS (MW/MVAr at 1 pu) -> a shunt g = GS/baseMVA, b = BS/baseMVA;
 * branches: TAP 0 means 1; the ratio TAP e^{j SHIFT} sits on the from side (MATPOWER's model, the engine's);
   branch k of the file is ``Line_k``; BR_STATUS 0 -> out of service (kept, so it can be reclosed);
-* generators: GEN_STATUS 0 skipped; several on one bus are summed into one generator (and one machine);
+* generators: GEN_STATUS 0 skipped; each is a generator with its own machine, several on one bus sharing its
+  reactive power in proportion to QMAX - QMIN (the first on the reference bus balances it);
   a generator on a PQ bus is a fixed P, Q injection; a PV bus without a generator in service becomes PQ;
   Q limits are not enforced (the engine's power flow has none);
 * dynamics: none in the format, so every generator gets a default machine (:mod:`.defaults`) on the base
@@ -266,9 +267,15 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
     )
     gen_t = TableBuilder(
         "generator",
-        ["id", "bus", "kind", "p_pu", "v_pu", "angle_rad", "q_pu"],
-        {"p_pu": f"pu ({base:g} MVA)", "v_pu": "pu", "angle_rad": "rad", "q_pu": f"pu ({base:g} MVA)"},
-        f"{src} mpc.gen (PG, VG, QG for a PQ-bus generator; the slack angle from its bus VA)",
+        ["id", "bus", "kind", "p_pu", "v_pu", "angle_rad", "q_pu", "q_share"],
+        {
+            "p_pu": f"pu ({base:g} MVA)",
+            "v_pu": "pu",
+            "angle_rad": "rad",
+            "q_pu": f"pu ({base:g} MVA)",
+            "q_share": "MVAr (QMAX - QMIN; the machine base Sn if not > 0)",
+        },
+        f"{src} mpc.gen (PG, VG, QG for a PQ-bus generator; the slack angle from its bus VA; QMAX - QMIN)",
     )
     dtext = GENCLS_TEXT if dynamics == "gencls" else GENROU_TEXT
     msrc = f"default dynamics (not in MATPOWER data): {dtext}; Sn = max(MBASE, 1.2 |PG + j QG|)"
@@ -359,10 +366,9 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
             rep.assume(f"a PV bus without a generator in service is a PQ bus: bus {b} (line {bus_line[b]})")
     if refs[0] not in groups:
         raise file_error(path, bus_line[refs[0]], f"the reference bus {refs[0]} has no generator in service")
-    for gid, (b, rows) in enumerate(groups.items(), start=1):
+    gid = 0
+    for b, rows in groups.items():
         lines = [ln for ln, _ in rows]
-        origin = f"{fname} line{'s' if len(lines) > 1 else ''} {', '.join(map(str, lines))}"
-        pg, qg = sum(r[1] for _, r in rows), sum(r[2] for _, r in rows)
         vg = rows[0][1][5]
         if vg < 0:
             raise file_error(path, lines[0], f"generator at bus {b}: VG must be > 0, got {vg:g}")
@@ -370,32 +376,40 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
             rep.assume(f"generators with VG 0 hold 1 pu: bus {b}")
         if len(rows) > 1:
             rep.assume(
-                f"generators on one bus are summed into one generator and one machine: bus {b} (lines "
+                f"several generators on one bus are each a generator with its own machine, sharing the bus's "
+                f"reactive power in proportion to their Q range QMAX - QMIN: bus {b} (lines "
                 f"{', '.join(map(str, lines))})"
             )
             if any(r[5] != vg for _, r in rows):
-                rep.assume(f"bus {b}: the generators' VG differ; the first one's ({vg}) is used")
+                rep.assume(f"bus {b}: the generators' VG differ; the first one's ({vg}) is held")
         kind = {3: "slack", 2: "pv", 1: "pq"}[btype[b]]
-        if kind == "pq":
-            rep.assume(f"a generator on a PQ bus is a fixed P, Q injection: bus {b} ({origin})")
-        gen_t.add(
-            origin,
-            id=gid,
-            bus=b,
-            kind=kind,
-            p_pu=pg / base,
-            v_pu=vg if vg > 0 else 1.0,
-            angle_rad=bus_va[b] if kind == "slack" else 0.0,
-            q_pu=qg / base if kind == "pq" else 0.0,
-        )
-        mbase = sum(r[6] for _, r in rows)
-        sn = max(mbase, 1.2 * abs(complex(pg, qg)))
-        if not sn > 0:
-            sn = base
-        add_default_machine(
-            dynamics, genrou_t, gencls_t, f"default dynamics for generator {gid} ({origin})", gid, gid, sn, bus_vn[b]
-        )
-        rep.id_maps.append(f"generator/machine {gid}: bus {b}, mpc.gen at {origin}")
+        for j, (line, r) in enumerate(rows):
+            gid += 1
+            origin = f"{fname} line {line}"
+            gkind = "pv" if kind == "slack" and j > 0 else kind  # the first on the reference bus balances it
+            if kind == "pq":
+                rep.assume(f"a generator on a PQ bus is a fixed P, Q injection: bus {b} ({origin})")
+            pg, qg = r[1], r[2]
+            sn = max(r[6], 1.2 * abs(complex(pg, qg)))
+            if not sn > 0:
+                sn = base
+            q_range = r[3] - r[4]
+            gen_t.add(
+                origin,
+                id=gid,
+                bus=b,
+                kind=gkind,
+                p_pu=pg / base,
+                v_pu=vg if vg > 0 else 1.0,
+                angle_rad=bus_va[b] if gkind == "slack" else 0.0,
+                q_pu=qg / base if kind == "pq" else 0.0,
+                q_share=q_range if math.isfinite(q_range) and q_range > 0 else sn,
+            )
+            add_default_machine(
+                dynamics, genrou_t, gencls_t, f"default dynamics for generator {gid} ({origin})", gid, gid, sn,
+                bus_vn[b]
+            )  # fmt: skip
+            rep.id_maps.append(f"generator/machine {gid}: bus {b}, mpc.gen at {origin}")
     rep.read = [
         f"{fname}: MATPOWER case format 2, baseMVA {base:g}",
         f"{len(bus_t)} buses, {len(line_t)} branches, {len(load_t)} loads, {len(shunt_t)} shunts, "

@@ -19,8 +19,9 @@ Records read (powers in MW/MVAr, impedances in pu on SBASE unless stated, angles
   with 100 % admittance, and ANDES), constant power with ``constant_power_load="p"``;
 * fixed shunt ``I, ID, STATUS, GL, BL`` -> shunt GL/SBASE, BL/SBASE (capacitive positive);
 * generator ``I, ID, PG, QG, QT, QB, VS, IREG, [NREG,] MBASE, ZR, ZX, RT, XT, GTAP, STAT``: STAT 0 skipped;
-  VS at its own bus (remote regulation is reported and not modelled); several on one bus are summed into one
-  generator; Q limits are not enforced; (bus, machine id) -> the integer generator and machine ids;
+  VS at its own bus (remote regulation is reported and not modelled); each is a generator with its own machine,
+  several on one bus sharing its reactive power in proportion to QT - QB (the first on the swing bus balances it);
+  Q limits are not enforced; (bus, machine id) -> the integer generator and machine ids;
 * non-transformer branch ``I, J, CKT, R, X, B, ...`` (v33 RATEA..C; v34 NAME, RATE1..12), then ``GI, BI, GJ,
   BJ, ST``: ST 0 kept out of service; line shunts become bus shunts (reported);
 * v34 system switching device ``I, J, CKT, X, ..., STAT``: a branch of reactance X;
@@ -324,7 +325,7 @@ def read_raw(
         rep.assume("no DYR file: every machine gets the default dynamics")
     dtext = GENCLS_TEXT if dynamics == "gencls" else GENROU_TEXT
     have = {int(r[0]) for r in genrou_t.rows} | {int(r[0]) for r in gencls_t.rows}
-    machines = list({m.mid: m for m in b.machines.values()}.values())  # a lumped machine is listed once per id
+    machines = list(b.machines.values())
     n_from_dyr = len(have)
     for m in machines:
         if m.mid in have:
@@ -378,7 +379,7 @@ def read_raw(
 
 @dataclass
 class Machine:
-    """A RAW generator (one in service per bus) as the DYR records see it."""
+    """A RAW generator in service, with its own machine, as the DYR records see it."""
 
     bus: int
     mach_id: str
@@ -389,7 +390,6 @@ class Machine:
     zx: float
     vn: float
     line: int
-    lumped: bool = False
 
     @property
     def label(self) -> str:
@@ -446,9 +446,9 @@ class _Builder:
         )
         self.gen_t = TableBuilder(
             "generator",
-            ["id", "bus", "kind", "p_pu", "v_pu", "angle_rad", "q_pu"],
-            {"p_pu": pu, "v_pu": "pu", "angle_rad": "rad", "q_pu": pu},
-            f"{src} generator data (PG, VS; QG for a PQ-bus generator; the slack angle from its bus VA)",
+            ["id", "bus", "kind", "p_pu", "v_pu", "angle_rad", "q_pu", "q_share"],
+            {"p_pu": pu, "v_pu": "pu", "angle_rad": "rad", "q_pu": pu, "q_share": "MVAr (QT - QB; MBASE if not > 0)"},
+            f"{src} generator data (PG, VS; QG for a PQ-bus generator; the slack angle from its bus VA; QT - QB)",
         )
         self.btype: dict[int, int] = {}
         self.bline: dict[int, int] = {}
@@ -608,6 +608,8 @@ class _Builder:
             v = {
                 "PG": r.get(2, "PG", 0.0),
                 "QG": r.get(3, "QG", 0.0),
+                "QT": r.get(4, "QT", 9999.0),
+                "QB": r.get(5, "QB", -9999.0),
                 "VS": r.get(6, "VS", 1.0),
                 "IREG": r.get(7, "IREG", 0, int),
                 "MBASE": r.get(8 + o, "MBASE", self.sbase),
@@ -644,49 +646,43 @@ class _Builder:
         slack = next(b for b, t in self.btype.items() if t == 3)
         if slack not in self.gen_groups:
             raise file_error(self.path, self.bline[slack], f"the swing bus {slack} has no generator in service")
-        for k, (bus, group) in enumerate(self.gen_groups.items(), start=1):
-            lines = [r.line for r, _ in group]
-            origin = f"{self.fname} line{'s' if len(lines) > 1 else ''} {', '.join(map(str, lines))}"
+        k = 0
+        for bus, group in self.gen_groups.items():
             kind = {3: "slack", 2: "pv", 1: "pq"}[self.btype[bus]]
-            pg = sum(v["PG"] for _, v in group)
-            qg = sum(v["QG"] for _, v in group)
             vs = group[0][1]["VS"]
             if vs < 0:
                 raise file_error(self.path, group[0][0].line, f"generator at bus {bus}: VS must be > 0, got {vs:g}")
             if vs == 0:
-                self.rep.assume(f"generators with VS 0 hold 1 pu: bus {bus} ({origin})")
-            if kind == "pq":
-                self.rep.assume(f"a generator on a PQ bus (IDE 1) is a fixed P, Q injection: bus {bus} ({origin})")
+                self.rep.assume(f"generators with VS 0 hold 1 pu: bus {bus} (line {group[0][0].line})")
             if len(group) > 1:
                 self.rep.assume(
-                    f"generators on one bus are summed into one generator and one machine: bus {bus} "
-                    f"(ids {', '.join(repr(v['id']) for _, v in group)}; {origin})"
+                    f"several generators on one bus are each a generator with its own machine, sharing the bus's "
+                    f"reactive power in proportion to their Q range QT - QB: bus {bus} (ids "
+                    f"{', '.join(repr(v['id']) for _, v in group)})"
                 )
-            self.gen_t.add(
-                origin,
-                id=k,
-                bus=bus,
-                kind=kind,
-                p_pu=pg / self.sbase,
-                v_pu=vs if vs > 0 else 1.0,
-                angle_rad=self.va[bus] if kind == "slack" else 0.0,
-                q_pu=qg / self.sbase if kind == "pq" else 0.0,
-            )
-            first = group[0][1]
-            m = Machine(
-                bus,
-                first["id"],
-                k,
-                k,
-                sum(v["MBASE"] for _, v in group),
-                first["ZR"],
-                first["ZX"],
-                self.vn[bus],
-                group[0][0].line,
-                lumped=len(group) > 1,
-            )
-            for _, v in group:
-                self.machines[(bus, v["id"])] = m
+                if any(v["VS"] != vs for _, v in group):
+                    self.rep.assume(f"bus {bus}: its generators' VS differ; the first one's ({vs:g}) is held")
+            for j, (r, v) in enumerate(group):
+                k += 1
+                origin = f"{self.fname} line {r.line}"
+                gkind = "pv" if kind == "slack" and j > 0 else kind  # the first on the swing bus balances it
+                if kind == "pq":
+                    self.rep.assume(f"a generator on a PQ bus (IDE 1) is a fixed P, Q injection: bus {bus} ({origin})")
+                q_range = v["QT"] - v["QB"]
+                self.gen_t.add(
+                    origin,
+                    id=k,
+                    bus=bus,
+                    kind=gkind,
+                    p_pu=v["PG"] / self.sbase,
+                    v_pu=vs if vs > 0 else 1.0,
+                    angle_rad=self.va[bus] if gkind == "slack" else 0.0,
+                    q_pu=v["QG"] / self.sbase if kind == "pq" else 0.0,
+                    q_share=q_range if math.isfinite(q_range) and q_range > 0 else v["MBASE"],
+                )
+                self.machines[(bus, v["id"])] = Machine(
+                    bus, v["id"], k, k, v["MBASE"], v["ZR"], v["ZX"], self.vn[bus], r.line
+                )
 
     def machine_map(self) -> list[str]:
         out = []

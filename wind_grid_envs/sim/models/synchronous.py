@@ -335,11 +335,16 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
     )
     derive_parameters(ms)
 
-    # machines take the whole generation at their bus (a WECC plant's generator has its converter instead)
-    mbus_set = set(machine_bus.tolist())
+    # each generator has one machine (a WECC plant's generator has its converter instead)
     plant_gens = {int(g) for g in case["regca1"]["gen"]} if case.has("regca1") else set()
+    of_gen: dict[int, int] = {}
+    for mid, _mt, r in rows:
+        g = int(r["gen"])
+        if g in of_gen:
+            raise CaseError(f"case {case.name!r}: generator {g} has two machines, {of_gen[g]} and {mid}")
+        of_gen[g] = mid
     for i in range(len(gen)):
-        if gen_bus[int(gen["id"][i])] not in mbus_set and int(gen["id"][i]) not in plant_gens:
+        if int(gen["id"][i]) not in of_gen and int(gen["id"][i]) not in plant_gens:
             raise CaseError(f"case {case.name!r}: generator {int(gen['id'][i])} has no dynamic machine")
     return ms
 
@@ -405,9 +410,8 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
     ops: list[dict] = []
     for k, (mid, _mt, _r) in enumerate(ms.rows):
         o = k * NS_MACH
-        b = machine_bus[k]
-        v = pf.v[b]
-        s = pf.s_gen[b]
+        v = pf.v[machine_bus[k]]
+        s = pf.s_unit[int(_r["gen"])]  # several machines may share the bus (powerflow.dispatch)
         where = f"case {case.name!r}: machine {mid}"
         u, vf0 = _genrou_init(mtype[k], mp[k], v, s)
         x0[o + S_OMEGA] = 1.0

@@ -7,7 +7,7 @@ voltage dependence only enters the dynamic simulation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -28,6 +28,7 @@ class PowerFlowResult:
     branches: Branches
     iterations: int
     mismatch: float
+    s_unit: dict = field(default_factory=dict)  # generator id -> its complex output (pu), :func:`dispatch`
 
     @property
     def vm(self) -> np.ndarray:
@@ -75,10 +76,12 @@ def solve_power_flow(
         if gen["kind"][i] == "pq":  # a constant injection P + jQ (a converter plant at its set-points)
             q_sched[k] += gen["q_pu"][i]
             continue
-        kind[k] = 1 if gen["kind"][i] == "slack" else 2
-        vm[k] = gen["v_pu"][i]
-        if kind[k] == 1:
+        if gen["kind"][i] == "slack":  # a pv generator on the slack bus keeps it the slack bus
+            kind[k] = 1
             va[k] = gen["angle_rad"][i]
+        else:
+            kind[k] = min(kind[k], 2)
+        vm[k] = gen["v_pu"][i]
     for k, sk in (extra_pq or {}).items():
         p_sched[k] += sk.real
         q_sched[k] += sk.imag
@@ -101,13 +104,11 @@ def solve_power_flow(
         mis = float(np.max(np.abs(f))) if f.size else 0.0
         if not np.isfinite(mis):
             break
-        if mis < tol:
+        if mis < tol or (it == max_iter and mis <= mismatch_floor(ybus, v)):
+            # (the second: converged to working precision, the tolerance below this case's rounding floor)
             s_gen = s + s_load
-            return PowerFlowResult(v, s_gen, s_load, ybus, branches, it, mis)
+            return PowerFlowResult(v, s_gen, s_load, ybus, branches, it, mis, dispatch(case, pos, s_gen))
         if it == max_iter:
-            floor = mismatch_floor(ybus, v)
-            if mis <= floor:  # converged to working precision: the tolerance is below this case's rounding
-                return PowerFlowResult(v, s + s_load, s_load, ybus, branches, it, mis)
             break
         # dS/dVa and dS/dVm (MATPOWER dSbus_dV formulation)
         ibus = ybus @ v
@@ -132,6 +133,40 @@ def solve_power_flow(
         f"(largest mismatch {mis:.3g} pu at bus {int(case['bus']['id'][worst])}; the tolerance is {tol:.3g} pu and "
         f"this case's floating-point floor {floor:.3g} pu)"
     )
+
+
+def dispatch(case: Case, pos: dict, s_gen: np.ndarray) -> dict[int, complex]:
+    """Each generator's output (pu, system base) from the generation ``s_gen`` at its bus.
+
+    A generator alone on its bus takes the bus's generation. Where several share a bus (each with its own
+    machine), a pq generator keeps its P + jQ and a pv generator its P; the slack generator, or else the bus's
+    first pv (or first) generator, takes the rest of the bus's P; the reactive power left after the pq generators
+    is shared by the voltage-controlling (slack, pv) ones in proportion to their ``q_share`` (the importers give
+    the Q range: MATPOWER and PSS/E share a plant's Q at one fraction of each machine's range, the same split when
+    the limits are symmetric).
+    """
+    gen = case["generator"]
+    share = gen["q_share"]
+    at: dict[int, list[int]] = {}
+    for i in range(len(gen)):
+        at.setdefault(pos[int(gen["bus"][i])], []).append(i)
+    out: dict[int, complex] = {}
+    for b, rows in at.items():
+        if len(rows) == 1:
+            out[int(gen["id"][rows[0]])] = complex(s_gen[b])
+            continue
+        kinds = [gen["kind"][i] for i in rows]
+        bal = next((rows[kinds.index(k)] for k in ("slack", "pv") if k in kinds), rows[0])
+        p = {i: float(gen["p_pu"][i]) for i in rows if i != bal}
+        p[bal] = float(s_gen[b].real) - sum(p.values())
+        q_fixed = {i: float(gen["q_pu"][i]) for i in rows if gen["kind"][i] == "pq" and i != bal}
+        ctl = [i for i in rows if gen["kind"][i] != "pq"] or [bal]
+        q_rest = float(s_gen[b].imag) - sum(q_fixed.values())
+        w = sum(float(share[i]) for i in ctl)
+        q = q_fixed | {i: q_rest * float(share[i]) / w for i in ctl}
+        for i in rows:
+            out[int(gen["id"][i])] = complex(p[i], q.get(i, 0.0))
+    return out
 
 
 def mismatch_floor(ybus: np.ndarray, v: np.ndarray) -> float:

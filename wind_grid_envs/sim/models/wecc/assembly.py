@@ -55,7 +55,9 @@ def assembly_states(ctx) -> None:
             f, t = wecc_line[j]
             v1 = pf.v[f]
             i_line = (v1 - pf.v[t]) / z_line
-            x = wecc_steady_state(p, complex(pf.s_gen[b]) / p[WP_SRATIO], complex(pf.v[b]), i_line, v1, where)
+            x = wecc_steady_state(
+                p, pf.s_unit[int(chain["regca1"]["gen"])] / p[WP_SRATIO], complex(pf.v[b]), i_line, v1, where
+            )
         except ValueError as e:
             raise InitError(str(e)) from None
         wp[j] = p
