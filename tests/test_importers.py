@@ -142,7 +142,8 @@ def test_unsupported_records_are_reported_with_their_lines(tmp_path):
     p = _psse_variant(tmp_path, "ieee39x", raw_edit, dyr_edit)
     imp = import_case(p)
     lines = imp.report.skipped_lines()
-    assert any(f"ieee39x.raw line {holder['line']}: three-winding transformer 16-19-21" in x for x in lines), lines
+    assert not any("three-winding" in x for x in lines), lines  # modelled (its star equivalent), not skipped
+    assert any("three-winding transformers are their star equivalent" in a for a in imp.report.assumptions)
     assert any(
         f"ieee39x.dyr line {holder['esac4a']}: model ESAC4A at bus 30" in x and "not supported" in x for x in lines
     ), lines

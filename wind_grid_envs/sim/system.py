@@ -70,7 +70,7 @@ from .models.synchronous import (
     machine_steady_state,
 )
 from .network.events import compile_events
-from .network.network import Branches, bus_positions
+from .network.network import Branches, bus_positions, inverse_columns
 from .network.powerflow import PowerFlowResult, solve_power_flow
 
 
@@ -186,7 +186,7 @@ class SystemCore:
         cache = self.__dict__.setdefault("_seq_cache", {})
         if pos in cache:
             return cache[pos]
-        z2 = np.linalg.inv(self.y_base)[pos, pos]
+        z2 = inverse_columns(self.y_base, [pos])[pos, 0]
         k = float(self.case.header.get("zero_seq_line_ratio", 3.0))
         kb = float(self.case.header.get("zero_seq_charging_ratio", 0.6))
         n = len(self.bus_ids)
@@ -212,7 +212,7 @@ class SystemCore:
                     hv = a if vn[a] >= vn[b] else b
                     y0[hv, hv] += 1.0 / z1
         y0[np.diag_indices(n)] += 1e-6
-        z0 = np.linalg.inv(y0)[pos, pos]
+        z0 = inverse_columns(y0, [pos])[pos, 0]
         cache[pos] = (complex(z2), complex(z0))
         return cache[pos]
 
@@ -224,11 +224,11 @@ class SystemCore:
         for faults, on, gen_on in topos:
             y = self.y_with(faults, on, gen_on)
             try:
-                z = np.linalg.inv(y)
+                z = inverse_columns(y, self.active_bus)  # dense below 100 buses, sparse LU above
             except np.linalg.LinAlgError:
                 raise InitError("a topology of the event list leaves the network singular (an island?)") from None
-            zba.append(z[:, self.active_bus])
-            zaa.append(z[np.ix_(self.active_bus, self.active_bus)])
+            zba.append(z)
+            zaa.append(z[self.active_bus])
         return times, after, zaa, zba
 
     def derivs(self, x: np.ndarray, zaa: np.ndarray | None = None, podp: np.ndarray | None = None,

@@ -8,7 +8,7 @@ skipped (with file, line and reason) and what was assumed. :func:`~wind_grid_env
 (:func:`write_toml`).
 
 * :mod:`.matpower`: MATPOWER case format version 2, with default dynamics (:mod:`.defaults`);
-* :mod:`.psse`: PSS/E RAW revisions 33 and 34; :mod:`.dyr`: its DYR dynamics (GENROU, GENCLS, IEEEX1, EXDC2,
+* :mod:`.psse`: PSS/E RAW revisions 32 to 35; :mod:`.dyr`: its DYR dynamics (GENROU, GENCLS, IEEEX1, EXDC2,
   TGOV1, IEEEST).
 """
 

@@ -1,10 +1,13 @@
-"""PSS/E RAW power-flow files (``.raw``, revisions 33 and 34) -> a case mapping for
+"""PSS/E RAW power-flow files (``.raw``, revisions 32 to 35) -> a case mapping for
 :func:`~wind_grid_envs.sim.case.parse_case`; with a DYR file (:mod:`.dyr`) for the dynamics.
 
-Format: PSS/E 33 and 34 Program Operation Manual, chapter "Power Flow Raw Data File Contents". The version is
+Format: PSS/E 32 to 35 Program Operation Manuals, chapter "Power Flow Raw Data File Contents". The version is
 the REV field of the case identification record (``IC, SBASE, REV, XFRRAT, NXFRAT, BASFRQ``, then two title
-lines); v34 adds a system-wide data section (skipped) and a system switching device section, and changes the
-generator (NREG), branch (NAME, RATE1..RATE12) and switched-shunt records. Sections end with ``0 / END OF ...
+lines). v32 has no induction machine section and shorter bus, load and transformer records (the fields read
+here are where v33 has them); v34 adds a system-wide data section (skipped) and a system switching device
+section, and changes the generator (NREG), branch and winding (NAME, RATE1..RATE12) and switched-shunt records;
+v35 keeps v34's layout for the fields read (it adds BASLOD after PB, NODE1 after CONT1, load DGEN fields, a
+switched-shunt ID). Sections end with ``0 / END OF ...
 DATA``; ``Q`` ends the file. Fields are comma or blank separated, strings quoted, ``/`` starts a comment.
 
 Records read (powers in MW/MVAr, impedances in pu on SBASE unless stated, angles in degrees):
@@ -32,9 +35,16 @@ Records read (powers in MW/MVAr, impedances in pu on SBASE unless stated, angles
   two ideal ratios, the branch is t = t1/t2 on the from side with the series impedance z t2^2, phase ANG1;
   the magnetising admittance (CM 1: pu on SBASE; CM 2: no-load loss W and exciting current pu on SBASE1-2)
   is a shunt at bus I. Tap and phase control is not modelled (the ratio stays at WINDV1/WINDV2);
+* three-winding transformer (5 lines): ``I, J, K, CKT, CW, CZ, CM, MAG1, MAG2, NMETR, 'NAME', STAT``;
+  ``R1-2, X1-2, SBASE1-2, R2-3, X2-3, SBASE2-3, R3-1, X3-1, SBASE3-1, VMSTAR, ANSTAR``; one winding line each
+  (``WINDVk, NOMVk, ANGk, ...``): its star (T) equivalent, a star point bus (numbered above the file's buses,
+  starting at VMSTAR, ANSTAR) and one transformer branch per winding from its bus to the star point, of ratio
+  t_k (CW as above) and phase ANGk, with Z1 = (Z12 + Z31 - Z23)/2, Z2 = (Z12 + Z23 - Z31)/2,
+  Z3 = (Z23 + Z31 - Z12)/2 (negative parts kept); CZ 2/3 from the winding MVA bases; the magnetising admittance
+  at the star point; STAT 0 all out, 2/3/4 winding 2/3/1 out;
 * switched shunt: held at BINIT (MVAr at 1 pu), a fixed shunt; no switching.
 
-Three-winding transformers, area, zone, owner, inter-area, DC lines, FACTS, impedance correction, GNE,
+Area, zone, owner, inter-area, DC lines, FACTS, impedance correction, GNE,
 multi-section line, induction machine and substation data are skipped and listed in the report, with their
 line numbers. Branches are named ``Line_k``, k counting branch, switching-device and transformer records in
 file order. A malformed record (a non-number, a missing field) is a CaseError naming the file and line.
@@ -164,8 +174,12 @@ _V33 = [
     "gne",
     "induction machine",
 ]
-#: v34 adds the system switching devices after the branches and the substations at the end
-ORDER = {33: _V33, 34: [*_V33[:5], "system switching device", *_V33[5:], "substation"]}
+#: v32 has no induction machine section (v33 adds it at the end); v34 adds the system switching devices after the
+#: branches and the substations at the end; v35 keeps v34's sections
+_V34 = [*_V33[:5], "system switching device", *_V33[5:], "substation"]
+ORDER = {32: _V33[:-1], 33: _V33, 34: _V34, 35: _V34}
+#: the revisions whose records follow v34's layout (NREG, NAME and RATE1..RATE12, the system-wide data section)
+V34_LAYOUT = (34, 35)
 _MATCH = [
     ("substation", "substation"),
     ("switching device", "system switching device"),
@@ -281,9 +295,9 @@ def read_raw(
     sbase = head.get(1, "SBASE", 100.0)
     rev = head.get(2, "REV", None, int)
     if rev is None:
-        raise file_error(path, 1, "no REV field in the case identification record: RAW revisions 33 and 34 are read")
+        raise file_error(path, 1, "no REV field in the case identification record: RAW revisions 32 to 35 are read")
     if rev not in ORDER:
-        raise file_error(path, 1, f"RAW revision {rev} is not supported (33 and 34 are read)")
+        raise file_error(path, 1, f"RAW revision {rev} is not supported (32 to 35 are read)")
     if not sbase > 0:
         raise file_error(path, 1, f"SBASE must be positive, got {sbase}")
     freq = head.get(5, "BASFRQ", 0.0)
@@ -295,7 +309,7 @@ def read_raw(
     title = lines[1].strip() if len(lines) > 1 else ""
     title2 = lines[2].strip() if len(lines) > 2 else ""
     start = 3
-    if rev == 34:  # system-wide data: up to its "0 /" terminator
+    if rev in V34_LAYOUT:  # system-wide data: up to its "0 /" terminator
         j = start
         while j < len(lines) and not _is_terminator(split_fields(lines[j], path, j + 1)[0]):
             j += 1
@@ -309,7 +323,7 @@ def read_raw(
     b.fixed_shunts(sec["fixed shunt"])
     b.generators(sec["generator"])
     b.branches(sec["branch"])
-    if rev == 34:
+    if rev in V34_LAYOUT:
         b.switching_devices(sec["system switching device"])
     b.transformers(sec["transformer"])
     b.switched_shunts(sec["switched shunt"])
@@ -455,9 +469,12 @@ class _Builder:
         self.vn: dict[int, float] = {}
         self.vm: dict[int, float] = {}
         self.va: dict[int, float] = {}
+        self.area: dict[int, int] = {}
         self.gen_groups: dict[int, list[tuple[Record, dict]]] = {}
         self.machines: dict[tuple[int, str], Machine] = {}
         self.n_branch = 0
+        self.star_ids: list[int] = []
+        self.n_three_winding = 0
         self.cod: list[str] = []
         self.n_sw = 0
 
@@ -466,7 +483,9 @@ class _Builder:
 
     def counts(self) -> list[str]:
         return [
-            f"{len(self.bus_t)} buses, {len(self.line_t)} branches, {len(self.xf_t)} two-winding transformers, "
+            f"{len(self.bus_t)} buses ({len(self.star_ids)} star points), {len(self.line_t)} branches, "
+            f"{len(self.xf_t) - 3 * self.n_three_winding} two-winding and {self.n_three_winding} three-winding "
+            "transformers, "
             f"{len(self.load_t)} loads, {len(self.shunt_t)} shunts, {len(self.gen_t)} generators"
         ]
 
@@ -504,7 +523,7 @@ class _Builder:
                 raise file_error(self.path, line, f"bus {i}: VM must be > 0, got {vm:g}")
             if vm == 0:
                 self.rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {i}")
-            self.vn[i], self.vm[i], self.va[i] = baskv, vm if vm > 0 else 1.0, va
+            self.vn[i], self.vm[i], self.va[i], self.area[i] = baskv, vm if vm > 0 else 1.0, va, area
             self.bus_t.add(
                 f"{self.fname} line {line}",
                 id=i,
@@ -599,7 +618,7 @@ class _Builder:
             self._shunt(f"{self.fname} line {line}", f"Shunt_{bus}_{sid}", bus, gl / self.sbase, bl / self.sbase)
 
     def generators(self, recs) -> None:
-        o = 1 if self.rev == 34 else 0  # v34: NREG after IREG
+        o = 1 if self.rev in V34_LAYOUT else 0  # v34, v35: NREG after IREG
         for line, toks in recs:
             r = self.rec(line, toks, "generator")
             ibus = abs(r.get(0, "I", REQUIRED, int))
@@ -703,7 +722,7 @@ class _Builder:
         return f, t
 
     def branches(self, recs) -> None:
-        o = 0 if self.rev == 33 else 10  # v34: NAME and RATE1..RATE12 in place of RATEA..RATEC
+        o = 10 if self.rev in V34_LAYOUT else 0  # v34, v35: NAME and RATE1..RATE12 in place of RATEA..RATEC
         for line, toks in recs:
             self.n_branch += 1
             r = self.rec(line, toks, "branch")
@@ -779,12 +798,7 @@ class _Builder:
             ibus, jbus = abs(r.get(0, "I", REQUIRED, int)), abs(r.get(1, "J", REQUIRED, int))
             ckt = r.get(3, "CKT", "1", str)
             if k != 0:
-                self.rep.skip(
-                    self.fname,
-                    line,
-                    f"three-winding transformer {ibus}-{jbus}-{abs(k)} ckt '{ckt}' (lines {line}-{line + 4})",
-                    "three-winding transformers are not supported",
-                )
+                self._three_winding(r, ibus, jbus, abs(k), ckt)
                 continue
             what = f"transformer Line_{self.n_branch} ({ibus}-{jbus} ckt '{ckt}')"
             cw, cz, cm = r.get(4, "CW", 1, int), r.get(5, "CZ", 1, int), r.get(6, "CM", 1, int)
@@ -801,7 +815,7 @@ class _Builder:
             nomv2 = r.get(1, "NOMV2", 0.0, part=3) or bj
             w1 = r.get(0, "WINDV1", 1.0 if cw != 2 else bi, part=2)
             ang = r.get(2, "ANG1", 0.0, part=2)
-            cod = r.get(6 if self.rev == 33 else 15, "COD1", 0, int, part=2)  # after v33's RATA1-C1, v34's 12
+            cod = r.get(15 if self.rev in V34_LAYOUT else 6, "COD1", 0, int, part=2)  # after RATA1-C1 (v34: 12)
             w2 = r.get(0, "WINDV2", 1.0 if cw != 2 else bj, part=3)
             if cw not in (1, 2, 3) or cz not in (1, 2, 3) or cm not in (1, 2):
                 self.rep.skip(self.fname, line, what, f"CW {cw}, CZ {cz}, CM {cm}: unknown codes")
@@ -855,6 +869,94 @@ class _Builder:
                 "transformer tap and phase control (COD1 != 0) is not modelled; the ratio stays at "
                 f"WINDV1/WINDV2: {', '.join(self.cod[:10])}{' ...' if len(self.cod) > 10 else ''}"
             )
+
+    def _winding_ratio(self, cw: int, windv: float, nomv: float, baskv: float) -> float:
+        """A winding's ratio in pu of its bus base kV: CW 1 as given, CW 2 kV / BASKV, CW 3 pu of NOMV."""
+        return {1: windv, 2: windv / baskv, 3: windv * nomv / baskv}[cw]
+
+    def _three_winding(self, r: Record, ibus: int, jbus: int, kbus: int, ckt: str) -> None:
+        """A three-winding transformer as its star (T) equivalent: a star point bus and, from each winding's bus
+        to it, a transformer branch of the winding's ratio (and ANG) with its share of the impedances,
+        Z1 = (Z12 + Z31 - Z23)/2 and its rotations (which may be negative); the magnetising admittance at the
+        star point. STAT 2, 3, 4: winding 2, 3, 1 out of service."""
+        line = r.line
+        what = f"three-winding transformer {ibus}-{jbus}-{kbus} ckt '{ckt}' (lines {line}-{line + 4})"
+        cw, cz, cm = r.get(4, "CW", 1, int), r.get(5, "CZ", 1, int), r.get(6, "CM", 1, int)
+        mag1, mag2 = r.get(7, "MAG1", 0.0), r.get(8, "MAG2", 0.0)
+        st = r.get(11, "STAT", 1, int)
+        buses = [self._bus(r, 0, "I"), self._bus(r, 1, "J"), self._bus(r, 2, "K")]
+        if any(b is None for b in buses):
+            self.rep.skip(self.fname, line, what, "connects an isolated bus")
+            return
+        if len(set(buses)) < 3:
+            raise file_error(self.path, line, f"{what}: two of its windings are on one bus")
+        if cw not in (1, 2, 3) or cz not in (1, 2, 3) or cm not in (1, 2):
+            self.rep.skip(self.fname, line, what, f"CW {cw}, CZ {cz}, CM {cm}: unknown codes")
+            return
+        names = (("R1-2", "X1-2", "SBASE1-2"), ("R2-3", "X2-3", "SBASE2-3"), ("R3-1", "X3-1", "SBASE3-1"))
+        z, sb = [], []
+        for p, (rn, xn, sn) in enumerate(names):
+            rr, xx, sbij = (
+                r.get(3 * p, rn, 0.0, part=1),
+                r.get(3 * p + 1, xn, part=1),
+                r.get(3 * p + 2, sn, self.sbase, part=1),
+            )
+            if cz != 1:
+                if not sbij > 0:
+                    raise file_error(self.path, line + 1, f"{what}: {sn} must be positive, got {sbij}")
+                if cz == 3:
+                    rw = rr / (1e6 * sbij)
+                    if xx < rw:
+                        raise file_error(self.path, line + 1, f"{what}: |Z| of {xn} {xx} pu is below its R {rw} pu")
+                    rr, xx = rw, math.sqrt(xx * xx - rw * rw)
+                rr, xx = rr * self.sbase / sbij, xx * self.sbase / sbij
+            z.append(complex(rr, xx))
+            sb.append(sbij)
+        if cz != 1:
+            self.rep.assume(
+                "CZ 2/3 three-winding impedances are converted from their winding MVA bases to SBASE (the winding "
+                "base voltage taken as the bus base kV)"
+            )
+        z12, z23, z31 = z
+        zw = [(z12 + z31 - z23) / 2, (z12 + z23 - z31) / 2, (z23 + z31 - z12) / 2]
+        vmstar = r.get(9, "VMSTAR", 1.0, part=1)
+        anstar = r.get(10, "ANSTAR", 0.0, "deg", part=1)
+        cod_k = 15 if self.rev in V34_LAYOUT else 6
+        star = max(max(self.btype), max(self.star_ids, default=0)) + 1
+        self.star_ids.append(star)
+        vn = self.vn[buses[0]]
+        origin = f"{self.fname} lines {line}-{line + 4} ({ibus}-{jbus}-{kbus} ckt '{ckt}')"
+        self.bus_t.add(origin, id=star, name=f"STAR_{ibus}_{jbus}_{kbus}_{ckt}", vn_kv=vn,
+                       area=self.area[buses[0]], v0_pu=vmstar if vmstar > 0 else 1.0, a0_rad=anstar)  # fmt: skip
+        self.vn[star] = vn
+        out_winding = {2: 2, 3: 3, 4: 1}.get(st)
+        for w, (bus, zk) in enumerate(zip(buses, zw, strict=True), start=1):
+            windv = r.get(0, f"WINDV{w}", 1.0 if cw != 2 else self.vn[bus], part=1 + w)
+            nomv = r.get(1, f"NOMV{w}", 0.0, part=1 + w) or self.vn[bus]
+            ang = r.get(2, f"ANG{w}", 0.0, part=1 + w)
+            if r.get(cod_k, f"COD{w}", 0, int, part=1 + w) != 0:
+                self.cod.append(f"Line_{self.n_branch}_{w}")
+            t = self._winding_ratio(cw, windv, nomv, self.vn[bus])
+            if not t > 0:
+                raise file_error(self.path, line + 1 + w, f"{what}: winding {w} ratio must be positive, got {t}")
+            if zk == 0:
+                raise file_error(self.path, line + 1, f"{what}: winding {w}'s star impedance is zero")
+            on = st != 0 and w != out_winding
+            self.xf_t.add(origin, id=f"Line_{self.n_branch}_{w}", from_bus=bus, to_bus=star, r_pu=zk.real,
+                          x_pu=zk.imag, tap=t, phase_deg=ang, in_service=1 if on else 0)  # fmt: skip
+        self.n_three_winding += 1
+        self.rep.assume(
+            "three-winding transformers are their star equivalent: a star point bus (id above the file's buses) "
+            "and one transformer branch Line_k_1..3 per winding, the magnetising admittance at the star point"
+        )
+        if (mag1 or mag2) and st != 0:
+            if cm == 1:
+                g, b = mag1, mag2
+            else:
+                g = mag1 / (1e6 * self.sbase)
+                y = mag2 * sb[0] / self.sbase
+                b = -math.sqrt(max(y * y - g * g, 0.0))
+            self._shunt(origin, f"Line_{self.n_branch}_mag", star, g, b)
 
     def switched_shunts(self, recs) -> None:
         for line, toks in recs:

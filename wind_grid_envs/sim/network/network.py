@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sparse
+import scipy.sparse.linalg as sparse_linalg
 
 from ..case import Case
 
@@ -104,3 +106,31 @@ def branch_flows(branches: Branches, v: np.ndarray, k: np.ndarray | list[int]):
     i_f = branches.yff[k] * vf + branches.yft[k] * vt
     i_t = branches.ytf[k] * vf + branches.ytt[k] * vt
     return vf * np.conj(i_f), vt * np.conj(i_t)
+
+
+#: from this many buses on, the network is factorised sparse (SuperLU) rather than inverted dense (LAPACK):
+#: measured side by side on this project's machine, the dense inverse is faster on the 39-bus system (0.10 vs
+#: 0.33 ms) and slower from the 118-bus one on (0.74 vs 0.56 ms; 300 buses 8.7 vs 1.5 ms; its cost grows as n^3)
+SPARSE_MIN_BUSES = 100
+
+
+def inverse_columns(y: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """The columns ``cols`` of ``inv(y)`` (n, len(cols)): the impedances seen from those buses, which is all the
+    engine's network reduction needs. Below :data:`SPARSE_MIN_BUSES` buses a dense inverse; from there on a
+    sparse LU factorisation of ``y`` (scipy's SuperLU) solved for the unit vectors of ``cols``, so a topology
+    change costs about O(nnz(L + U) len(cols)) instead of O(n^3). Raises ``numpy.linalg.LinAlgError`` if ``y``
+    is singular."""
+    n = y.shape[0]
+    cols = np.asarray(cols, np.int64)
+    if n < SPARSE_MIN_BUSES:
+        return np.linalg.inv(y)[:, cols]
+    try:
+        lu = sparse_linalg.splu(sparse.csc_matrix(y))
+    except RuntimeError as exc:  # SuperLU: "Factor is exactly singular"
+        raise np.linalg.LinAlgError(str(exc)) from None
+    rhs = np.zeros((n, len(cols)), complex)
+    rhs[cols, np.arange(len(cols))] = 1.0
+    z = lu.solve(rhs)
+    if not np.all(np.isfinite(z)):
+        raise np.linalg.LinAlgError("the factorised network gives non-finite impedances")
+    return z

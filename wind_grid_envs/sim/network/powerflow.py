@@ -1,4 +1,4 @@
-"""Newton-Raphson power flow in polar coordinates (dense; the systems here have tens of buses).
+"""Newton-Raphson power flow in polar coordinates (dense below 100 buses, sparse from there on).
 
 Mismatch and Jacobian as in Tinney & Hart (1967) / Kundur, Power System Stability and Control, section 6.4:
 slack bus fixes |V| and angle, PV buses fix P and |V|, PQ buses fix P and Q. Loads are constant power here; their
@@ -10,9 +10,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sparse
+import scipy.sparse.linalg as sparse_linalg
 
 from ..case import Case
-from .network import Branches, build_branches, build_ybus, bus_positions
+from .network import SPARSE_MIN_BUSES, Branches, build_branches, build_ybus, bus_positions
 
 
 class PowerFlowError(RuntimeError):
@@ -49,8 +51,9 @@ def solve_power_flow(
     """Solve the case's power flow.
 
     :param tol: convergence tolerance on the largest P/Q mismatch, pu on the system base. A case whose
-        mismatch cannot get below it in floating point (large per-unit powers and admittances) has converged when,
-        after ``max_iter`` iterations, the mismatch lies within its floating-point floor, :func:`mismatch_floor`.
+        mismatch cannot get below it in floating point (large per-unit powers and admittances, thousands of buses)
+        has converged when the mismatch lies within its floating-point floor, :func:`mismatch_floor`, and has
+        stopped falling (or ``max_iter`` is reached).
     :param max_iter: Newton iterations before :class:`PowerFlowError` is raised.
     :param extra_pq: constant complex injections (pu) by bus position, e.g. a wind farm's output.
     :param extra_pv: (P injection, |V| set-point) by bus position: voltage-controlled buses such as a STATCOM's.
@@ -94,34 +97,27 @@ def solve_power_flow(
     pv = np.nonzero(kind == 2)[0]
     pq = np.nonzero(kind == 3)[0]
     pvpq = np.concatenate([pv, pq])
+    ysparse = sparse.csr_matrix(ybus) if n >= SPARSE_MIN_BUSES else None
     mis = np.inf
     for it in range(max_iter + 1):
         v = vm * np.exp(1j * va)
-        s = v * np.conj(ybus @ v)
+        s = v * np.conj(ybus @ v if ysparse is None else ysparse @ v)
         dp = p_sched - s.real
         dq = q_sched - s.imag
         f = np.concatenate([dp[pvpq], dq[pq]])
-        mis = float(np.max(np.abs(f))) if f.size else 0.0
+        prev, mis = mis, (float(np.max(np.abs(f))) if f.size else 0.0)
         if not np.isfinite(mis):
             break
-        if mis < tol or (it == max_iter and mis <= mismatch_floor(ybus, v)):
-            # (the second: converged to working precision, the tolerance below this case's rounding floor)
+        # converged: below the tolerance, or (a tolerance below this case's rounding) within the floating-point
+        # floor and no longer falling (Newton's quadratic fall has stopped), or within it after max_iter
+        at_floor = mis < 1e-6 and mis <= mismatch_floor(ybus, v) and (mis > 0.5 * prev or it == max_iter)
+        if mis < tol or at_floor:
             s_gen = s + s_load
             return PowerFlowResult(v, s_gen, s_load, ybus, branches, it, mis, dispatch(case, pos, s_gen))
         if it == max_iter:
             break
-        # dS/dVa and dS/dVm (MATPOWER dSbus_dV formulation)
-        ibus = ybus @ v
-        dv = np.diag(v)
-        dva = 1j * dv @ np.conj(np.diag(ibus) - ybus @ dv)
-        dvm = dv @ np.conj(ybus @ np.diag(v / np.abs(v))) + np.conj(np.diag(ibus)) @ np.diag(v / np.abs(v))
-        j11 = dva[np.ix_(pvpq, pvpq)].real
-        j12 = dvm[np.ix_(pvpq, pq)].real
-        j21 = dva[np.ix_(pq, pvpq)].imag
-        j22 = dvm[np.ix_(pq, pq)].imag
-        jac = np.block([[j11, j12], [j21, j22]])
         try:
-            dx = np.linalg.solve(jac, f)
+            dx = _newton_step(ybus, ysparse, v, pvpq, pq, f)
         except np.linalg.LinAlgError as exc:
             raise PowerFlowError(f"case {case.name!r}: singular power-flow Jacobian at iteration {it}") from exc
         va[pvpq] += dx[: len(pvpq)]
@@ -133,6 +129,38 @@ def solve_power_flow(
         f"(largest mismatch {mis:.3g} pu at bus {int(case['bus']['id'][worst])}; the tolerance is {tol:.3g} pu and "
         f"this case's floating-point floor {floor:.3g} pu)"
     )
+
+
+def _newton_step(ybus, ysparse, v, pvpq, pq, f) -> np.ndarray:
+    """The Newton correction (d angle at pv and pq buses, d |V| at pq buses) from the Jacobian of dS/dVa and
+    dS/dVm (MATPOWER's dSbus_dV formulation): dense below :data:`.network.SPARSE_MIN_BUSES` buses, sparse (scipy
+    SuperLU) from there on, where the dense products cost O(n^3) per iteration."""
+    vn = v / np.abs(v)
+    if ysparse is None:
+        ibus = ybus @ v
+        dv = np.diag(v)
+        dva = 1j * dv @ np.conj(np.diag(ibus) - ybus @ dv)
+        dvm = dv @ np.conj(ybus @ np.diag(vn)) + np.conj(np.diag(ibus)) @ np.diag(vn)
+        j11 = dva[np.ix_(pvpq, pvpq)].real
+        j12 = dvm[np.ix_(pvpq, pq)].real
+        j21 = dva[np.ix_(pq, pvpq)].imag
+        j22 = dvm[np.ix_(pq, pq)].imag
+        return np.linalg.solve(np.block([[j11, j12], [j21, j22]]), f)
+    ibus = ysparse @ v
+    dv, di = sparse.diags(v), sparse.diags(ibus)
+    dva = (1j * dv @ (di - ysparse @ dv).conj()).tocsr()
+    dvm = (dv @ (ysparse @ sparse.diags(vn)).conj() + di.conj() @ sparse.diags(vn)).tocsr()
+    jac = sparse.bmat(
+        [[dva[pvpq][:, pvpq].real, dvm[pvpq][:, pq].real], [dva[pq][:, pvpq].imag, dvm[pq][:, pq].imag]],
+        format="csc",
+    )
+    try:
+        dx = sparse_linalg.spsolve(jac, f)
+    except RuntimeError as exc:
+        raise np.linalg.LinAlgError(str(exc)) from None
+    if not np.all(np.isfinite(dx)):
+        raise np.linalg.LinAlgError("singular Jacobian")
+    return dx
 
 
 def dispatch(case: Case, pos: dict, s_gen: np.ndarray) -> dict[int, complex]:
