@@ -204,3 +204,26 @@ def test_three_winding_status_takes_one_winding_out(tmp_path):
     p.write_text(text)
     xf = import_case(p).case()["transformer"]
     assert [int(s) for s, t in zip(xf["in_service"], xf["to_bus"], strict=True) if t == 5] == [1, 0, 1]
+
+
+def test_a_winding_of_zero_star_impedance_puts_the_star_point_on_its_bus(tmp_path):
+    """Z31 = Z12 + Z23 makes winding 2's star impedance zero (ANDES 2.0 solves its own wscc9_3wxfr.raw, built so,
+    to 0 V at that bus): the star point is bus 3 itself, and the network is two transformers into bus 3."""
+    text = (
+        network_raw(33, three_winding=True)
+        .replace(
+            "0.001, 0.08, 100.0, 0.002, 0.05, 100.0, 0.0015, 0.1, 100.0,",
+            "0.001, 0.08, 100.0, 0.002, 0.05, 100.0, 0.003, 0.13, 100.0,",
+        )
+        .replace("0.99, 0.0, 0.0, 0.0,", "1.0, 0.0, 0.0, 0.0,")
+    )  # winding 2: ratio 1
+    p = tmp_path / "zero2.raw"
+    p.write_text(text)
+    imp = import_case(p)
+    case = imp.case()
+    assert 5 not in set(case["bus"]["id"].tolist())
+    xf = case["transformer"]
+    star = [(int(f), int(t)) for f, t, i in zip(xf["from_bus"], xf["to_bus"], xf["id"], strict=True) if "_" in i[5:]]
+    assert star == [(2, 3), (4, 3)]
+    assert any("puts the star point on its bus" in a for a in imp.report.assumptions)
+    assert solve_power_flow(case).iterations < 10

@@ -25,7 +25,7 @@ from .engine.simulation import DEFAULT_STEP_S, Simulation, SimulationError
 from .network.events import EventError, event_start, parse_fault_spec, parse_gen_trip_spec, parse_trip_spec
 from .network.powerflow import PowerFlowError
 from .studies.modal import modal_analysis
-from .system import InitError, build_system
+from .system import InitError, build_system, power_flow
 
 
 def _cmd_cases(args) -> int:
@@ -40,12 +40,12 @@ def _cmd_cases(args) -> int:
 
 
 def _cmd_pflow(args) -> int:
-    system = build_system(args.case, variant=args.variant)
-    pf = system.pf
-    print(f"{system.case.title}: converged in {pf.iterations} iterations, mismatch {pf.mismatch:.2e} pu")
+    case = load_case(args.case, variant=args.variant)
+    pf = power_flow(case)  # no dynamic model is initialised: a control's limit cannot stop the power flow
+    print(f"{case.title}: converged in {pf.iterations} iterations, mismatch {pf.mismatch:.2e} pu")
     print(f"{'bus':>5} {'V (pu)':>10} {'angle (deg)':>12} {'Pg (MW)':>10} {'Qg (MVAr)':>10}")
-    base = system.case.base_mva
-    for i, b in enumerate(system.bus_ids):
+    base = case.base_mva
+    for i, b in enumerate(int(x) for x in case["bus"]["id"]):
         sg = pf.s_gen[i] * base
         print(f"{b:>5} {abs(pf.v[i]):10.5f} {np.degrees(np.angle(pf.v[i])):12.4f} {sg.real:10.2f} {sg.imag:10.2f}")
     return 0

@@ -330,6 +330,18 @@ class Assembly:
         self.mask.append(np.asarray(mask, bool))
 
 
+def power_flow(case: Case | str, variant: str | None = None) -> PowerFlowResult:
+    """The case's power flow as the dynamics start from it, without initialising any dynamic model: the
+    network's, with the wind farms' and STATCOMs' steady-state injections where the case has them
+    (:func:`_device_power_flow`); the machines and their controls are not touched, so a control whose limits the
+    dispatch violates does not stop it."""
+    if isinstance(case, str):
+        case = load_case(case, variant=variant)
+    farms, stats, dp, sp = device_tables(case)
+    pf, _, _ = _device_power_flow(case, bus_positions(case), farms, stats, dp, sp)
+    return pf
+
+
 def build_system(case: Case | str, variant: str | None = None) -> System:
     """Assemble and initialise ``case`` (a :class:`Case` or a case name): the converters' tables and the power
     flow with their set points, the machines and their controls, the loads and the tie; then every device

@@ -247,6 +247,12 @@ def read_sections(path: Path, lines: list[str], rev: int, start: int, report: Im
             nxt = k + 1
             if named in order and order.index(named) > k:
                 nxt = order.index(named)
+            elif named == order[k] and not out[order[k]]:
+                # "END OF SYSTEM-WIDE DATA, BEGIN BUS DATA" in a file whose REV has no such section (ANDES's
+                # wscc9_3wxfr.raw says 33): it ends the section before this one, which is still to come
+                nxt = k
+                report.assume(f"line {i + 1} ends a section revision {rev} does not have; read as its "
+                              f"beginning of {order[k]} data")  # fmt: skip
             k = nxt
             i += 1
             continue
@@ -475,6 +481,7 @@ class _Builder:
         self.n_branch = 0
         self.star_ids: list[int] = []
         self.n_three_winding = 0
+        self.n_star_branches = 0
         self.cod: list[str] = []
         self.n_sw = 0
 
@@ -484,7 +491,7 @@ class _Builder:
     def counts(self) -> list[str]:
         return [
             f"{len(self.bus_t)} buses ({len(self.star_ids)} star points), {len(self.line_t)} branches, "
-            f"{len(self.xf_t) - 3 * self.n_three_winding} two-winding and {self.n_three_winding} three-winding "
+            f"{len(self.xf_t) - self.n_star_branches} two-winding and {self.n_three_winding} three-winding "
             "transformers, "
             f"{len(self.load_t)} loads, {len(self.shunt_t)} shunts, {len(self.gen_t)} generators"
         ]
@@ -922,14 +929,7 @@ class _Builder:
         vmstar = r.get(9, "VMSTAR", 1.0, part=1)
         anstar = r.get(10, "ANSTAR", 0.0, "deg", part=1)
         cod_k = 15 if self.rev in V34_LAYOUT else 6
-        star = max(max(self.btype), max(self.star_ids, default=0)) + 1
-        self.star_ids.append(star)
-        vn = self.vn[buses[0]]
-        origin = f"{self.fname} lines {line}-{line + 4} ({ibus}-{jbus}-{kbus} ckt '{ckt}')"
-        self.bus_t.add(origin, id=star, name=f"STAR_{ibus}_{jbus}_{kbus}_{ckt}", vn_kv=vn,
-                       area=self.area[buses[0]], v0_pu=vmstar if vmstar > 0 else 1.0, a0_rad=anstar)  # fmt: skip
-        self.vn[star] = vn
-        out_winding = {2: 2, 3: 3, 4: 1}.get(st)
+        windings = []  # (bus, ratio, phase, star impedance)
         for w, (bus, zk) in enumerate(zip(buses, zw, strict=True), start=1):
             windv = r.get(0, f"WINDV{w}", 1.0 if cw != 2 else self.vn[bus], part=1 + w)
             nomv = r.get(1, f"NOMV{w}", 0.0, part=1 + w) or self.vn[bus]
@@ -939,12 +939,36 @@ class _Builder:
             t = self._winding_ratio(cw, windv, nomv, self.vn[bus])
             if not t > 0:
                 raise file_error(self.path, line + 1 + w, f"{what}: winding {w} ratio must be positive, got {t}")
-            if zk == 0:
-                raise file_error(self.path, line + 1, f"{what}: winding {w}'s star impedance is zero")
+            windings.append((bus, t, ang, zk))
+        # a winding whose star impedance is zero (to rounding of the T transform: Z12 + Z23 = Z31, as in ANDES's
+        # wscc9_3wxfr.raw) puts the star point on its bus, if its ratio is 1 and its phase 0
+        scale = max(abs(x) for x in z)
+        zero = [w for w, (_, _, _, zk) in enumerate(windings) if abs(zk) <= 1e-12 * scale]
+        out_winding = {2: 2, 3: 3, 4: 1}.get(st)
+        origin = f"{self.fname} lines {line}-{line + 4} ({ibus}-{jbus}-{kbus} ckt '{ckt}')"
+        if zero:
+            w0 = zero[0]
+            if len(zero) > 1 or windings[w0][1] != 1.0 or windings[w0][2] != 0.0 or out_winding == w0 + 1:
+                why = "with a ratio, a phase, a second zero winding or out of service: it cannot be merged"
+                raise file_error(self.path, line + 1, f"{what}: winding {w0 + 1}'s star impedance is zero, {why}")
+            star = windings[w0][0]
+            self.rep.assume(f"a three-winding transformer winding of zero star impedance puts the star point on its "
+                            f"bus: {what}, winding {w0 + 1} (bus {star})")  # fmt: skip
+        else:
+            star = max(max(self.btype), max(self.star_ids, default=0)) + 1
+            self.star_ids.append(star)
+            vn = self.vn[buses[0]]
+            self.bus_t.add(origin, id=star, name=f"STAR_{ibus}_{jbus}_{kbus}_{ckt}", vn_kv=vn,
+                           area=self.area[buses[0]], v0_pu=vmstar if vmstar > 0 else 1.0, a0_rad=anstar)  # fmt: skip
+            self.vn[star] = vn
+        for w, (bus, t, ang, zk) in enumerate(windings, start=1):
+            if w - 1 in zero:
+                continue
             on = st != 0 and w != out_winding
             self.xf_t.add(origin, id=f"Line_{self.n_branch}_{w}", from_bus=bus, to_bus=star, r_pu=zk.real,
                           x_pu=zk.imag, tap=t, phase_deg=ang, in_service=1 if on else 0)  # fmt: skip
         self.n_three_winding += 1
+        self.n_star_branches += 3 - len(zero)
         self.rep.assume(
             "three-winding transformers are their star equivalent: a star point bus (id above the file's buses) "
             "and one transformer branch Line_k_1..3 per winding, the magnetising admittance at the star point"

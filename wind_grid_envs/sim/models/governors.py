@@ -30,6 +30,8 @@ lead-lag; IEEEG1's lead-lag, valve and four stages.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..jit import njit
@@ -221,6 +223,28 @@ def derive(gtype: np.ndarray, gp: np.ndarray) -> None:
         gp[..., GP_IT4 + i] = reciprocal(gp[..., GP_T4 + i])
 
 
+#: a limit the initial value lies beyond by at most this much (pu of the machine base) is moved onto it, so the
+#: device starts at its limit (the power flow sits on it: a unit dispatched at its minimum, P/MBASE = VMIN up to
+#: the stator losses), with a warning; further beyond, the case cannot initialise (InitError, with the amount)
+INIT_LIMIT_TOL_PU = 1e-3
+
+
+def within_limits(gpk: np.ndarray, lo: int, hi: int, value: float, op: dict, what: str, names: tuple) -> None:
+    """Check ``value`` (system base) against the limits ``gpk[lo]``, ``gpk[hi]``; one it exceeds by at most
+    :data:`INIT_LIMIT_TOL_PU` (on the machine base, ``op["ps"]`` = Sn / S_base) is moved onto it (warned)."""
+    ps = op.get("ps", 1.0)
+    for idx, name, beyond in ((lo, names[0], gpk[lo] - value), (hi, names[1], value - gpk[hi])):
+        if beyond <= 0:
+            continue
+        gap = beyond / ps
+        if gap > INIT_LIMIT_TOL_PU:
+            raise InitError(f"{what} {value / ps:.6f} pu (machine base) is {gap:.3g} pu beyond {name} "
+                            f"{gpk[idx] / ps:.6f}: the power flow's dispatch is outside the unit's limits")  # fmt: skip
+        warnings.warn(f"{what} {value / ps:.9f} pu is {gap:.3g} pu beyond {name} {gpk[idx] / ps:.9f} (within "
+                      f"{INIT_LIMIT_TOL_PU:g} pu): it starts at its limit, moved onto it", stacklevel=4)  # fmt: skip
+        gpk[idx] = value
+
+
 def governor_steady_state(gtype: int, gpk: np.ndarray, op: dict, where: str) -> np.ndarray:
     """The governor's states holding its machine's torque ``op["tm0"]`` (an IEEEG1: its unit's power, with its
     second machine's ``op["tm0_of"]``); sets P_ref in ``gpk``. ``InitError`` if the valve position needed is
@@ -230,8 +254,7 @@ def governor_steady_state(gtype: int, gpk: np.ndarray, op: dict, where: str) -> 
     if gtype == GT_IEEEG1:
         k2 = int(gpk[GP_SYN2])
         p0 = tm0 + (op["tm0_of"][k2] if k2 >= 0 else 0.0)
-        if not gpk[GP_VMIN] <= p0 <= gpk[GP_VMAX]:
-            raise InitError(f"{where}: IEEEG1 initial power {p0:.4f} outside [PMIN, PMAX]")
+        within_limits(gpk, GP_VMIN, GP_VMAX, p0, op, f"{where}: IEEEG1 initial power", ("PMIN", "PMAX"))
         hp = gpk[GP_K1] + gpk[GP_K1 + 2] + gpk[GP_K1 + 4] + gpk[GP_K1 + 6]
         if abs(hp * p0 - tm0) > 1e-9 * max(1.0, abs(p0)):
             raise InitError(f"{where}: IEEEG1 high-pressure share {hp:.4f} of the unit's {p0:.4f} pu is not its "
@@ -241,8 +264,7 @@ def governor_steady_state(gtype: int, gpk: np.ndarray, op: dict, where: str) -> 
         for i, s in enumerate((G1_L4, G1_L5, G1_L6, G1_L7)):
             x[s] = p0 if gpk[GP_T4 + i] > 0 else 0.0
         return x
-    if not gpk[GP_VMIN] <= tm0 <= gpk[GP_VMAX]:
-        raise InitError(f"{where}: TGOV1 initial valve position {tm0:.4f} outside [VMIN, VMAX]")
+    within_limits(gpk, GP_VMIN, GP_VMAX, tm0, op, f"{where}: TGOV1 initial valve position", ("VMIN", "VMAX"))
     gpk[GP_PREF] = tm0
     x[GV_LAG], x[GV_LL] = tm0, tm0
     return x

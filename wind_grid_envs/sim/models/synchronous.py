@@ -290,8 +290,10 @@ def machine_parameters(case: Case, gen_bus: dict) -> MachineSet:
             if not r["xd2"] < r["xd1"] < r["xd"] or not r["xl"] < r["xd1"]:
                 raise CaseError(f"{where}: needs xd2 < xd1 < xd and xl < xd1, got xl {r['xl']}, xd2 {r['xd2']}, "
                                 f"xd1 {r['xd1']}, xd {r['xd']}")  # fmt: skip
-            if not r["xq2"] < r["xq1"] < r["xq"] or not r["xl"] < r["xq1"]:
-                raise CaseError(f"{where}: needs xq2 < xq1 < xq and xl < xq1, got xl {r['xl']}, xq2 {r['xq2']}, "
+            # x'q = xq (no q-axis transient flux change, published so in the WECC 179-bus GENROU data) is allowed:
+            # the equations hold with it, as ANDES and PSS/E accept it
+            if not r["xq2"] < r["xq1"] <= r["xq"] or not r["xl"] < r["xq1"]:
+                raise CaseError(f"{where}: needs xq2 < xq1 <= xq and xl < xq1, got xl {r['xl']}, xq2 {r['xq2']}, "
                                 f"xq1 {r['xq1']}, xq {r['xq']}")  # fmt: skip
             if not r["xl"] < r["xd2"]:
                 # the equations hold; the leakage above x''d is implausible but published so (the IEEE 39-bus
@@ -426,7 +428,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
         ops.append({"vf0": vf0, "tm0": tm0, "vt": abs(v), "v": complex(v), "i": complex(np.conj(s / v)),
-                    "where": where})  # fmt: skip
+                    "where": where, "ps": float(_r["sn_mva"]) / case.base_mva})  # fmt: skip
     tm0_of = mp[:, MP_TM0].copy()  # every machine's, for a control driving two machines (IEEEG1)
     for k, op in enumerate(ops):
         for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True):
