@@ -436,7 +436,10 @@ def test_matpower_case9_power_flow_matches_pypower():
     skipped = imp.report.skipped_lines()
     assert any("mpc.gencost" in x for x in skipped) and any("mpc.areas" in x for x in skipped)
     assert any("GENCLS with H = 5.0 s" in a for a in imp.report.assumptions)
-    assert case.has("gencls") and list(case["gencls"]["sn_mva"]) == [100.0, 1.2 * 163, 102.0]
+    # Sn = max(MBASE, 1.2 |PG + j QG|, 1.2 |S| of the solved power flow): generator 2 makes 163 + j6.65 MVA
+    sn = [max(mb, 1.2 * abs(complex(p, 0.0)), 1.2 * abs(pf.s_gen[i]) * 100) for i, (mb, p) in
+          enumerate(((100.0, 0.0), (100.0, 163.0), (100.0, 85.0)))]  # fmt: skip
+    assert case.has("gencls") and list(case["gencls"]["sn_mva"]) == sn and sn[1] > 1.2 * 163
 
 
 def test_matpower_case9_simulates_with_default_dynamics():
@@ -496,7 +499,9 @@ def test_matpower_syntax_isolated_bus_shared_bus_generators_and_taps_match_pypow
     gen = case["generator"]
     assert list(gen["bus"]) == [1, 3, 3] and list(gen["p_pu"][1:]) == [0.6, 0.4]  # 60 and 40 MW on bus 3, each
     assert list(case["line"]["in_service"]) == [1, 1, 1, 1, 0] and case["line"]["tap"][3] == 1.05
-    assert list(case["gencls"]["sn_mva"]) == [100.0, 100.0, 50.0]  # each machine on its own MBASE
+    sn = list(case["gencls"]["sn_mva"])
+    assert sn[1:] == [100.0, 50.0]  # each machine on its own MBASE; the slack's raised to 1.2 |S| of the solution
+    assert sn[0] == 1.2 * abs(solve_power_flow(case).s_unit[1]) * 100 > 100.0
     skipped = "\n".join(imp.report.skipped_lines())
     assert "features.m line 11: bus 5: isolated" in skipped
     assert "features.m line 24: generator at bus 2: out of service" in skipped

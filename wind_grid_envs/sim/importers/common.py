@@ -136,6 +136,14 @@ def rad_to_deg_text(rad: float) -> str:
     raise ValueError(f"cannot write {rad!r} rad in degrees")
 
 
+def listed(items, most: int = 10) -> str:
+    """``items`` as a short list for one report line: the first ``most``, then how many in all."""
+    items = [str(x) for x in items]
+    if len(items) <= most:
+        return ", ".join(items)
+    return ", ".join(items[:most]) + f" ... ({len(items)} in all)"
+
+
 def finite(path, line, what: str, v: float) -> float:
     if not math.isfinite(v):
         raise file_error(path, line, f"{what} = {v!r} is not finite")

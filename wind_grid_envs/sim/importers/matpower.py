@@ -36,7 +36,7 @@ import math
 import re
 from pathlib import Path
 
-from .common import Imported, ImportReport, TableBuilder, assemble, file_error
+from .common import Imported, ImportReport, TableBuilder, assemble, file_error, listed
 from .defaults import DYNAMICS, GENCLS_TEXT, GENROU_TEXT, add_default_machine, machine_tables
 
 MIN_COLUMNS = {"bus": 13, "gen": 10, "branch": 11}
@@ -82,6 +82,7 @@ class _Reader:
         self.cells: dict[str, list[str]] = {}
         self.field_line: dict[str, int] = {}
         self.function_name: str | None = None
+        self._title_next = False  # the line after the function line may hold the title
         self.title: str | None = None
         self.ignored: list[tuple[int, str]] = []
         self._mode: str | None = None  # None, "matrix" or "cell"
@@ -125,8 +126,12 @@ class _Reader:
                 if full.strip() == "%}":
                     block = 0
                 continue
-            if self.title is None and self.function_name is not None and full.lstrip().startswith("%"):
-                self.title = full.lstrip()[1:].strip() or None
+            if self._title_next and full.strip():
+                # MATPOWER's H1 line: the comment right after the function line (pglib-opf files have none; a
+                # later section comment such as "%% bus data" is not a title)
+                self._title_next = False
+                if full.lstrip().startswith("%"):
+                    self.title = full.lstrip().lstrip("%").strip() or None
             text, cont = _strip_comment(full)
             if self._mode == "matrix":
                 self._matrix_text(text, n, cont)
@@ -148,6 +153,7 @@ class _Reader:
                 m = re.match(r"^function\s+(?:\w+\s*=\s*)?(\w+)", part)
                 if m:
                     self.function_name = m.group(1)
+                    self._title_next = True
                     continue
                 m = _ASSIGN.match(part)
                 if not m:
@@ -282,6 +288,7 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
     genrou_t, gencls_t = machine_tables(msrc)
 
     btype, bus_line, bus_vn, bus_va = {}, {}, {}, {}
+    kv0, vm0 = [], []  # buses with BASE_KV 0, VM 0: one report line each
     for k, (line, r) in enumerate(buses):
         b, ty = int(r[0]), int(r[1])
         if b in btype:
@@ -294,12 +301,12 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
             continue
         vn = r[9]
         if not vn > 0:
-            rep.assume(f"buses with BASE_KV 0 are given 1 kV (only per-unit data are used): bus {b}")
+            kv0.append(b)
             vn = 1.0
         if r[7] < 0:
             raise file_error(path, line, f"bus {b}: VM must be > 0, got {r[7]:g}")
         if r[7] == 0:
-            rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {b}")
+            vm0.append(b)
         vm = r[7] if r[7] > 0 else 1.0
         bus_vn[b], bus_va[b] = vn, math.radians(r[8])
         bus_t.add(
@@ -317,6 +324,10 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
             )
         if r[4] != 0 or r[5] != 0:
             shunt_t.add(f"{fname} line {line}", id=f"Shunt_{b}", bus=b, g_pu=r[4] / base, b_pu=r[5] / base)
+    if kv0:
+        rep.assume(f"buses with BASE_KV 0 are given 1 kV (only per-unit data are used): bus {listed(kv0)}")
+    if vm0:
+        rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {listed(vm0)}")
     refs = [b for b, t in btype.items() if t == 3]
     if len(refs) != 1:
         raise file_error(
@@ -435,4 +446,33 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
         "notes": "Imported from MATPOWER. Assumptions:\n" + "\n".join(f"- {a}" for a in rep.assumptions),
     }
     tables = [bus_t, line_t, shunt_t, load_t, gen_t, genrou_t, gencls_t]
+    _size_machines_to_the_power_flow(assemble(header, tables, rep, path), genrou_t, gencls_t, base, rep)
     return assemble(header, tables, rep, path)
+
+
+def _size_machines_to_the_power_flow(imp: Imported, genrou_t, gencls_t, base: float, rep: ImportReport) -> None:
+    """Raise a default machine's base to 1.2 times its generator's output in the solved power flow where that is
+    above it: the file's QG need not be the power flow's Q (Q limits are not enforced, so a PV generator holds
+    its VG with whatever Q it takes), and a machine far above its rating starts at a rotor angle near 180 deg
+    (case2383wp: 34.5 MVAr on a 1.2 MVA machine). A case whose power flow fails is left as it is (its build
+    reports the failure)."""
+    from ..case import CaseError
+    from ..network.powerflow import PowerFlowError, solve_power_flow
+
+    try:
+        pf = solve_power_flow(imp.case())
+    except (CaseError, PowerFlowError):
+        return
+    raised = []
+    for tb in (genrou_t, gencls_t):
+        c_gen, c_sn = tb.columns.index("gen"), tb.columns.index("sn_mva")
+        for row in tb.rows:
+            need = 1.2 * abs(pf.s_unit[int(row[c_gen])]) * base
+            if need > row[c_sn]:
+                row[c_sn] = need
+                raised.append(int(row[c_gen]))
+    if raised:
+        rep.assume(
+            "default machines whose power-flow output loads them above 1/1.2 of that base get Sn = 1.2 |S| of the "
+            f"solved power flow: generator {listed(raised)}"
+        )

@@ -57,7 +57,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from .common import Imported, ImportReport, TableBuilder, assemble, deg_to_rad, file_error
+from .common import Imported, ImportReport, TableBuilder, assemble, deg_to_rad, file_error, listed
 from .defaults import DYNAMICS, GENCLS_TEXT, GENROU_TEXT, add_default_machine, machine_tables
 
 REQUIRED = object()
@@ -372,11 +372,9 @@ def read_raw(
         rep.assume(f"machines without a DYR machine model get the default dynamics: {dtext}{extra}, on MBASE")
     rep.read = [f"{fname}: PSS/E RAW revision {rev}, SBASE {sbase:g} MVA, {freq:g} Hz"] + b.counts()
     if dyr is not None:
-        rep.read.append(
-            f"{Path(dyr).name}: "
-            + ", ".join(f"{len(t)} {t.name.upper()}" for t in ctrl if len(t))
-            + f"; machines: {n_from_dyr} from the DYR file, {len(machines) - n_from_dyr} default"
-        )
+        controls = ", ".join(f"{len(t)} {t.name.upper()}" for t in ctrl if len(t)) or "no machine controls"
+        n_default = len(machines) - n_from_dyr
+        rep.read.append(f"{Path(dyr).name}: {controls}; machines: {n_from_dyr} from the DYR file, {n_default} default")
     load_dyn = "constant impedance" if constant_power_load == "z" else "constant power"
     rep.assume(f"constant-power load parts (PL, QL) are {load_dyn} in the dynamics (constant power in the power flow)")
     rep.assume("generator Q limits (QT, QB) are not enforced; ratings, owners and RT/XT/GTAP are not used")
@@ -507,6 +505,7 @@ class _Builder:
         return None if self.btype[bus] == 4 else bus
 
     def buses(self, recs) -> None:
+        kv0, vm0 = [], []  # buses with BASKV 0, VM 0: one report line each
         for line, toks in recs:
             r = self.rec(line, toks, "bus")
             i = r.get(0, "I", REQUIRED, int)
@@ -524,12 +523,12 @@ class _Builder:
                 self.rep.skip(self.fname, line, f"bus {i}", "isolated (IDE 4), with everything attached to it")
                 continue
             if not baskv > 0:
-                self.rep.assume(f"buses with BASKV 0 are given 1 kV (only per-unit data are used): bus {i}")
+                kv0.append(i)
                 baskv = 1.0
             if vm < 0:
                 raise file_error(self.path, line, f"bus {i}: VM must be > 0, got {vm:g}")
             if vm == 0:
-                self.rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {i}")
+                vm0.append(i)
             self.vn[i], self.vm[i], self.va[i], self.area[i] = baskv, vm if vm > 0 else 1.0, va, area
             self.bus_t.add(
                 f"{self.fname} line {line}",
@@ -540,6 +539,10 @@ class _Builder:
                 v0_pu=self.vm[i],
                 a0_rad=self.va[i],
             )
+        if kv0:
+            self.rep.assume(f"buses with BASKV 0 are given 1 kV (only per-unit data are used): bus {listed(kv0)}")
+        if vm0:
+            self.rep.assume(f"buses with VM 0 start the power flow at 1 pu: bus {listed(vm0)}")
         if sum(1 for t in self.btype.values() if t == 3) != 1:
             slack = [b for b, t in self.btype.items() if t == 3]
             raise file_error(
