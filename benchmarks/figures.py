@@ -171,12 +171,24 @@ def weights(tr: dict, path: Path) -> bool:
 
 def cost_boxplots(costs: dict, path: Path) -> bool:
     """One panel per scenario: the per-seed cost of every agent as a box (seeds as dots), PI's cost dashed."""
+    fig = cost_boxplots_figure(costs)
+    if fig is None:
+        return False
+    save_png(fig, path)
+    return True
+
+
+def cost_boxplots_figure(costs: dict):
+    """The figure of :func:`cost_boxplots` (None if no scenario has several seeds). Each panel is as wide as its
+    agents need (0.38 in each) and the agent names stand upright, so they cannot overlap."""
     from .jobs import SCENARIOS
 
     scens = [s for s in SCENARIOS if s in costs and max(len(v) for v in costs[s].values()) > 1]
     if not scens:
-        return False
-    fig, axes = plt.subplots(1, len(scens), figsize=(4.2 * len(scens), 4.6), squeeze=False)
+        return None
+    n_agents = max(sum(a in costs[s] and a != "pi" for a in AGENTS) for s in scens)
+    width = max(4.2, 0.38 * n_agents + 1.2)
+    fig, axes = plt.subplots(1, len(scens), figsize=(width * len(scens), 5.0), squeeze=False)
     for ax, scen in zip(axes[0], scens, strict=True):
         by = costs[scen]
         agents = [a for a in AGENTS if a in by and a != "pi"]
@@ -185,7 +197,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
             ax.boxplot(data, showfliers=False)
             for i, vals in enumerate(data, start=1):
                 ax.plot(np.full(len(vals), i) + np.linspace(-0.12, 0.12, len(vals)), vals, ".", color="0.3", ms=4)
-            ax.set_xticks(range(1, len(agents) + 1), agents, rotation=60, ha="right", fontsize=8)
+            ax.set_xticks(range(1, len(agents) + 1), agents, rotation=90, ha="center", fontsize=8)
         if "pi" in by:
             ax.axhline(float(np.mean(list(by["pi"].values()))), color=STYLE["pi"].get("color", "k"), ls="--",
                        label="PI")  # fmt: skip
@@ -195,8 +207,7 @@ def cost_boxplots(costs: dict, path: Path) -> bool:
         ax.grid(alpha=0.3, axis="y")
     fig.suptitle("Per-seed cost (online learners: their reported trial)")
     fig.tight_layout()
-    save_png(fig, path)
-    return True
+    return fig
 
 
 def learning_curves(out: Path, path: Path) -> bool:
@@ -223,7 +234,12 @@ def learning_curves(out: Path, path: Path) -> bool:
             grid = np.linspace(0, min(r[0][-1] for r in runs), 50)
             ys = np.array([np.interp(grid, r[0], r[1]) for r in runs])
             style = STYLE[algo]
-            ax.plot(grid, ys.mean(0), color=style["color"], label=f"{style['label']} ({len(runs)} seeds)")
+            ax.plot(
+                grid,
+                ys.mean(0),
+                color=style["color"],
+                label=f"{style['label']} ({len(runs)} seed{'' if len(runs) == 1 else 's'})",
+            )
             ax.fill_between(grid, ys.mean(0) - ys.std(0), ys.mean(0) + ys.std(0), color=style["color"], alpha=0.2)
             pi = runs[0][2]
         if pi is not None:

@@ -175,8 +175,9 @@ def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | 
         best = {}
         for key, _, better in cols:
             vals = {a: s[key][0] for a, s in by.items() if key in s and math.isfinite(s[key][0])}
-            if better and vals and len(set(vals.values())) > 1:  # no best where every agent ties
-                best[key] = (min if better == "low" else max)(vals.values())
+            shown = {a: float(f"{v:.4g}") for a, v in vals.items()}  # as printed: equal cells tie
+            if better and shown and len(set(shown.values())) > 1:  # no best where every agent ties
+                best[key] = (min if better == "low" else max)(shown.values())
         for agent in [a for a in AGENTS if a in by]:
             cells = []
             for key, _, _better in cols:
@@ -184,7 +185,7 @@ def markdown(summary: dict, meta: dict | None = None, figures=(), costs: dict | 
                     cells.append("")
                     continue
                 c = (_fmt_stable if key == "stable" else _fmt)(*by[agent][key])
-                if key in best and math.isfinite(by[agent][key][0]) and by[agent][key][0] == best[key]:
+                if key in best and math.isfinite(by[agent][key][0]) and float(f"{by[agent][key][0]:.4g}") == best[key]:
                     c = f"**{c}**"
                 cells.append(cell(c))
             lines.append(f"| {agent} | " + " | ".join(cells) + " |")
@@ -235,7 +236,10 @@ def _per_seed_section(costs: dict) -> list[str]:
         for agent in [a for a in AGENTS if a in by]:
             vals = " | ".join(f"{by[agent][k]:.4g}" if k in by[agent] else "" for k in seeds)
             st = paired_to_pi(by, agent) if agent != "pi" else None
-            vs = f"{st['mean_pct']:+.1f} % [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}]" if st else ""
+            vs = ""
+            if st:  # one seed has no spread to bootstrap: its change only, no interval
+                vs = (f"{st['mean_pct']:+.1f} % [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}]" if st["n"] > 1
+                      else f"{st['mean_pct']:+.1f} % (one seed: no CI)")  # fmt: skip
             better = f"{st['better']}/{st['n']}" if st else ""
             row = f"| {agent} | {vals} | {vs} | {better} |"
             if lqr:
@@ -271,6 +275,8 @@ def claim_test(costs: dict, better: str, worse: str, n_boot: int = 10000, seed: 
     rel = 100.0 * (ma - mb) / mb
     lo, hi = np.percentile(rel, [2.5, 97.5])
     verdict = "supported" if hi < 0 else "contradicted" if lo > 0 else "not resolved"
+    if min(len(va), len(vb)) < 2:  # one agent's single seed has no spread: the resampling would ignore it
+        verdict = "not resolved (one seed)"
     return {"diff_pct": float(100.0 * (va.mean() - vb.mean()) / vb.mean()), "lo_pct": float(lo), "hi_pct": float(hi),
             "n": (len(va), len(vb)), "verdict": verdict}  # fmt: skip
 
@@ -293,8 +299,9 @@ def _claims_section(costs: dict) -> list[str]:
              "|---|---|---|---|---|---|"]  # fmt: skip
     for scen, better, worse, st in rows:
         claim = f"{STYLE_NAMES.get(better, better)} < {STYLE_NAMES.get(worse, worse)}"
-        lines.append(f"| {scen} | {claim} | {st['diff_pct']:+.1f} % | [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}] % "
-                     f"| {st['n'][0]} / {st['n'][1]} | {st['verdict']} |")  # fmt: skip
+        ci = f"[{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}] %" if min(st["n"]) > 1 else "n/a (one seed)"
+        lines.append(f"| {scen} | {claim} | {st['diff_pct']:+.1f} % | {ci} | {st['n'][0]} / {st['n'][1]} | "
+                     f"{st['verdict']} |")  # fmt: skip
     n_sup = sum(r[3]["verdict"] == "supported" for r in rows)
     lines += ["", f"Supported in {n_sup} of {len(rows)} claims.", ""]
     return lines

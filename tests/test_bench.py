@@ -458,3 +458,59 @@ def test_every_report_column_of_every_task_is_a_metric_its_episodes_produce():
         out = episode_metrics(name, t, signals, -(wave**2), ref, 1.0, 1.1, True, 0.5)
         missing = [c[0] for c in task.report_columns if c[0] not in out]
         assert not missing, (name, missing)
+
+
+def test_report_bolds_every_agent_whose_printed_value_ties_for_best():
+    summary = {"two-area-1": {"pi": _stats(40.0, 0.40), "hdp": _stats(39.00001, 0.38), "grhdp": _stats(39.0, 0.37)}}
+    md = markdown(summary)  # 39.00001 and 39.0 both print as 39: both best
+    assert "| hdp | **39 ± 0.1** |" in md and "| grhdp | **39 ± 0.1** |" in md
+
+
+def test_a_single_seed_gets_no_confidence_interval():
+    from benchmarks.report import _claims_section, _per_seed_section
+
+    costs = {"two-area-1": {"pi": {0: 40.0}, "grhdp": {0: 39.0, 1: 38.0, 2: 41.0}, "hdp": {0: 42.0}}}
+    per_seed = "\n".join(_per_seed_section(costs))
+    assert "| hdp | 42 |  |  | +5.0 % (one seed: no CI) | 0/1 |" in per_seed
+    claims = "\n".join(_claims_section(costs))
+    assert "| two-area-1 | GrHDP < HDP | -6.3 % | n/a (one seed) | 3 / 1 | not resolved (one seed) |" in claims
+
+
+def test_cost_boxplot_agent_names_do_not_overlap():
+    import matplotlib
+
+    from benchmarks.figures import cost_boxplots_figure
+    from benchmarks.jobs import AGENTS
+
+    costs = {s: {a: {k: 40.0 + k + i for k in range(3)} for i, a in enumerate(AGENTS)}
+             for s in ("two-area-1", "two-area-2")}  # fmt: skip
+    fig = cost_boxplots_figure(costs)
+    renderer = fig.canvas.get_renderer()
+    boxes = [t.get_window_extent(renderer) for ax in fig.axes for t in ax.get_xticklabels() if t.get_text()]
+    assert len(boxes) == 2 * (len(AGENTS) - 1)
+    overlapping = [(i, j) for i in range(len(boxes)) for j in range(i) if boxes[i].overlaps(boxes[j])]
+    assert not overlapping, overlapping
+    matplotlib.pyplot.close(fig)
+
+
+def test_learning_curve_legend_says_one_seed_in_the_singular(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from benchmarks import figures
+
+    d = tmp_path / "models" / "ppo_TwoArea-v1_s0"
+    d.mkdir(parents=True)
+    (d / "evaluation.json").write_text(json.dumps({"train_env": "WindGrid/TwoArea-v1", "algo": "ppo",
+                                                   "post_fault_cost_pi": 40.0}))  # fmt: skip
+    (d / "learning_curve.csv").write_text("timesteps,post_fault_cost\n0,50\n1000,45\n")
+    saved = {}
+    real = figures.save_png
+    figures.save_png = lambda fig, path: saved.setdefault(
+        "labels", [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    )
+    try:
+        assert figures.learning_curves(tmp_path, tmp_path / "lc.png")
+    finally:
+        figures.save_png = real
+        plt.close("all")
+    assert any(lbl.endswith("(1 seed)") for lbl in saved["labels"]), saved
