@@ -205,9 +205,13 @@ def load_controller(model: str, algo: str | None = None, frozen: bool = False):
             return PolicyController(rllib_policy)
 
         return "rllib-ppo", rllib_controller
+    give = "give 'pi', an SB3 model.zip, an RLlib checkpoint folder or an ADP checkpoint"
+    if path.is_dir():
+        inside = [p.name for p in sorted(path.iterdir())[:6]]
+        raise FileNotFoundError(f"MODEL {model!r} is a folder but not an RLlib checkpoint (it has no "
+                                f"rllib_checkpoint.json; it holds {inside or 'nothing'}): {give}")  # fmt: skip
     if not path.is_file():
-        raise FileNotFoundError(f"MODEL {model!r}: no such file (give 'pi', an SB3 model.zip, an RLlib checkpoint "
-                                "folder or an ADP checkpoint)")  # fmt: skip
+        raise FileNotFoundError(f"MODEL {model!r}: no such file ({give})")
     adp = checkpoint_algorithm(path)  # (an ADP checkpoint's payload is a zip too: read its header first)
     if adp is None and zipfile.is_zipfile(path):
         algo = algo or _sb3_algorithm(path)
@@ -362,6 +366,9 @@ COMMANDS = {
 
 
 def main(argv: list[str] | None = None) -> int:
+    from wind_grid_envs.sim.cli import plain_warnings
+
+    plain_warnings("wind-grid-bench")
     argv = list(sys.argv[1:] if argv is None else argv)
     ap = argparse.ArgumentParser(
         prog="wind-grid-bench",

@@ -31,8 +31,11 @@ QUICK = {
     "python benchmarks/studies/soak.py": "--steps 2000 --episodes 20 --num-envs 8",
     "python benchmarks/studies/scenario2_study.py": "--dispatch-mw 296",
     "python benchmarks/studies/adp_cartpole.py": "--runs 2 --max-trials 3 --steps 50 --noise none --workers 1",
-    "python benchmarks/studies/adp_power_ablation.py": "--seeds 1 --rows power-system --workers 1",
-    "python benchmarks/studies/model_hdp_ablation.py": "--seeds 1 --rows default --out model_hdp_smoke.md",
+    # the studies' smoke forms write their tables (and caches) under /tmp, not into the work tree
+    "python benchmarks/studies/adp_power_ablation.py": (
+        "--seeds 1 --rows power-system --workers 1 --out /tmp/ablation_smoke.md"
+    ),
+    "python benchmarks/studies/model_hdp_ablation.py": "--seeds 1 --rows default --out /tmp/model_hdp_smoke.md",
     "python benchmarks/studies/perf_learners.py": "--seeds 2 --rounds 1 --no-serial",
 }
 #: README commands that need an extra outside ``dev``: a part of the command -> the module that extra brings

@@ -514,3 +514,11 @@ def test_learning_curve_legend_says_one_seed_in_the_singular(tmp_path):
         figures.save_png = real
         plt.close("all")
     assert any(lbl.endswith("(1 seed)") for lbl in saved["labels"]), saved
+
+
+def test_evaluate_on_a_folder_that_is_not_a_model_says_so(tmp_path, capsys):
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "runs" / "notes.txt").write_text("x")
+    assert bench_main(["evaluate", str(tmp_path / "runs")]) == 2
+    err = capsys.readouterr().err
+    assert "is a folder but not an RLlib checkpoint" in err and "notes.txt" in err and "no such file" not in err

@@ -208,11 +208,20 @@ def test_statcom_option_is_refused_where_there_is_no_such_variant():
         marl.ieee39_parallel_env(statcom=True)
 
 
-def test_the_render_trace_draws_farm_3s_action_beside_a_statcom():
+def test_the_render_draws_every_farms_action_and_the_statcoms():
+    from matplotlib.figure import Figure
+
+    from wind_grid_envs.envs.render import _draw
+
     env = gym.make(ID, statcom=True, render_mode="rgb_array")
     env.reset(seed=0)
     env.step(np.array([0.25, 0.0, 0.5, -1.0]))
-    assert env.unwrapped._trace[-1][3:] == (0.25, 0.5)  # "dQref W3", not the STATCOM's Delta V_ref
+    assert env.unwrapped._trace[-1][3:] == (0.25, 0.0, 0.5, -1.0)  # all three farms' dQref and the STATCOM's
+    assert env.render().shape == (384, 512, 3)
+    fig = Figure()
+    _draw(fig, env.unwrapped._trace, env.unwrapped.task, "t")
+    labels = [t.get_text() for t in fig.axes[2].get_legend().get_texts()]
+    assert labels == ["dq_ref_w1", "dq_ref_w2", "dq_ref_w3", "dv_ref"]
 
 
 def test_a_pod_channel_to_the_statcom_drives_its_action_not_farm_2s():

@@ -45,3 +45,24 @@ def test_a_dyr_file_of_machine_models_only_says_it_has_no_controls(tmp_path):
     (tmp_path / "m.dyr").write_text("\n".join(dyr) + "\n")
     read = import_case(tmp_path / "m.raw").report.read
     assert read[-1] == "m.dyr: no machine controls; machines: 10 from the DYR file, 0 default", read
+
+
+def test_a_command_on_ieee39_shows_its_data_notice_without_a_python_source_line(tmp_path):
+    import subprocess
+    import sys
+
+    cmd = [
+        sys.executable,
+        "-m",
+        "wind_grid_envs.sim.cli",
+        "run",
+        "ieee39",
+        "--tf",
+        "0.02",
+        "--out",
+        str(tmp_path / "t"),
+    ]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    assert "wind-grid-sim: warning: case 'ieee39': genrou" in out.stderr
+    assert "UserWarning" not in out.stderr and "warnings.warn" not in out.stderr, out.stderr

@@ -51,6 +51,24 @@ def test_the_readme_states_the_smoke_form_of_each_long_command():
     assert rc.is_install(one[0]) and '".[sb3]"' in one[0] and rc.is_install(two[0]) and '".[dev]"' in two[0]
 
 
+def test_command_one_prose_names_every_agent_it_runs():
+    from benchmarks.cli import compare_parser
+
+    readme = rc.text()
+    prose = readme.split("## Two commands on a fresh machine", 1)[1].split("```bash", 1)[0]
+    for agent in compare_parser().parse_args([]).agents:
+        assert f"`{agent}`" in prose, agent
+
+
+def test_the_studies_smoke_forms_write_outside_the_work_tree():
+    """A smoke run from the repository must leave no untracked table or cache there: the ablations write
+    ``--out`` (default: the working folder) and its ``.d`` cache, so their smoke forms name a file under /tmp."""
+    for start in ("adp_power_ablation.py", "model_hdp_ablation.py"):
+        extra = next(v for k, v in rc.QUICK.items() if k.endswith(start))
+        out = Path(extra.split("--out ", 1)[1].split()[0])
+        assert out.is_absolute() and rc.ROOT not in out.parents, (start, extra)
+
+
 def _shell_commands(extra: bool = False) -> list[str]:
     """Every command the test runs itself (the install and pytest steps are .ci/run's, the Results one the
     fixture's), in its smoke form; with ``extra``, instead, those that need an extra outside ``dev``

@@ -49,7 +49,8 @@ def main(job: dict) -> dict:
     t2 = time.perf_counter()
     ss.TDS.run(no_summary=True)
     t3 = time.perf_counter()
-    out = {"pflow_ok": bool(ok), "load_pflow_s": t1 - t0, "tds_init_s": t2 - t1, "tds_run_s": t3 - t2,
+    out = {"pflow_ok": bool(ok), "t_end": float(ss.dae.t), "load_pflow_s": t1 - t0, "tds_init_s": t2 - t1,
+           "tds_run_s": t3 - t2,
            "buses": int(ss.Bus.n), "steps": int(ss.dae.ts.t.shape[0]) if ss.dae.ts.t is not None else 0,
            "h": float(ss.TDS.config.tstep), "models": {k: int(v.n) for k, v in ss.models.items() if v.n}}  # fmt: skip
     bus = job.get("sample_bus")

@@ -84,13 +84,14 @@ def _import(spec: dict):
     return import_case(spec["file"])
 
 
-def fault_bus(case) -> int:
-    """The bus of the largest load (|P|)."""
+def fault_buses(case, n: int = 3) -> list[int]:
+    """The buses of the ``n`` largest loads (|P|), largest first."""
     ld = case["load"]
-    return int(ld["bus"][int(np.argmax(np.abs(ld["p_pu"])))])
+    order = np.argsort(-np.abs(ld["p_pu"]), kind="stable")
+    return list(dict.fromkeys(int(ld["bus"][i]) for i in order))[:n]
 
 
-def ours(spec: dict, repeat: int) -> dict:
+def ours(spec: dict, repeat: int, bus: int | None = None, h: float = H) -> dict:
     t0 = time.perf_counter()
     imp = _import(spec)
     case = imp.case()
@@ -98,20 +99,19 @@ def ours(spec: dict, repeat: int) -> dict:
         warnings.simplefilter("ignore", UserWarning)
         system = build_system(case)
     t1 = time.perf_counter()
-    bus = fault_bus(case)
+    bus = fault_buses(case)[0] if bus is None else bus
     events = [BusFault(bus, 1.0, 1.1, r=0.0, x=1e-4)]
     t2 = time.perf_counter()
     system.topology_matrices(events)  # the part a topology change costs: one factorisation per topology
     topo = time.perf_counter() - t2
-    Simulation(system, events=events, h=H).advance(0.02)  # compile (numba's cache) outside the timing
-    best, traj = math.inf, None
+    Simulation(system, events=events, h=h).advance(0.02)  # compile (numba's cache) outside the timing
+    best, traj, stable = math.inf, None, True
     for _ in range(repeat):
-        sim = Simulation(system, events=events, h=H)
+        sim = Simulation(system, events=events, h=h)
         t = time.perf_counter()
         traj = sim.run(TF, t_eval=T_EVAL).columns()
         best = min(best, time.perf_counter() - t)
-        if not sim.stable[0]:
-            print(f"  {spec['name']}: {sim.status_text()}")
+        stable = bool(sim.stable[0])
     k0 = 0
     sample_bus = system.bus_ids[int(system.machine_bus[k0])]
     return {
@@ -124,6 +124,9 @@ def ours(spec: dict, repeat: int) -> dict:
         "run_s": best,
         "ms_per_sim_s": best / TF * 1e3,
         "fault_bus": bus,
+        "fault_buses": fault_buses(case),
+        "stable": stable,
+        "h": h,
         "sample_bus": sample_bus,
         "omega": traj[f"omega_G{system.machine_ids[k0]}"].tolist(),
         "gencls": _gencls_job(case) if spec["dyr"] is None else [],
@@ -194,14 +197,27 @@ def main(argv=None) -> int:
         mine = ours(spec, args.repeat)
         row = {"name": spec["name"], "ours": mine}
         if args.andes_python:
-            row["andes_h"] = run_andes(args.andes_python, spec, mine, H, args.repeat)
+            # the largest load's bus; if ANDES cannot run past the fault there (WECC 179 at bus 118: "time step
+            # reduced to zero" at the clearing), the next largest, so that both tools simulate the same event
+            for k, bus in enumerate(mine["fault_buses"]):
+                if k:
+                    mine = row["ours"] = ours(spec, args.repeat, bus)
+                row["andes_h"] = run_andes(args.andes_python, spec, mine, H, args.repeat)
+                if row["andes_h"] and row["andes_h"]["t_end"] >= TF - 1e-6:
+                    break
+                row.setdefault("andes_stopped", []).append((bus, row["andes_h"]["t_end"] if row["andes_h"] else None))
             row["andes_default"] = run_andes(args.andes_python, spec, mine, None, args.repeat)
+            coarse = row["andes_default"]["h"] if row["andes_default"] else 1 / 30
+            row["ours_coarse"] = ours(spec, args.repeat, mine["fault_bus"], h=coarse)
         rows.append(row)
         _print_row(row)
     _print_summary(rows)
     if args.out:
-        slim = [{**r, "ours": {k: v for k, v in r["ours"].items() if k not in ("omega", "gencls")}} for r in rows]
+        slim = [dict(r) for r in rows]
         for r in slim:
+            for key in ("ours", "ours_coarse"):
+                if r.get(key):
+                    r[key] = {k: v for k, v in r[key].items() if k not in ("omega", "gencls")}
             for key in ("andes_h", "andes_default"):
                 if r.get(key):
                     r[key] = {k: v for k, v in r[key].items() if k != "omega"}
@@ -209,22 +225,42 @@ def main(argv=None) -> int:
     return 0
 
 
+def _done(a: dict | None) -> bool:
+    return bool(a) and a["t_end"] >= TF - 1e-6
+
+
+def _dw(a, b) -> float:
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b))))
+
+
 def _print_row(r: dict) -> None:
-    o = r["ours"]
+    o, c = r["ours"], r.get("ours_coarse")
     line = (f"  {r['name']}: {o['buses']} buses, {o['machines']} machines, {o['states']} states, "
             f"{o['active_buses']} active buses; fault at bus {o['fault_bus']}\n"
             f"    this project: import + build {o['import_build_s']:.2f} s, topology factorisation "
-            f"{o['topology_s'] * 1e3:.1f} ms, {o['ms_per_sim_s']:.1f} ms per simulated s "
-            f"(h = {H * 1e3:g} ms)")  # fmt: skip
-    for key, label in (("andes_h", f"h = {H * 1e3:g} ms fixed"), ("andes_default", "its default step")):
+            f"{o['topology_s'] * 1e3:.1f} ms; h = {H * 1e3:g} ms: {o['ms_per_sim_s']:.1f} ms per simulated s"
+            f"{'' if o['stable'] else ' (lost synchronism)'}")  # fmt: skip
+    if c:
+        line += (f"; h = {c['h'] * 1e3:.3g} ms: {c['ms_per_sim_s']:.1f} ms per simulated s, max |d omega| "
+                 f"{_dw(c['omega'], o['omega']):.1e} pu from h = {H * 1e3:g} ms")  # fmt: skip
+    for bus, t_end in r.get("andes_stopped", []):
+        line += f"\n    ANDES 2.0 stopped at t = {t_end} s with the fault at bus {bus} (its step size went to zero)"
+    for key, label in (("andes_h", f"h = {H * 1e3:g} ms fixed"), ("andes_default", "its default step control")):
         a = r.get(key)
-        if a:
-            line += (f"\n    ANDES 2.0 ({label}, {a['steps']} points): load + power flow {a['load_pflow_s']:.2f} s, "
-                     f"init {a['tds_init_s']:.2f} s, {a['ms_per_sim_s']:.1f} ms per simulated s: "
-                     f"{a['ms_per_sim_s'] / o['ms_per_sim_s']:.1f}x")  # fmt: skip
-            if key == "andes_h" and "omega" in a:
-                dw = np.max(np.abs(np.asarray(a["omega"]) - np.asarray(o["omega"])))
-                line += f"; speed of the machine on bus {o['sample_bus']}: max |d omega| {dw:.2e} pu"
+        if not a:
+            continue
+        if not _done(a):
+            line += f"\n    ANDES 2.0 ({label}): stopped at t = {a['t_end']:.4g} s"
+            continue
+        mine = o if key == "andes_h" else c
+        line += (f"\n    ANDES 2.0 ({label}, {a['steps']} points): load + power flow {a['load_pflow_s']:.2f} s, "
+                 f"init {a['tds_init_s']:.2f} s, {a['ms_per_sim_s']:.1f} ms per simulated s: "
+                 f"{a['ms_per_sim_s'] / mine['ms_per_sim_s']:.1f}x this project's at h = "
+                 f"{mine['h'] * 1e3:.3g} ms")  # fmt: skip
+        if key == "andes_h":
+            line += f"; machine on bus {o['sample_bus']}: max |d omega| {_dw(a['omega'], o['omega']):.1e} pu"
+        elif _done(r.get("andes_h")):
+            line += f"; max |d omega| {_dw(a['omega'], r['andes_h']['omega']):.1e} pu from its h = {H * 1e3:g} ms"
     print(line, flush=True)
 
 
@@ -233,13 +269,18 @@ def _print_summary(rows: list[dict]) -> None:
         return
     n = [r["ours"]["buses"] for r in rows]
     print("\ncost per simulated second against the bus count (least-squares slope of the logs):")
-    print(f"  this project: exponent {growth_exponent(n, [r['ours']['ms_per_sim_s'] for r in rows]):.2f}")
-    for key, label in (("andes_h", f"ANDES h = {H * 1e3:g} ms"), ("andes_default", "ANDES default step")):
-        have = [r for r in rows if r.get(key)]
+    print(f"  this project, h = {H * 1e3:g} ms: exponent "
+          f"{growth_exponent(n, [r['ours']['ms_per_sim_s'] for r in rows]):.2f}")  # fmt: skip
+    pairs = ((f"ANDES at h = {H * 1e3:g} ms fixed, against this project at that step", "andes_h", "ours"),
+             ("ANDES at its default step control, against this project at that step", "andes_default",
+              "ours_coarse"))  # fmt: skip
+    for label, key, mine in pairs:
+        have = [r for r in rows if _done(r.get(key)) and r.get(mine)]
         if len(have) >= 2:
             e = growth_exponent([r["ours"]["buses"] for r in have], [r[key]["ms_per_sim_s"] for r in have])
-            ratios = [r[key]["ms_per_sim_s"] / r["ours"]["ms_per_sim_s"] for r in have]
-            print(f"  {label}: exponent {e:.2f}; this project is {min(ratios):.1f}x to {max(ratios):.1f}x faster")
+            ratios = [r[key]["ms_per_sim_s"] / r[mine]["ms_per_sim_s"] for r in have]
+            print(f"  {label}: ANDES's exponent {e:.2f}; this project {min(ratios):.1f}x to {max(ratios):.1f}x "
+                  "faster")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -333,7 +333,7 @@ class WindGridEnv(gym.Env):
             info["oracle_state"] = self.core.oracle_state(0)
             info["oracle_network"] = self.core.network_in_force(0)
         p_key, v_key = self.core.task.trace_keys
-        self._trace = [(self.core.t_start, info[p_key], info[v_key], 0.0, 0.0)]
+        self._trace = [(self.core.t_start, info[p_key], info[v_key], *([0.0] * self.core.n_act))]
         if self.render_mode == "human":
             self._draw_window()
         return self.core.observation(0), info
@@ -371,7 +371,7 @@ class WindGridEnv(gym.Env):
             info["oracle_network"] = self.core.network_in_force(0)
         p_key, v_key = self.core.task.trace_keys
         act = [min(max(v, -1.0), 1.0) for v in a.reshape(-1).tolist()]  # as applied before any delay
-        self._trace.append((t, info[p_key], info[v_key], act[0], act[self.core.task.second_action_index]))
+        self._trace.append((t, info[p_key], info[v_key], *act[: self.core.n_act]))  # every action element
         if self.render_mode == "human":
             self._draw_window()
         return obs[0].copy(), float(reward[0]), bool(term[0]), bool(trunc[0]), info

@@ -9,17 +9,17 @@ import numpy as np
 
 
 def _draw(fig, trace: list[tuple], task, title: str) -> list:
-    """The three panels of ``trace`` rows (t, P, V, action 0, action 1) into the empty figure ``fig``; returns
-    the lines (P, V, action 0[, action 1])."""
+    """The three panels of ``trace`` rows (t, P, V, then every element of the applied action) into the empty
+    figure ``fig``, each action element labelled with its name (``task.action_names``); returns the lines (P, V,
+    then one per action element)."""
     arr = np.array(trace, dtype=float)
     axes = fig.subplots(3, 1, sharex=True)
     t = arr[:, 0]
-    lines = [axes[0].plot(t, arr[:, 1], color="tab:blue")[0], axes[1].plot(t, arr[:, 2], color="tab:green")[0],
-             axes[2].plot(t, arr[:, 3], label="dQref")[0]]  # fmt: skip
+    lines = [axes[0].plot(t, arr[:, 1], color="tab:blue")[0], axes[1].plot(t, arr[:, 2], color="tab:green")[0]]
     axes[0].set_ylabel(task.trace_labels[0])
     axes[1].set_ylabel(task.trace_labels[1])
-    if task.second_action_label is not None:
-        lines.append(axes[2].plot(t, arr[:, 4], label=task.second_action_label)[0])
+    for i in range(arr.shape[1] - 3):
+        lines.append(axes[2].plot(t, arr[:, 3 + i], label=task.action_names[i])[0])
     axes[2].set_ylim(-1.05, 1.05)
     axes[2].set_ylabel("action")
     axes[2].set_xlabel("time (s)")

@@ -64,10 +64,6 @@ class TwoAreaTask(Task):
     #: info keys of the traces the renderer draws (power, voltage) and their axis labels
     trace_keys = ("p12_mw", "v_wind_pu")
     trace_labels = ("P12 (MW)", "V wind (pu)")
-    #: legend of the renderer's second action trace (the STATCOM's), None when there is none to draw, and its
-    #: index in the action
-    second_action_label = "dVref"
-    second_action_index = -1
 
     @staticmethod
     def n_act(has_statcom: bool) -> int:
@@ -254,8 +250,6 @@ class ZhangdongTask(Task):
     angle_key = None
     trace_keys = ("p_b15_mw", "v_b15_pu")
     trace_labels = ("P_B15 (MW)", "V_B15 (pu)")
-    second_action_label = None
-    second_action_index = -1
 
     @staticmethod
     def n_act(has_statcom: bool) -> int:
@@ -353,8 +347,6 @@ class IEEE39WindTask(Task):
     angle_key = "delta_5_10_rad"
     trace_keys = ("p_tie_mw", "v_w1_pu")
     trace_labels = ("P tie area 1 -> 2 (MW)", "V farm 1 (pu)")
-    second_action_label = "dQref W3"
-    second_action_index = 2  # farm 3's (the optional STATCOM's Delta V_ref comes after it)
     action_keys = ("dq_ref_w1_pu", "dq_ref_w2_pu", "dq_ref_w3_pu", "dv_ref_pu")
     current_key = "i_rotor_w1_pu"
     #: the tie into the equivalent machine G10 (bus 39): measured at bus 39

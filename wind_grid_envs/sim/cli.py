@@ -16,6 +16,7 @@ import argparse
 import math
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -266,7 +267,18 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def plain_warnings(prog: str) -> None:
+    """Show a warning on the command line as ``prog: warning: message``: a data notice (such as a published
+    GENROU with xl above xd2) is for the user, without Python's source line under it."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{prog}: warning: {message}", file=sys.stderr if file is None else file)
+
+    warnings.showwarning = show
+
+
 def main(argv: list[str] | None = None) -> int:
+    plain_warnings("wind-grid-sim")
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
