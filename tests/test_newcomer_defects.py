@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from wind_grid_envs.sim.importers import import_case
 
 DATA = Path(__file__).parent / "data"
@@ -47,6 +49,7 @@ def test_a_dyr_file_of_machine_models_only_says_it_has_no_controls(tmp_path):
     assert read[-1] == "m.dyr: no machine controls; machines: 10 from the DYR file, 0 default", read
 
 
+@pytest.mark.slow
 def test_a_command_on_ieee39_shows_its_data_notice_without_a_python_source_line(tmp_path):
     import subprocess
     import sys

@@ -51,6 +51,28 @@ def test_the_readme_states_the_smoke_form_of_each_long_command():
     assert rc.is_install(one[0]) and '".[sb3]"' in one[0] and rc.is_install(two[0]) and '".[dev]"' in two[0]
 
 
+@pytest.mark.slow
+def test_the_bring_your_own_system_worked_example_runs_on_a_stand_in_with_a_series_capacitor(tmp_path):
+    """README "Bringing your own system": its case300.m commands, on a small file with what case300 has that the
+    shipped cases lack (a series capacitor, negative charging; tests/test_import_real_networks.py)."""
+    from test_import_real_networks import series_capacitor_case9
+
+    section = rc.text().split("### Bringing your own system", 1)[1].split("\n## ", 1)[0]
+    block = rc.code_blocks("console", section)[0]
+    cmds = [ln[2:] for ln in block.splitlines() if ln.startswith("$ ")]
+    assert len(cmds) == 3 and all("case300.m" in c for c in cmds)
+    stand_in = series_capacitor_case9(tmp_path)
+    outputs = []
+    for cmd in cmds:
+        proc = _run(cmd.replace("case300.m", str(stand_in)).replace("case300.", "standin."), tmp_path)
+        assert proc.returncode == 0, (cmd, proc.stderr[-2000:])
+        outputs.append(proc.stdout)
+    assert "negative series reactance (series capacitors) are kept: Line_" in outputs[0]
+    assert "negative charging susceptance" in outputs[0]
+    assert "converged in" in outputs[1] and "status: ok" in outputs[2]
+    assert (tmp_path / "standin.toml").exists() and (tmp_path / "standin.csv").exists()
+
+
 def test_command_one_prose_names_every_agent_it_runs():
     from benchmarks.cli import compare_parser
 

@@ -285,6 +285,9 @@ def main(argv: list[str] | None = None) -> int:
     except (CaseError, EventError, PowerFlowError, InitError, SimulationError) as exc:
         print(f"wind-grid-sim: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the output piped into a reader that stopped (| head): not an error
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

@@ -360,6 +360,12 @@ def read_matpower(path: str | Path, dynamics: str = "gencls", freq_hz: float = 6
         if r[10] <= 0:
             rep.assume(f"out-of-service branches (BR_STATUS 0) are kept out of service: Line_{k} ({f}-{t})")
 
+    neg_x = [f"Line_{k}" for k, (_, r) in enumerate(branches, start=1) if r[3] < 0]
+    neg_b = [f"Line_{k}" for k, (_, r) in enumerate(branches, start=1) if r[4] < 0]
+    if neg_x:
+        rep.assume(f"branches with a negative series reactance (series capacitors) are kept: {listed(neg_x)}")
+    if neg_b:
+        rep.assume(f"branches with a negative charging susceptance (network equivalents) are kept: {listed(neg_b)}")
     groups: dict[int, list[tuple[int, list[float]]]] = {}
     for line, r in gens:
         b = int(r[0])
