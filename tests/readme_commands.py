@@ -26,6 +26,7 @@ QUICK = {
     "python -m rl_zoo3.train": "-n 64 --hyperparams n_envs:1 n_steps:64 batch_size:64",
     "python benchmarks/studies/perf_sim.py": "--repeat 1 --batch 8",
     "python benchmarks/studies/perf_envs.py": "--steps 20 --num-envs 16",
+    "python benchmarks/studies/perf_scale.py": "--cases tests/data/case9.m --repeat 1",
     "python benchmarks/studies/perf_agents.py": "--steps 20",
     "python benchmarks/studies/step_schedule.py": "--cases zhangdong --schedules 2:0.1",
     "python benchmarks/studies/soak.py": "--steps 2000 --episodes 20 --num-envs 8",

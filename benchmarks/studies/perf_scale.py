@@ -19,6 +19,7 @@ compared at 5 ms as a check that both simulate the same thing.
 Usage::
 
     python benchmarks/studies/perf_scale.py --matpower-dir DIR [--andes-python PYTHON] [--repeat 3] [--out F]
+    python benchmarks/studies/perf_scale.py --cases tests/data/case9.m --repeat 1     # a smoke run
 
 ``DIR`` holds case2383wp.m (and case118.m, case300.m if ANDES's are not to be used). ANDES runs in
 ``PYTHON`` (an environment with ``pip install -e ".[validation]"``, or any with andes==2.0.0); without it, only
@@ -115,6 +116,7 @@ def ours(spec: dict, repeat: int, bus: int | None = None, h: float = H) -> dict:
     k0 = 0
     sample_bus = system.bus_ids[int(system.machine_bus[k0])]
     return {
+        "network_ms_per_sim_s": network_solve_ms_per_sim_s(system, h, repeat),
         "buses": len(system.bus_ids),
         "machines": len(system.machine_ids),
         "states": int(system.n_states),
@@ -132,6 +134,36 @@ def ours(spec: dict, repeat: int, bus: int | None = None, h: float = H) -> dict:
         "gencls": _gencls_job(case) if spec["dyr"] is None else [],
         "skipped": len(imp.report.skipped),
     }
+
+
+def network_solve_ms_per_sim_s(system, h: float, repeat: int) -> float:
+    """The part of the cost that is the reduced network's solution alone: the complex product Zaa I over the
+    active buses (the engine's solve_network loop, no loads to iterate), four times per RK4 step, in ms per
+    simulated second; the rest is the machines' and controls' equations and the step's bookkeeping."""
+    from numba import njit
+
+    @njit(cache=False)
+    def products(z, i, v, n):
+        na = z.shape[0]
+        for _ in range(n):
+            for a in range(na):
+                acc = 0j
+                for b in range(na):
+                    acc += z[a, b] * i[b]
+                v[a] = acc
+        return v
+
+    z = np.ascontiguousarray(system._zaa0)
+    i = np.ones(z.shape[0], complex)
+    v = np.zeros_like(i)
+    n = int(round(4 / h))  # stages per simulated second
+    products(z, i, v, 1)
+    best = math.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        products(z, i, v, n)
+        best = min(best, time.perf_counter() - t)
+    return best * 1e3
 
 
 def _gencls_job(case) -> list[dict]:
@@ -180,6 +212,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--matpower-dir", type=Path, default=None)
     ap.add_argument("--andes-python", default=None, help="a Python with andes==2.0.0 (the validation extra)")
+    ap.add_argument("--cases", nargs="+", type=Path, default=None, metavar="FILE",
+                    help="these .m / .raw files instead (a .raw with the .dyr of its stem, if any)")  # fmt: skip
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--out", type=Path, default=None, help="write the results as JSON")
     args = ap.parse_args(argv)
@@ -192,7 +226,12 @@ def main(argv=None) -> int:
             pass
     adir = andes_cases_dir(args.andes_python)
     rows = []
-    for spec in systems(args.matpower_dir, adir):
+    if args.cases:
+        specs = [{"name": p.stem, "file": p, "dyr": p.with_suffix(".dyr") if p.with_suffix(".dyr").exists() and
+                  p.suffix == ".raw" else None} for p in args.cases]  # fmt: skip
+    else:
+        specs = systems(args.matpower_dir, adir)
+    for spec in specs:
         print(f"{spec['name']}: ...", flush=True)
         mine = ours(spec, args.repeat)
         row = {"name": spec["name"], "ours": mine}
@@ -239,7 +278,8 @@ def _print_row(r: dict) -> None:
             f"{o['active_buses']} active buses; fault at bus {o['fault_bus']}\n"
             f"    this project: import + build {o['import_build_s']:.2f} s, topology factorisation "
             f"{o['topology_s'] * 1e3:.1f} ms; h = {H * 1e3:g} ms: {o['ms_per_sim_s']:.1f} ms per simulated s"
-            f"{'' if o['stable'] else ' (lost synchronism)'}")  # fmt: skip
+            f"{'' if o['stable'] else ' (lost synchronism)'}, of which the reduced network's solution (Zaa I, "
+            f"{o['active_buses']} x {o['active_buses']}) about {o['network_ms_per_sim_s']:.1f} ms")  # fmt: skip
     if c:
         line += (f"; h = {c['h'] * 1e3:.3g} ms: {c['ms_per_sim_s']:.1f} ms per simulated s, max |d omega| "
                  f"{_dw(c['omega'], o['omega']):.1e} pu from h = {H * 1e3:g} ms")  # fmt: skip
