@@ -25,11 +25,9 @@ from ..sim import Simulation
 from ..sim.engine import arena
 from ..sim.studies.modal import LinearModel, linearise
 from .compiled_step import EI_N_STEPS, ENV_BLOCKS, begin_step, end_step, env_step, post_step
-from .tasks import TASKS, task_named
+from .tasks import task_named
 
 OBS_LIMIT = 10.0
-#: per-signal scale of the observation (pu), every task's (``Task.obs_scales``) by signal name
-OBS_SCALE = {n: sc for t in TASKS.values() for n, sc in zip(t.sig_names, t.obs_scales, strict=True)}
 #: eq. (9)/(11) weights of the signal at t, t-1, t-2
 LAG_WEIGHTS = (1.0, 0.5, 0.1)
 ANGLE_WEIGHT = 3.0
@@ -286,4 +284,4 @@ def reward_from_info(kind: str, history: list[dict]) -> float:
     return total
 
 
-__all__ = ["EnvCore", "NonFiniteActionError", "OBS_LIMIT", "OBS_SCALE", "reward_from_info"]
+__all__ = ["EnvCore", "NonFiniteActionError", "OBS_LIMIT", "reward_from_info"]
