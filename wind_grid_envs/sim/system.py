@@ -263,10 +263,7 @@ def _family_fields() -> list[tuple]:
     return out
 
 
-#: One case, assembled and initialised: engine arrays for a single system (batch axis added later), built by
-#: keyword: :class:`SystemCore`'s fields and every device family's (``Family.arrays`` and ``Family.fields``,
-#: derived from the registry; the engine's arena and the simulation take the arrays by the same names).
-System = make_dataclass(
+System = make_dataclass(  # the arena and the simulation take its arrays by the same names
     "System",
     _family_fields(),
     bases=(SystemCore,),

@@ -26,6 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..jit import njit, njit_inline
+from ..models.family import KIND_DTYPES
 from ..models.layout import DeviceArrays, MachineArrays
 from ..models.registry import FAMILIES
 
@@ -139,7 +140,6 @@ SYSTEM_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "system")
 PER_MEMBER = frozenset({"system", "network", "state", "input", "output"})
 #: the blocks one copy serves the whole batch
 SHARED_BLOCKS = tuple(b[0] for b in BLOCKS if b[2] == "shared")
-_DTYPES = {"i": np.int64, "f": np.float64, "c": np.complex128}
 #: ``tab`` columns: offset, stride between batch members, the shape per member (three dimensions), the number of
 #: copies (the batch for a per-member block, 1 for a shared one)
 T_OFFSET, T_STRIDE, T_D0, T_D1, T_D2, T_COPIES = range(6)
@@ -194,7 +194,7 @@ def pack(arrays: dict[str, np.ndarray], batch: int, blocks: tuple = BLOCKS) -> t
         tab[k, T_COPIES] = batch if per_member else 1
         sizes[kind] += n * (batch if per_member else 1)
         src.append(a)
-    store = {kind: np.zeros(max(n, 1), _DTYPES[kind]) for kind, n in sizes.items()}
+    store = {kind: np.zeros(max(n, 1), KIND_DTYPES[kind]) for kind, n in sizes.items()}
     views = {}
     for k, (name, kind, source, _) in enumerate(blocks):
         a = src[k]
@@ -358,5 +358,5 @@ def unused_blocks(batch: int, have) -> dict[str, np.ndarray]:
     for name, kind, source, ndim in BLOCKS:
         if name not in have:
             lead = (batch,) if source in PER_MEMBER else ()
-            out[name] = np.zeros(lead + (0,) * ndim, _DTYPES[kind])
+            out[name] = np.zeros(lead + (0,) * ndim, KIND_DTYPES[kind])
     return out

@@ -464,7 +464,7 @@ class Simulation:
         self.fconst[[arena.FC_H, arena.FC_WINDOW, arena.FC_ANG_LIMIT]] = self.h, self.event_window_s, self.angle_limit
         self.iconst = np.zeros(2, np.int64)
         self.iconst[[arena.IC_N_COARSE, arena.IC_STIFF]] = self.coarse_step_multiple, STIFF_STEPS[self.stiff_step]
-        self._empty_plan()
+        self._set_plan(np.zeros((0, 4), np.int64), None)  # no measurements until measurement_plan
         #: the compiled advance and measurement kernels this batch takes (threaded for a large batch), for a
         #: compiled caller (the env step) with :meth:`kernel_args` and :meth:`measure_args`
         self.advance_kernel = kernel.advance_parallel if self.parallel else kernel.advance_serial
@@ -626,22 +626,10 @@ class Simulation:
         self.events[b] = list(events)
 
     def reset(self, t0: float = 0.0) -> None:
-        """Return every system to its initial steady state at time ``t0``."""
+        """Return every system to its initial steady state at time ``t0`` (events before it taken as applied)."""
         self.t0 = float(t0)
         self.fconst[arena.FC_T0] = self.t0
-        self.x[:] = np.stack([s.x0 for s in self.systems])
-        for block, col in SUPPLEMENTARY_INPUTS.values():
-            getattr(self, block)[:, :, col] = 0.0
-        self.va[:] = np.stack([s.va0 for s in self.systems]).astype(complex)
-        self.t[:] = self.t0
-        for name in ("kstep", "topo", "evp", "status"):
-            getattr(self, name)[:] = 0
-        self.t_fail[:] = np.nan
-        # events before t0 are taken as already applied
-        for b in range(self.B):
-            while self.evp[b] < self.ev_n[b] and self.ev_t[b, self.evp[b]] < self.t0:
-                self.topo[b] = self.ev_topo[b, self.evp[b]]
-                self.evp[b] += 1
+        self.reset_systems(range(self.B))
 
     # -- stepping -------------------------------------------------------------------------------------------
     def advance(self, t_end: float | ArrayLike, rec_t: np.ndarray | None = None, bufs: tuple | None = None) -> tuple:
@@ -801,23 +789,18 @@ class Simulation:
     # -- measurements --------------------------------------------------------------------------------------
     def measurement_plan(self, spec: ArrayLike) -> None:
         """Fix the measurements :meth:`measure` returns: rows (kind, a, b, column), kinds in ``kernel.M_*``."""
-        spec = np.ascontiguousarray(np.asarray(spec, dtype=np.int64).reshape(-1, 4))
-        self.mspec = spec
-        self.meas = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
-        br = self.systems[0].branches
-        for name in ("f", "t"):
-            setattr(self, f"br_{name}", np.asarray(getattr(br, name), np.int64))
-        for name in ("yff", "yft", "ytf", "ytt"):
-            setattr(self, f"br_{name}", np.asarray(getattr(br, name), complex))
+        self._set_plan(np.asarray(spec, dtype=np.int64).reshape(-1, 4), self.systems[0].branches)
         self._pack()
 
-    def _empty_plan(self) -> None:
-        """No measurements (until :meth:`measurement_plan`)."""
-        self.mspec = np.zeros((0, 4), np.int64)
-        self.meas = np.zeros((self.B, 0))
-        self.br_f, self.br_t = np.zeros(0, np.int64), np.zeros(0, np.int64)
-        for name in ("yff", "yft", "ytf", "ytt"):
-            setattr(self, f"br_{name}", np.zeros(0, complex))
+    def _set_plan(self, spec: np.ndarray, branches) -> None:
+        """The plan's arrays: its rows ``spec`` and the branch data it reads (``branches``; None: none, the
+        empty plan a simulation starts with)."""
+        self.mspec = np.ascontiguousarray(spec)
+        self.meas = np.zeros((self.B, int(spec[:, 3].max()) + 1 if len(spec) else 0))
+        for name, dtype in (("f", np.int64), ("t", np.int64), ("yff", complex), ("yft", complex), ("ytf", complex),
+                            ("ytt", complex)):  # fmt: skip
+            value = np.zeros(0, dtype) if branches is None else np.asarray(getattr(branches, name), dtype)
+            setattr(self, f"br_{name}", value)
 
     @property
     def measurements(self) -> np.ndarray:

@@ -22,6 +22,8 @@ import numpy as np
 #: what a reference column names: a bus id, a [generator] id, a synchronous machine ([genrou]/[gencls] id), a
 #: branch ([line]/[transformer] id); a key of the case's parameter sets names a set of that kind
 REF_BUS, REF_GENERATOR, REF_MACHINE, REF_BRANCH = "bus", "generator", "machine", "branch"
+#: the numpy type of each array kind of :class:`ArraySpec` (and of the arena's stores)
+KIND_DTYPES = {"i": np.int64, "f": np.float64, "c": np.complex128}
 
 
 class ArraySpec(NamedTuple):
@@ -51,7 +53,7 @@ class ArraySpec(NamedTuple):
         """The ``System`` field's value in a system without the family's devices."""
         dims = self.ndim - (self.source == "network")
         shape = (0,) if dims == 1 else (0, self.columns) if dims == 2 else (0, 0, self.columns)
-        return np.zeros(shape, {"i": np.int64, "f": np.float64, "c": np.complex128}[self.kind])
+        return np.zeros(shape, KIND_DTYPES[self.kind])
 
 
 class SystemField(NamedTuple):
