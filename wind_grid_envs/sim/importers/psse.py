@@ -832,20 +832,12 @@ class _Builder:
                 continue
             if not sb12 > 0 and (cz != 1 or cm != 1):
                 raise file_error(self.path, line + 1, f"{what}: SBASE1-2 must be positive, got {sb12}")
-            t1 = {1: w1, 2: w1 / bi, 3: w1 * nomv1 / bi}[cw]
-            t2 = {1: w2, 2: w2 / bj, 3: w2 * nomv2 / bj}[cw]
+            t1 = self._winding_ratio(cw, w1, nomv1, bi)
+            t2 = self._winding_ratio(cw, w2, nomv2, bj)
             if not (t1 > 0 and t2 > 0):
                 raise file_error(self.path, line + 2, f"{what}: winding ratios must be positive, got {t1}, {t2}")
-            if cz == 1:
-                rz, xz = r12, x12
-            else:
-                if cz == 3:
-                    rw = r12 / (1e6 * sb12)
-                    if x12 < rw:
-                        raise file_error(self.path, line + 1, f"{what}: |Z| {x12} pu is below its R {rw} pu")
-                    r12, x12 = rw, math.sqrt(x12 * x12 - rw * rw)
-                scale = (self.sbase / sb12) * (nomv1 / bi) ** 2
-                rz, xz = r12 * scale, x12 * scale
+            rz, xz = self._impedance(cz, r12, x12, sb12, (nomv1 / bi) ** 2, line, what, "X1-2")
+            if cz != 1:
                 self.rep.assume(
                     "CZ 2/3 transformer impedances are converted from SBASE1-2 and NOMV1 to SBASE and the bus base kV"
                 )
@@ -866,14 +858,8 @@ class _Builder:
             if st == 0:
                 self.rep.assume(f"out-of-service transformers (STAT 0) are kept out of service: Line_{self.n_branch}")
             if (mag1 or mag2) and st > 0:
-                if cm == 1:
-                    g, b = mag1, mag2
-                else:
-                    g = mag1 / (1e6 * self.sbase)
-                    y = mag2 * sb12 / self.sbase
-                    b = -math.sqrt(max(y * y - g * g, 0.0))
                 self.rep.assume("transformer magnetising admittances (MAG1, MAG2) are shunts at the winding-1 bus")
-                self._shunt(origin, f"Line_{self.n_branch}_mag", f, g, b)
+                self._shunt(origin, f"Line_{self.n_branch}_mag", f, *self._magnetising(cm, mag1, mag2, sb12))
         if self.cod:
             self.rep.assume(
                 "transformer tap and phase control (COD1 != 0) is not modelled; the ratio stays at "
@@ -883,6 +869,30 @@ class _Builder:
     def _winding_ratio(self, cw: int, windv: float, nomv: float, baskv: float) -> float:
         """A winding's ratio in pu of its bus base kV: CW 1 as given, CW 2 kV / BASKV, CW 3 pu of NOMV."""
         return {1: windv, 2: windv / baskv, 3: windv * nomv / baskv}[cw]
+
+    def _impedance(self, cz: int, r: float, x: float, sbij: float, v_factor: float, line: int, what: str,
+                   name: str) -> tuple[float, float]:  # fmt: skip
+        """A winding pair's impedance (r, x) on SBASE: CZ 1 as given; CZ 2 pu on its winding MVA base ``sbij``;
+        CZ 3 load loss in W and |Z| in pu on ``sbij``; ``v_factor``: (NOMV / BASKV)^2 of the winding it is
+        referred to (1 where the winding base is the bus base)."""
+        if cz == 1:
+            return r, x
+        if cz == 3:
+            rw = r / (1e6 * sbij)
+            if x < rw:
+                raise file_error(self.path, line + 1, f"{what}: |Z| of {name} {x} pu is below its R {rw} pu")
+            r, x = rw, math.sqrt(x * x - rw * rw)
+        scale = (self.sbase / sbij) * v_factor
+        return r * scale, x * scale
+
+    def _magnetising(self, cm: int, mag1: float, mag2: float, sb12: float) -> tuple[float, float]:
+        """The magnetising admittance (g, b) on SBASE: CM 1 as given; CM 2 no-load loss MAG1 in W and exciting
+        current MAG2 in pu on SBASE1-2."""
+        if cm == 1:
+            return mag1, mag2
+        g = mag1 / (1e6 * self.sbase)
+        y = mag2 * sb12 / self.sbase
+        return g, -math.sqrt(max(y * y - g * g, 0.0))
 
     def _three_winding(self, r: Record, ibus: int, jbus: int, kbus: int, ckt: str) -> None:
         """A three-winding transformer as its star (T) equivalent: a star point bus and, from each winding's bus
@@ -911,16 +921,9 @@ class _Builder:
                 r.get(3 * p + 1, xn, part=1),
                 r.get(3 * p + 2, sn, self.sbase, part=1),
             )
-            if cz != 1:
-                if not sbij > 0:
-                    raise file_error(self.path, line + 1, f"{what}: {sn} must be positive, got {sbij}")
-                if cz == 3:
-                    rw = rr / (1e6 * sbij)
-                    if xx < rw:
-                        raise file_error(self.path, line + 1, f"{what}: |Z| of {xn} {xx} pu is below its R {rw} pu")
-                    rr, xx = rw, math.sqrt(xx * xx - rw * rw)
-                rr, xx = rr * self.sbase / sbij, xx * self.sbase / sbij
-            z.append(complex(rr, xx))
+            if not sbij > 0 and (cz != 1 or (cm != 1 and p == 0)):  # (CM 2 reads SBASE1-2, as a two-winding's)
+                raise file_error(self.path, line + 1, f"{what}: {sn} must be positive, got {sbij}")
+            z.append(complex(*self._impedance(cz, rr, xx, sbij, 1.0, line, what, xn)))
             sb.append(sbij)
         if cz != 1:
             self.rep.assume(
@@ -977,13 +980,7 @@ class _Builder:
             "and one transformer branch Line_k_1..3 per winding, the magnetising admittance at the star point"
         )
         if (mag1 or mag2) and st != 0:
-            if cm == 1:
-                g, b = mag1, mag2
-            else:
-                g = mag1 / (1e6 * self.sbase)
-                y = mag2 * sb[0] / self.sbase
-                b = -math.sqrt(max(y * y - g * g, 0.0))
-            self._shunt(origin, f"Line_{self.n_branch}_mag", star, g, b)
+            self._shunt(origin, f"Line_{self.n_branch}_mag", star, *self._magnetising(cm, mag1, mag2, sb[0]))
 
     def switched_shunts(self, recs) -> None:
         for line, toks in recs:

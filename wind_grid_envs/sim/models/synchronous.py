@@ -410,10 +410,10 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
     x0 = np.zeros(ng * NS_MACH)
     x_ctl: list[list[np.ndarray]] = [[] for _ in CONTROL_FAMILIES]
     ops: list[dict] = []
-    for k, (mid, _mt, _r) in enumerate(ms.rows):
+    for k, (mid, _mt, row) in enumerate(ms.rows):
         o = k * NS_MACH
         v = pf.v[machine_bus[k]]
-        s = pf.s_unit[int(_r["gen"])]  # several machines may share the bus (powerflow.dispatch)
+        s = pf.s_unit[int(row["gen"])]  # several machines may share the bus (powerflow.dispatch)
         where = f"case {case.name!r}: machine {mid}"
         u, vf0 = _genrou_init(mtype[k], mp[k], v, s)
         x0[o + S_OMEGA] = 1.0
@@ -428,7 +428,7 @@ def machine_steady_state(case: Case, ms: MachineSet, pf) -> np.ndarray:
         mp[k, MP_VF0] = vf0
         mp[k, MP_TM0] = tm0
         ops.append({"vf0": vf0, "tm0": tm0, "vt": abs(v), "v": complex(v), "i": complex(np.conj(s / v)),
-                    "where": where, "ps": float(_r["sn_mva"]) / case.base_mva})  # fmt: skip
+                    "where": where, "ps": float(row["sn_mva"]) / case.base_mva})  # fmt: skip
     tm0_of = mp[:, MP_TM0].copy()  # every machine's, for a control driving two machines (IEEEG1)
     for k, op in enumerate(ops):
         for fam, xs in zip(CONTROL_FAMILIES, x_ctl, strict=True):
