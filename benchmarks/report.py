@@ -387,7 +387,61 @@ def write_report(out: Path, meta: dict | None = None, figures=()) -> Path:
         md = md.replace("## Figures", compute + "\n## Figures", 1) if "## Figures" in md else md + "\n" + compute
     write_atomic(p, md.encode())
     write_atomic(Path(out) / "summary.json", json.dumps(summary, indent=1).encode())
+    write_atomic(Path(out) / "costs.json", json.dumps(per_seed(results), indent=1).encode())
     return p
+
+
+#: the agents' names in the headline table
+HEADLINE_NAMES = {**STYLE_NAMES, "pod": "POD", "lqr": "LQR (oracle)",
+                  **{a: f"{a.upper()} (family)" for a in ("ppo", "sac", "td3")},
+                  **{f"{a}-scn": f"{a.upper()} (scenario)" for a in ("ppo", "sac", "td3")},
+                  "rllib-ppo": "RLlib PPO (family)"}  # fmt: skip
+#: the headline table's last column: the paper's damping figure per scenario kind (none for a test split)
+HEADLINE_EXTRA = {"two_area": "p12_mode_damping", "two_area_wecc": "p12_mode_damping",
+                  "zhangdong": "v_b15_dev_integral_pu_s", "ieee39_wind": "p_tie_mode_damping"}  # fmt: skip
+
+
+def _minus(text: str) -> str:
+    """Typographic minus signs in a number's text."""
+    return text.replace("-", "\u2212")
+
+
+def headline_table(summary: dict, costs: dict) -> str:
+    """The comparison in one Markdown table (the README's and the Results page's): per scenario and agent, the
+    cost Σ(−r) (mean ± std over seeds), the mean relative change against PI with its 95 % bootstrap interval, the
+    seeds better than PI and the worst seed's cost / PI's (:func:`paired_to_pi`), the score (PI 0, LQR 1,
+    :func:`normalised_score`) and the damping figure of the scenario (ζ of the ΔP12 mode, or ∫|ΔV15| in
+    Zhangdong). ``summary`` and ``costs`` as :func:`write_report` writes them (``summary.json``, ``costs.json``)."""
+    lines = ["| scenario | agent | cost Σ(−r) | vs PI (95 % CI), seeds better, worst | score "
+             "| ζ of ΔP12 mode / ∫\\|ΔV15\\| (pu s) |", "|---|---|---|---|---|---|"]  # fmt: skip
+    for scen in [s for s in SCENARIOS if s in summary]:
+        by = costs.get(scen, {})
+        extra_key = None if scen.endswith("-test") else HEADLINE_EXTRA.get(scenario_kind(scen))
+        first = True
+        for agent in [a for a in AGENTS if a in summary[scen]]:
+            stats = summary[scen][agent]
+            mean, std = stats["cost"][0], stats["cost"][1]
+            if std <= 1e-9 * abs(mean):  # the same cost at every seed (a deterministic controller), up to rounding
+                std = 0.0
+            seeds = [c for c in by.get(agent, {}).values() if math.isfinite(c)]
+            cost = f"{mean:.4g}" if std == 0 else f"{mean:.4g} ± {std:.2g}"
+            vs = ""
+            st = paired_to_pi(by, agent) if agent != "pi" else None
+            if st and std == 0:
+                vs = f"{st['mean_pct']:+.1f} %"
+            elif st:
+                worst = max(seeds) / st["pi_cost"]
+                vs = (f"{st['mean_pct']:+.1f} % [{st['lo_pct']:+.1f}, {st['hi_pct']:+.1f}], "
+                      f"{st['better']}/{st['n']}, worst {worst:.3f}")  # fmt: skip
+            sc = normalised_score(by, agent) if by else math.nan
+            score = f"{sc:.2f}" if math.isfinite(sc) else ""
+            extra = stats.get(extra_key, (math.nan,))[0] if extra_key else math.nan
+            extra_s = f"{extra:.3g}" if math.isfinite(extra) else ""
+            name = HEADLINE_NAMES.get(agent, agent)
+            lines.append(f"| {scen if first else ''} | {name} | {_minus(cost)} | {_minus(vs)} | {_minus(score)} "
+                         f"| {_minus(extra_s)} |")  # fmt: skip
+            first = False
+    return "\n".join(lines)
 
 
 __all__ = [
@@ -395,6 +449,7 @@ __all__ = [
     "FIGURES",
     "cell",
     "claim_test",
+    "headline_table",
     "markdown",
     "ordering",
     "paired_to_pi",

@@ -1,9 +1,11 @@
-"""The README's code: its Python snippets, its shell commands and their smoke forms.
+"""The code of the README and of the documentation's guide pages (``docs/guide/*.md``, the README's former
+sections): their Python snippets, their shell commands and the commands' smoke forms.
 
 Used by ``tests/test_readme.py`` (which runs all of them), by ``tests/conftest.py`` and by ``.ci/run``, which runs
-the two commands of "Two commands on a fresh machine", each in a fresh venv::
+the two commands of "Two commands on a fresh machine", each in a fresh venv, and the documentation build::
 
     python tests/readme_commands.py 1        # prints README command 1 (2: the test command)
+    python tests/readme_commands.py docs     # prints the README's documentation build command
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
+#: the guide pages of the documentation site, whose commands the README test runs as the README's own
+GUIDE = ROOT / "docs" / "guide"
 
 #: the programs a shell command of the README starts with (after an optional ``OMP_NUM_THREADS=1``)
 PROGRAMS = ("python ", "wind-grid-sim ", "wind-grid-bench ")
@@ -53,8 +57,13 @@ RESULTS_COMMAND = (
 )
 
 
-def text() -> str:
+def readme() -> str:
     return README.read_text()
+
+
+def text() -> str:
+    """The README and the guide pages, one after the other."""
+    return "\n\n".join([readme(), *(p.read_text() for p in sorted(GUIDE.glob("*.md")))])
 
 
 def code_blocks(lang: str, source: str | None = None) -> list[str]:
@@ -89,8 +98,19 @@ def inline_commands() -> list[str]:
 
 def fresh_machine_commands() -> list[str]:
     """README command 1 (install, then the main job) and command 2 (install, then the tests)."""
-    section = text().split("## Two commands on a fresh machine", 1)[1].split("\n## ", 1)[0]
+    section = readme().split("## Two commands on a fresh machine", 1)[1].split("\n## ", 1)[0]
     return [b.strip() for b in code_blocks("bash", section)]
+
+
+def docs_command() -> str:
+    """The README's documentation build (its "Documentation" section): install the ``docs`` extra, run Sphinx."""
+    section = readme().split("## Documentation", 1)[1].split("\n## ", 1)[0]
+    (block,) = code_blocks("bash", section)
+    return block.strip()
+
+
+def is_docs_build(part: str) -> bool:
+    return part.startswith("python -m sphinx")
 
 
 def steps(command: str) -> list[str]:
@@ -120,4 +140,4 @@ def is_install(part: str) -> bool:
 
 
 if __name__ == "__main__":
-    print(fresh_machine_commands()[int(sys.argv[1]) - 1])
+    print(docs_command() if sys.argv[1] == "docs" else fresh_machine_commands()[int(sys.argv[1]) - 1])

@@ -341,7 +341,9 @@ def test_top_level_help_is_plain_text_listing_every_command(capsys):
 
 
 def test_quick_run_duration_is_the_same_in_the_help_and_the_readme():
-    readme = " ".join((Path(__file__).parent.parent / "README.md").read_text().split())
+    import readme_commands
+
+    readme = " ".join(readme_commands.text().split())  # the README and the guide pages
     duration = re.search(r"about \d+ s per scenario on 2 cores", QUICK_HELP).group(0)
     assert readme.count(duration) >= 2  # the fresh-machine command and the benchmark section
 

@@ -57,7 +57,7 @@ def test_the_bring_your_own_system_worked_example_runs_on_a_stand_in_with_a_seri
     shipped cases lack (a series capacitor, negative charging; tests/test_import_real_networks.py)."""
     from test_import_real_networks import series_capacitor_case9
 
-    section = rc.text().split("### Bringing your own system", 1)[1].split("\n## ", 1)[0]
+    section = (rc.GUIDE / "own_system.md").read_text()
     block = rc.code_blocks("console", section)[0]
     cmds = [ln[2:] for ln in block.splitlines() if ln.startswith("$ ")]
     assert len(cmds) == 3 and all("case300.m" in c for c in cmds)
@@ -76,7 +76,7 @@ def test_the_bring_your_own_system_worked_example_runs_on_a_stand_in_with_a_seri
 def test_command_one_prose_names_every_agent_it_runs():
     from benchmarks.cli import compare_parser
 
-    readme = rc.text()
+    readme = rc.readme()
     prose = readme.split("## Two commands on a fresh machine", 1)[1].split("```bash", 1)[0]
     for agent in compare_parser().parse_args([]).agents:
         assert f"`{agent}`" in prose, agent
@@ -100,7 +100,9 @@ def _shell_commands(extra: bool = False) -> list[str]:
         if line == rc.RESULTS_COMMAND:
             continue
         for part in rc.steps(line):
-            if rc.is_install(part) or part.endswith("python -m pytest") or (rc.needs(part) is None) == extra:
+            if rc.is_install(part) or rc.is_docs_build(part) or part.endswith("python -m pytest"):
+                continue  # .ci/run's: in fresh venvs
+            if (rc.needs(part) is None) == extra:
                 continue
             cmd = rc.quick_form(part)
             if cmd not in out:

@@ -126,6 +126,8 @@ class WindGridEnv(gym.Env):
     | ``q_b15_mvar`` | farm reactive power into bus 15 (Zhangdong) | Mvar |
     | ``i_b15_pu`` | farm current into bus 15 (Zhangdong) | pu on the 100 MVA system base |
     | ``i_rotor_pu`` | DFIG rotor-current magnitude | pu of the generator rating (one turbine's = the farm's) |
+    | ``i_conv_pu`` | the WECC plant's converter-current magnitude, in place of ``i_rotor_pu`` (``TwoAreaWECC``) |
+      pu of the plant's rating |
     | ``v_w1_pu``, ``v_w2_pu``, ``v_w3_pu`` | each farm's terminal voltage (IEEE 39-bus) | pu |
     | ``p_w1_pu``, ``p_w2_pu``, ``p_w3_pu``, ``p_w1_mw``, ``p_w2_mw``, ``p_w3_mw`` | each farm's active power (IEEE
       39-bus) | pu of the farm rating, MW |
@@ -179,12 +181,21 @@ class WindGridEnv(gym.Env):
     coarse_step_multiple=None, event_window_s=None, statcom=False)``; the random
     envs also take ``split="train"`` or ``"test"`` (a fixed held-out list, never sampled in training).
 
+    * ``scenario``: the scenario the id is registered with (``wind_grid_envs.envs.scenarios``: a paper scenario
+      such as ``"two_area_1"``, or a random family such as ``"two_area_random"``); set by the id. A
+      :class:`wind_grid_envs.envs.scenarios.Scenario` on a case file of one's own makes an env on that grid (the
+      case's ``[case]`` header names its task, ``task = "zhangdong"`` for one farm at its ``farm_bus``).
+    * ``split``: the random envs only: ``"train"`` (the default) or ``"test"``, the fixed held-out list.
     * ``control_dt``: control interval, s (a multiple of the integration step ``h``; default 20 ms).
+    * ``h``: the integration step, s (None: the case file's, 2.5 ms on the DFIG cases).
+    * ``render_mode``: ``"rgb_array"``, ``"human"`` or None (see Rendering).
     * ``coarse_step_multiple``, ``event_window_s``: the simulator's step schedule (steps of ``h`` within the
       window after each fault or switching, ``coarse_step_multiple`` x ``h`` elsewhere;
       :class:`wind_grid_envs.sim.Simulation`; default: the case file's, uniform steps today). ``2, 0.1`` is the
       schedule measured by benchmarks/studies/step_schedule.py to stay within 0.5 % of the uniform run.
     * ``delay_steps``: communication delay of the action, in control steps (the paper's practical concern).
+    * ``dq_max_pu``, ``dv_max_pu``: the physical value of action +1, pu: the farm's Delta Q_ref (of its rating)
+      and the STATCOM's Delta V_ref (see Action space).
     * ``noise_std``: Gaussian measurement noise on the observed signals, pu (seeded by ``reset(seed=...)``).
     * ``fault_bus``, ``fault_duration_s``: move the paper's fault or change its duration (checked at make).
     * ``statcom``: the IEEE 39-bus envs only: add the optional STATCOM (200 MVA at bus 16, case variant
@@ -205,12 +216,12 @@ class WindGridEnv(gym.Env):
     delay ``delay_steps`` is not part of it.
 
     ## Attributes
-    What agents may read (``env.unwrapped``): ``task`` (the env family's published spec, :mod:`.tasks`: its
-    observation layout and scales, action names, info keys, metrics and report columns), ``kind`` (its name:
-    ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"`` or ``"ieee39_wind"``), ``scenario`` (the
-    current one; ``scenario.case`` names its case file), ``control_dt`` (s), ``action_limits_pu`` (the physical
-    value of action +1 per element, pu), ``network_count`` (networks the scenario puts in force, the pre-fault
-    one included), ``oracle_state`` (the option).
+    What agents may read (``env.unwrapped``): ``task`` (the env family's published spec,
+    :mod:`wind_grid_envs.envs.tasks`: its observation layout and scales, action names, info keys, metrics and
+    report columns), ``kind`` (its name: ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"`` or
+    ``"ieee39_wind"``), ``scenario`` (the current one; ``scenario.case`` names its case file), ``control_dt`` (s),
+    ``action_limits_pu`` (the physical value of action +1 per element, pu), ``network_count`` (networks the
+    scenario puts in force, the pre-fault one included), ``oracle_state`` (the option).
 
     ## Example
     >>> import gymnasium as gym, numpy as np, wind_grid_envs
@@ -282,6 +293,13 @@ class WindGridEnv(gym.Env):
             if split is not None:
                 raise ValueError(f"split applies to the random envs only, got split={split!r} for {scenario!r}")
             first = PAPER_SCENARIOS[scenario]
+            window = WINDOW["paper"]
+        elif isinstance(scenario, Scenario):  # a scenario on a case of one's own (its header names the task)
+            if split is not None:
+                raise ValueError(f"split applies to the random envs only, got split={split!r} for {scenario!r}")
+            if not scenario.name:
+                raise ValueError("scenario: a Scenario given as the env's scenario needs a name")
+            first = scenario
             window = WINDOW["paper"]
         else:
             raise ValueError(f"unknown scenario {scenario!r}")

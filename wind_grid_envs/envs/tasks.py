@@ -463,8 +463,13 @@ TASKS = {t.name: t for t in (TwoAreaTask, TwoAreaWECCTask, ZhangdongTask, IEEE39
 
 
 def task_of(system) -> type:
-    """The task a case's system poses: Zhangdong for the ``zhangdong`` case, the two-area task otherwise (on its
-    WECC plant when the system's farm is one)."""
+    """The task a case's system poses: the one its ``[case]`` header names (``task = "zhangdong"``: one DFIG farm,
+    observed at the header's ``farm_bus``; how a case of one's own gets an env), else Zhangdong for the
+    ``zhangdong`` case, the 39-bus task for ``ieee39``, the two-area task otherwise (on its WECC plant when the
+    system's farm is one)."""
+    named = system.case.header.get("task")
+    if named is not None:
+        return task_named(named)
     if system.case.name == "zhangdong":
         return ZhangdongTask
     if system.case.name == "ieee39":

@@ -1,0 +1,84 @@
+"""The documentation site's generated parts: one page per registered id, read from the code; the README's tables
+are the generated ones. (The site's build itself, with its executed tutorials, and the browser check of the built
+pages are run by .ci/run: ``python -m sphinx -W ...`` and ``docs/tests/test_site.py``.)"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import sys
+
+import gymnasium as gym
+import pytest
+import readme_commands as rc
+
+import wind_grid_envs  # noqa: F401
+from wind_grid_envs.envs.grid_env import WindGridEnv
+
+sys.path.insert(0, str(rc.ROOT / "docs" / "_ext"))
+import wind_grid_docs  # noqa: E402
+
+IDS = sorted(i for i in gym.registry if i.startswith("WindGrid/"))
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory) -> dict[str, str]:
+    out = tmp_path_factory.mktemp("environments")
+    written = wind_grid_docs.env_pages(out, frames=False)
+    return {p.stem: p.read_text() for p in written}
+
+
+def test_every_registered_id_has_an_env_page_in_the_index(pages):
+    assert sorted(k for k in pages if k != "index") == sorted(i.split("/", 1)[1] for i in IDS)
+    for env_id in IDS:
+        assert f"[{env_id}]({env_id.split('/', 1)[1]}.md)" in pages["index"]
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_an_env_page_has_the_spaces_reward_arguments_and_info_keys_of_its_env(pages, env_id):
+    page = pages[env_id.split("/", 1)[1]]
+    env = gym.make(env_id)
+    assert f"`{env.observation_space}`" in page and f"`{env.action_space}`" in page
+    for section in ("## Rewards", "## Arguments", "## Info", "## Episode end", "## Version history"):
+        assert section in page, section
+    for name in inspect.signature(WindGridEnv.__init__).parameters:
+        if name != "self":
+            assert f"| `{name}` |" in page, name
+    _, info = env.reset(seed=0)
+    for key in info:
+        assert f"| `{key}` |" in page, key
+    assert f"max_episode_steps | {gym.spec(env_id).max_episode_steps} " in page
+
+
+def test_an_info_key_the_docstring_does_not_describe_fails_the_page(monkeypatch):
+    facts = wind_grid_docs.env_facts("WindGrid/TwoArea-v1")
+    facts["info_keys"]["an_undocumented_key"] = ""
+    _, sections = wind_grid_docs.docstring_sections(WindGridEnv)
+    with pytest.raises(wind_grid_docs.DocsError, match="an_undocumented_key"):
+        wind_grid_docs.env_page(facts, sections, None)
+
+
+def test_the_readme_results_table_is_the_one_generated_from_docs_results():
+    from benchmarks.report import headline_table
+
+    results = rc.ROOT / "docs" / "results"
+    table = headline_table(json.loads((results / "summary.json").read_text()),
+                           json.loads((results / "costs.json").read_text()))  # fmt: skip
+    assert table in rc.readme()
+    assert table in wind_grid_docs.results_page()
+
+
+def test_the_readme_env_table_lists_the_newest_version_of_every_id():
+    readme = rc.readme()
+    for env_id in IDS:
+        name, version = env_id.rsplit("-v", 1)
+        newest = max(int(i.rsplit("-v", 1)[1]) for i in IDS if i.rsplit("-v", 1)[0] == name)
+        listed = f"| `{env_id}` |" in readme
+        assert listed == (int(version) == newest), env_id
+
+
+def test_the_validation_page_computes_the_cart_pole_table_from_the_per_run_results():
+    page = wind_grid_docs.validation_page()
+    blob = json.loads((rc.ROOT / "docs/results/adp_cartpole.d/none_100runs.json").read_text())
+    grhdp = blob["summary"]["grhdp/none"]
+    assert f"| grhdp, none | {grhdp['runs']} | {grhdp['success_pct']:.0f} % | {grhdp['mean_trials']:.1f} |" in page
