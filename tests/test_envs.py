@@ -502,3 +502,26 @@ def test_human_render_mode_redraws_a_live_window_every_step():
     assert np.allclose(window.lines[2].get_ydata()[1:], 0.5)
     env.close()
     assert not plt.fignum_exists(window.fig.number)
+
+
+def test_an_env_takes_a_scenario_object_and_refuses_one_without_a_name():
+    """``WindGridEnv(scenario=Scenario(...))``: an env on a scenario of one's own (the docs' own-grid tutorial
+    makes one on an imported MATPOWER case); it equals the registered env of the same scenario."""
+    import dataclasses
+
+    from wind_grid_envs.envs.grid_env import WindGridEnv
+    from wind_grid_envs.envs.scenarios import PAPER_SCENARIOS
+
+    own = WindGridEnv(scenario=dataclasses.replace(PAPER_SCENARIOS["zhangdong"], name="my Zhangdong"))
+    ref = WindGridEnv(scenario="zhangdong")
+    a, _ = own.reset(seed=0)
+    b, _ = ref.reset(seed=0)
+    for _ in range(5):
+        step = np.full(own.action_space.shape, 0.3, np.float32)
+        a, ra, *_ = own.step(step)
+        b, rb, *_ = ref.step(step)
+    assert np.array_equal(a, b) and ra == rb
+    with pytest.raises(ValueError, match="needs a name"):
+        WindGridEnv(scenario=dataclasses.replace(PAPER_SCENARIOS["zhangdong"], name=""))
+    with pytest.raises(ValueError, match="split applies"):
+        WindGridEnv(scenario=PAPER_SCENARIOS["zhangdong"], split="test")
