@@ -81,6 +81,8 @@ nitpick_ignore_regex = [
     ),
     # napoleon reads a type field's words ("dict per kind", "observation") as class names: not references
     (r"py:class", r"[a-z_]+|.* .*"),
+    # a shape's symbol in a type field, "(B,)"
+    (r"py:class", r"[A-Z]"),
 ]
 
 # -- HTML ------------------------------------------------------------------------------------------------------------

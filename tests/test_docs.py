@@ -82,3 +82,16 @@ def test_the_validation_page_computes_the_cart_pole_table_from_the_per_run_resul
     blob = json.loads((rc.ROOT / "docs/results/adp_cartpole.d/none_100runs.json").read_text())
     grhdp = blob["summary"]["grhdp/none"]
     assert f"| grhdp, none | {grhdp['runs']} | {grhdp['success_pct']:.0f} % | {grhdp['mean_trials']:.1f} |" in page
+
+
+def test_a_reference_to_a_name_that_does_not_exist_stays_broken():
+    """The API reference's ``missing-reference`` handler shows an existing but undocumented name of the project
+    as code; a name that exists nowhere stays a broken reference, which ``sphinx -W`` fails."""
+    import wind_grid_envs.sim.engine.kernel  # noqa: F401  (loaded, as autodoc loads it)
+
+    found = wind_grid_docs._own_object
+    assert found("kernel.advance_serial", "wind_grid_envs.sim", "").endswith("kernel.advance_serial")
+    assert found("models.family.Family.buses", "wind_grid_envs.sim", "")  # a dataclass field, default None
+    assert found("status", "wind_grid_envs.sim.engine.simulation", "Simulation")  # an instance attribute
+    assert found("kernel.no_such_function", "wind_grid_envs.sim", "") is None
+    assert found("NoSuchClass", "wind_grid_envs.envs", "WindGridEnv") is None

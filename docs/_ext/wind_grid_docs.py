@@ -426,8 +426,9 @@ def plain_text_bars(app, what, name, obj, options, lines) -> None:
             lines[i] = "".join(p if p.startswith("``") else p.replace("|", "\\|") for p in parts)
 
 
-def _importable(dotted: str):
-    """The object ``dotted`` names (a module, or an attribute path inside one), or None."""
+def _exists(dotted: str) -> bool:
+    """Whether ``dotted`` names a module, or an attribute path inside one (a dataclass field without a default
+    included)."""
     import importlib
 
     parts = dotted.split(".")
@@ -436,40 +437,57 @@ def _importable(dotted: str):
             obj = importlib.import_module(".".join(parts[:cut]))
         except ImportError:
             continue
-        try:
-            for attr in parts[cut:]:
+        for i, attr in enumerate(parts[cut:]):
+            if hasattr(obj, attr):
                 obj = getattr(obj, attr)
-        except AttributeError:
-            return None
-        return obj
-    return None
+            else:
+                return cut + i == len(parts) - 1 and attr in getattr(obj, "__annotations__", {})
+        return True
+    return False
 
 
 #: the packages whose names a docstring may reference
 OWN_PACKAGES = ("wind_grid_envs", "agents", "benchmarks")
 
 
+def _own_object(target: str, module: str, cls: str):
+    """What ``target`` (as a docstring wrote it: absolute, relative with leading dots, or the tail of a dotted
+    name such as ``kernel.advance_serial``) names in this project's loaded modules, or None. An instance
+    attribute of the current class (``self.<target>`` in its source) counts."""
+    bare = target.lstrip(".")
+    base = module.split(".") if module else []
+    candidates = [target, *(".".join([*base[:k], bare]) for k in range(len(base), 0, -1))]
+    if cls:
+        candidates.append(f"{module}.{cls}.{bare}")  # a member of the current class, inherited ones too
+    own = sorted(m for m in list(sys.modules) if m.split(".")[0] in OWN_PACKAGES)
+    head = bare.split(".")[0]
+    candidates += [f"{m}.{bare}" for m in own]  # a name of any of the project's modules
+    candidates += [m + bare[len(head) :] for m in own if m.endswith("." + head)]  # a module's tail
+    for dotted in candidates:
+        if dotted.split(".")[0] in OWN_PACKAGES and _exists(dotted):
+            return dotted
+    if cls and "." not in bare:
+        import importlib
+
+        try:
+            owner = getattr(importlib.import_module(module), cls)
+            if f"self.{bare}" in inspect.getsource(owner):
+                return f"{module}.{cls}.{bare}"
+        except (ImportError, AttributeError, OSError, TypeError):
+            pass
+    return None
+
+
 def undocumented_reference(app, env, node, contnode):
     """A reference to one of this project's names that exists but has no page of the API reference (a private
-    module, a helper) is shown as code without a link; a name that does not exist stays a broken reference,
-    which ``-W`` fails."""
+    module, a helper, an instance attribute) is shown as code without a link; a name that does not exist stays a
+    broken reference, which ``-W`` fails."""
     from docutils import nodes
 
     if node.get("refdomain") != "py":
         return None
-    target = node["reftarget"].lstrip("~")
-    module, cls = node.get("py:module") or "", node.get("py:class") or ""
-    # as written (absolute), then against every enclosing package of the current module (the docstrings' relative
-    # names, ``.tasks`` or ``kernel.advance_serial``), then as a member of the current class
-    base = module.split(".") if module else []
-    bare = target.lstrip(".")
-    candidates = [target, *(".".join([*base[:k], bare]) for k in range(len(base), 0, -1))]
-    if cls:
-        candidates.append(f"{module}.{cls}.{bare}")
-    for dotted in filter(None, candidates):
-        if dotted.split(".")[0] in OWN_PACKAGES and _importable(dotted) is not None:
-            return nodes.literal(text=contnode.astext())
-    return None
+    found = _own_object(node["reftarget"].lstrip("~"), node.get("py:module") or "", node.get("py:class") or "")
+    return nodes.literal(text=contnode.astext()) if found else None
 
 
 def setup(app):
