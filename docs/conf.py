@@ -45,6 +45,7 @@ exclude_patterns = [
     "environments/frames/**",
 ]
 suppress_warnings: list[str] = []
+smartquotes = False  # a command's "--flag" stays two hyphens, wherever a page writes it
 
 # -- MyST ----------------------------------------------------------------------------------------------------------
 myst_enable_extensions = ["colon_fence", "dollarmath", "deflist"]
@@ -88,5 +89,3 @@ nitpick_ignore_regex = [
 # -- HTML ------------------------------------------------------------------------------------------------------------
 html_theme = "furo"
 html_title = "wind_grid_envs"
-html_static_path = ["_static"]
-html_logo = None

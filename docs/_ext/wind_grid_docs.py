@@ -328,7 +328,9 @@ def results_page() -> str:
     summary = json.loads((RESULTS / "summary.json").read_text())
     costs = json.loads((RESULTS / "costs.json").read_text())
     report = (RESULTS / "report.md").read_text()
-    head = [ln for ln in report.splitlines()[1:8] if ln.startswith("- ")]
+    head = [
+        re.sub(r"^- command: (.*)$", r"- command: `\1`", ln) for ln in report.splitlines()[1:8] if ln.startswith("- ")
+    ]
     lines = ["# Results", "",
              "Generated from `docs/results/` at every build: the comparison's report (`report.md`, `summary.json`, "
              "`costs.json`, written by `wind-grid-bench compare`), its figures and the studies' tables. The run:", "",
