@@ -504,9 +504,9 @@ def test_human_render_mode_redraws_a_live_window_every_step():
     assert not plt.fignum_exists(window.fig.number)
 
 
-def test_an_env_takes_a_scenario_object_and_refuses_one_without_a_name():
-    """``WindGridEnv(scenario=Scenario(...))``: an env on a scenario of one's own (the docs' own-grid tutorial
-    makes one on an imported MATPOWER case); it equals the registered env of the same scenario."""
+def test_the_single_and_vector_envs_take_a_scenario_object_and_refuse_one_without_a_name():
+    """``WindGridEnv(scenario=Scenario(...))`` and the vector env: an env on a scenario of one's own (the own-grid
+    tutorial makes one on an imported MATPOWER case); it equals the registered env of the same scenario."""
     import dataclasses
 
     from wind_grid_envs.envs.grid_env import WindGridEnv
@@ -521,6 +521,13 @@ def test_an_env_takes_a_scenario_object_and_refuses_one_without_a_name():
         a, ra, *_ = own.step(step)
         b, rb, *_ = ref.step(step)
     assert np.array_equal(a, b) and ra == rb
+    from wind_grid_envs.envs.vector import WindGridVectorEnv
+
+    venv = WindGridVectorEnv(num_envs=2, scenario=dataclasses.replace(PAPER_SCENARIOS["zhangdong"], name="mine"))
+    v, _ = venv.reset(seed=0)
+    for _ in range(5):
+        v, rv, *_ = venv.step(np.full((2, 1), 0.3, np.float32))
+    assert np.array_equal(v[0], b) and rv[0] == rb  # sub-env 0 is the single env of seed 0
     with pytest.raises(ValueError, match="needs a name"):
         WindGridEnv(scenario=dataclasses.replace(PAPER_SCENARIOS["zhangdong"], name=""))
     with pytest.raises(ValueError, match="split applies"):
