@@ -42,6 +42,7 @@ QUICK = {
     ),
     "python benchmarks/studies/model_hdp_ablation.py": "--seeds 1 --rows default --out /tmp/model_hdp_smoke.md",
     "python benchmarks/studies/perf_learners.py": "--seeds 2 --rounds 1 --no-serial",
+    "python benchmarks/studies/validation_vs_andes.py": "--cases kundur_andes --out /tmp/validation_smoke.json",
 }
 #: README commands that need an extra outside ``dev``: a part of the command -> the module that extra brings
 #: (tests/test_readme.py runs them in a test of their own, skipped only when the module is not installed)

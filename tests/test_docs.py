@@ -9,6 +9,7 @@ import json
 import sys
 
 import gymnasium as gym
+import numpy as np
 import pytest
 import readme_commands as rc
 
@@ -95,3 +96,20 @@ def test_a_reference_to_a_name_that_does_not_exist_stays_broken():
     assert found("status", "wind_grid_envs.sim.engine.simulation", "Simulation")  # an instance attribute
     assert found("kernel.no_such_function", "wind_grid_envs.sim", "") is None
     assert found("NoSuchClass", "wind_grid_envs.envs", "WindGridEnv") is None
+
+
+def test_the_validation_json_is_current_and_every_case_is_within_the_tolerances():
+    """docs/results/validation.json (the Validation page's ANDES table) is what the study measures now: Kundur's
+    case re-measured here, and every case within the test suite's tolerances."""
+    sys.path.insert(0, str(rc.ROOT / "benchmarks" / "studies"))
+    import validation_vs_andes as study
+
+    blob = json.loads((rc.ROOT / "docs/results/validation.json").read_text())
+    assert sorted(blob["cases"]) == sorted(study.CASES)
+    for case, row in blob["cases"].items():
+        assert not study.within_tolerances(row), case
+    fresh = study.measure("kundur_andes")
+    stored = blob["cases"]["kundur_andes"]
+    for key in ("power_flow_v_pu", "speed_pu", "voltage_pu", "tie_pct_of_range", "mode_freq_rel"):
+        assert fresh[key] == pytest.approx(stored[key], rel=1e-6, abs=1e-12), key
+    assert np.allclose(fresh["modes"], stored["modes"], rtol=1e-9, atol=0)

@@ -85,7 +85,7 @@ def test_command_one_prose_names_every_agent_it_runs():
 def test_the_studies_smoke_forms_write_outside_the_work_tree():
     """A smoke run from the repository must leave no untracked table or cache there: the ablations write
     ``--out`` (default: the working folder) and its ``.d`` cache, so their smoke forms name a file under /tmp."""
-    for start in ("adp_power_ablation.py", "model_hdp_ablation.py"):
+    for start in ("adp_power_ablation.py", "model_hdp_ablation.py", "validation_vs_andes.py"):
         extra = next(v for k, v in rc.QUICK.items() if k.endswith(start))
         out = Path(extra.split("--out ", 1)[1].split()[0])
         assert out.is_absolute() and rc.ROOT not in out.parents, (start, extra)

@@ -11,7 +11,8 @@ At ``builder-inited`` it writes (each file only when its text changed, so Sphinx
   at build time with the env's ``render_mode="rgb_array"`` (:func:`render_animation`).
 * ``results.md`` and ``validation.md`` from ``docs/results/`` (:func:`results_page`, :func:`validation_page`): the
   comparison's headline table computed from ``summary.json`` and ``costs.json``, the report, the figures, the
-  ablations, and the cart-pole tables computed from the per-run results in ``adp_cartpole.d/``.
+  ablations, the cart-pole tables computed from the per-run results in ``adp_cartpole.d/``, and the simulator
+  against ANDES from ``validation.json``.
 
 Run by hand (``python docs/_ext/wind_grid_docs.py OUT``) it writes the same pages into ``OUT``; the test suite
 uses :func:`env_pages` to check that every registered id has a page.
@@ -380,9 +381,34 @@ def levers_table() -> list[str]:
     return lines
 
 
+def andes_table() -> list[str]:
+    """The simulator against ANDES, from ``validation.json`` (``benchmarks/studies/validation_vs_andes.py``)."""
+    blob = json.loads((RESULTS / "validation.json").read_text())
+    tol = blob["tolerances"]
+    lines = ["| case (ANDES's) | buses | power flow: max \\|ΔV\\| (pu), Δθ (rad) | fault | speeds (pu) "
+             "| bus voltages (pu) | tie power (% of range) | modes 0.2-3 Hz: n, max Δf/f, max Δζ (pp) "
+             "| states (ANDES) |", "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for case, r in blob["cases"].items():
+        tie = f"{r['tie_pct_of_range']:.2f}" if "tie_pct_of_range" in r else "-"
+        lines.append(f"| `{case}` ({r['andes_case']}) | {r['buses']} | {r['power_flow_v_pu']:.1e}, "
+                     f"{r['power_flow_angle_rad']:.1e} | {r['fault']} | {r['speed_pu']:.1e} | {r['voltage_pu']:.1e} "
+                     f"| {tie} | {len(r['modes'])}, {r['mode_freq_rel']:.1e}, {r['mode_damping_pp']:.2f} "
+                     f"| {r['states']} ({r['states_andes']}) |")  # fmt: skip
+    lines.append(f"| tolerance (the tests') | | {tol['power_flow_pu']:g} | | {tol['speed_pu']:g} "
+                 f"| {tol['voltage_pu']:g} | {tol['tie_pct_of_range']:g} "
+                 f"| {tol['mode_freq_rel']:g}, {tol['mode_damping_pp']:g} | |")  # fmt: skip
+    lines += ["", "The lightly damped modes (ζ below 30 %), here and in ANDES:", ""]
+    for case, r in blob["cases"].items():
+        shown = [m for m in r["modes"] if m[1] < 0.3]
+        text = "; ".join(f"{f:.3f} Hz {100 * z:.2f} % ({fr:.3f}, {100 * zr:.2f} %)" for f, z, fr, zr in shown)
+        lines.append(f"- `{case}`: {text or 'none'}")
+    return [*lines, "", f"Measured by `{blob['command'].strip()}` ({blob['reference']}).", ""]
+
+
 def validation_page() -> str:
-    """The Validation page: the agents on their published benchmark (tables computed from the per-run results)
-    and the simulator against ANDES (the checks of the test suite, ``guide/validation_checks.md``)."""
+    """The Validation page: the agents on their published benchmark (tables computed from the per-run results),
+    the simulator against ANDES (from ``validation.json``) and the test suite's other checks
+    (``guide/validation_checks.md``)."""
     lines = ["# Validation", "",
              "The agents are validated on their own published benchmark, as the engine is on ANDES. Generated from "
              "`docs/results/adp_cartpole.d/` at every build (`python benchmarks/studies/adp_cartpole.py --out ...` "
@@ -391,7 +417,9 @@ def validation_page() -> str:
              "r = −1 at failure and 0 otherwise, success = a trial of 6,000 steps within 1,000 trials, each run "
              "with its own seed; `agents.GrHDP` and `agents.HDP` with their defaults.", "",
              *cartpole_table(), "", "Levers for the actuator-noise gap (seeds 0-19, a 250-trial budget):", "",
-             *levers_table(), "",
+             *levers_table(), "", "## The simulator against ANDES", "",
+             "Power flow, a three-phase fault and the modes of every validation case with an ANDES 2.0 reference, "
+             "generated from `docs/results/validation.json`:", "", *andes_table(),
              "```{include} guide/validation_checks.md", ":heading-offset: 1", "```", ""]  # fmt: skip
     return "\n".join(lines)
 
