@@ -532,3 +532,43 @@ def test_the_single_and_vector_envs_take_a_scenario_object_and_refuse_one_withou
         WindGridEnv(scenario=dataclasses.replace(PAPER_SCENARIOS["zhangdong"], name=""))
     with pytest.raises(ValueError, match="split applies"):
         WindGridEnv(scenario=PAPER_SCENARIOS["zhangdong"], split="test")
+
+
+def test_the_one_farm_task_is_the_zhangdong_task_under_neutral_names(tmp_path):
+    """A case whose header names ``task = "one_farm"`` (here Zhangdong's own file with that line added) poses the
+    Zhangdong task bit for bit, its info keys and metrics named after the farm, not bus 15."""
+    from wind_grid_envs.envs.grid_env import WindGridEnv
+    from wind_grid_envs.envs.scenarios import Scenario
+    from wind_grid_envs.metrics import episode_metrics
+    from wind_grid_envs.sim.case import CASES_DIR
+
+    text = (CASES_DIR / "zhangdong.toml").read_text().replace("[case]\n", '[case]\ntask = "one_farm"\n', 1)
+    (tmp_path / "zd.toml").write_text(text)
+    (tmp_path / "_dfig_1p5mw.toml").write_text((CASES_DIR / "_dfig_1p5mw.toml").read_text())
+    own = WindGridEnv(scenario=Scenario(str(tmp_path / "zd.toml"), name="Zhangdong as one farm"))
+    ref = WindGridEnv(scenario="zhangdong")
+    assert own.kind == "one_farm" and ref.kind == "zhangdong"
+    (a, ia), (b, ib) = own.reset(seed=0), ref.reset(seed=0)
+    rows_a, rows_b, ra_all, rb_all = [ia], [ib], [], []
+    for k in range(60):
+        step = np.full(1, 0.5 * np.sin(k / 5), np.float32)
+        a, ra, *_, ia = own.step(step)
+        b, rb, *_, ib = ref.step(step)
+        rows_a.append(ia)
+        rows_b.append(ib)
+        ra_all.append(ra)
+        rb_all.append(rb)
+        assert np.array_equal(a, b) and ra == rb
+    assert ia["v_farm_bus_pu"] == ib["v_b15_pu"] and ia["i_farm_pu"] == ib["i_b15_pu"] and "v_b15_pu" not in ia
+    t_on = own.scenario.events()[0].t_on_s
+
+    def metrics(kind, rows, rewards, keys):
+        sig = {key: np.array([r[key] for r in rows]) for key in keys}
+        return episode_metrics(kind, [r["t"] for r in rows], sig, [0.0, *rewards], rows[0]["ref"], t_on, t_on + 0.15,
+                               True, 0.0)  # fmt: skip
+
+    mine = metrics("one_farm", rows_a, ra_all, ("v_farm_bus_pu", "i_farm_pu", "p_farm_pu", "i_rotor_pu"))
+    theirs = metrics("zhangdong", rows_b, rb_all, ("v_b15_pu", "i_b15_pu", "p_b15_pu", "i_rotor_pu"))
+    assert mine["v_farm_bus_dev_integral_pu_s"] == theirs["v_b15_dev_integral_pu_s"]
+    assert sorted(mine) == sorted(k.replace("v_b15", "v_farm_bus").replace("i_b15", "i_farm")
+                                  .replace("p_b15", "p_farm") for k in theirs)  # fmt: skip

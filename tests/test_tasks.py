@@ -38,4 +38,4 @@ def test_each_env_poses_its_papers_task_with_its_signals_actions_and_info(env_id
 def test_an_unknown_task_is_refused_by_name():
     with pytest.raises(ValueError, match="unknown task kind 'three_area'"):
         task_named("three_area")
-    assert sorted(TASKS) == ["ieee39_wind", "two_area", "two_area_wecc", "zhangdong"]
+    assert sorted(TASKS) == ["ieee39_wind", "one_farm", "two_area", "two_area_wecc", "zhangdong"]

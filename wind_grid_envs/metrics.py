@@ -316,6 +316,15 @@ REQUIRED_SIGNALS = {name: task.metric_signals for name, task in TASKS.items()}
 REQUIRED_REFS = {name: task.metric_refs for name, task in TASKS.items()}
 
 
+#: the Zhangdong task's info keys -> the one-farm task's (``OneFarmTask.RENAMED``)
+ONE_FARM_RENAMED = TASKS["one_farm"].RENAMED
+
+
+def _one_farm_key(key: str) -> str:
+    """A Zhangdong metric's key under the one-farm task's names (``v_b15_...`` -> ``v_farm_bus_...``)."""
+    return key.replace("v_b15", "v_farm_bus").replace("i_b15", "i_farm").replace("p_b15", "p_farm")
+
+
 def _mode_keys(prefix: str, t, y, t_fit: float) -> dict:
     n = np.count_nonzero(t >= t_fit - T_TOL_S)
     fit = dominant_mode_fit(t, y, t_fit) if n >= _MIN_FIT_SAMPLES else ModeFit(np.nan, np.nan, np.nan)
@@ -343,7 +352,8 @@ def episode_metrics(
 ) -> dict[str, float | bool]:
     """The benchmark's metrics of one episode as a flat dict (floats and the bool ``stable``).
 
-    :param kind: ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"`` or ``"ieee39_wind"``.
+    :param kind: ``"two_area"``, ``"two_area_wecc"``, ``"zhangdong"``, ``"ieee39_wind"`` or ``"one_farm"`` (the
+        Zhangdong keys, ``b15`` named ``farm_bus`` in the voltage's keys and ``farm`` in the current's and power's).
     :param t: sample times, s (the env ``info["t"]`` of every step, optionally with the reset sample first).
     :param signals: the env ``info`` signals by key, one sample per ``t`` (see ``REQUIRED_SIGNALS``).
     :param rewards: the episode's rewards; ``cost`` is their whole sum (select a window before calling, or use
@@ -404,6 +414,12 @@ def episode_metrics(
     for key in REQUIRED_REFS[kind]:
         if key not in ref:
             raise KeyError(f"episode_metrics({kind!r}) needs reference ref[{key!r}]; got {sorted(ref)}")
+    if kind == "one_farm":  # the Zhangdong task's metrics under the one-farm task's names (envs/tasks.py)
+        back = {new: old for old, new in ONE_FARM_RENAMED.items()}
+        out = episode_metrics("zhangdong", t, {back.get(k, k): v for k, v in signals.items()}, rewards,
+                              {back.get(k, k): v for k, v in ref.items()}, fault_on_s, fault_clear_s, stable,
+                              wall_time_s)  # fmt: skip
+        return {_one_farm_key(k): v for k, v in out.items()}
     sig = {key: _signal(key, signals[key], n) for key in REQUIRED_SIGNALS[kind]}
     r0 = {key: _scalar(f"ref[{key!r}]", ref[key]) for key in REQUIRED_REFS[kind]}
     t_on = _scalar("fault_on_s", fault_on_s)

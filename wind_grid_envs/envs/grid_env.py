@@ -125,6 +125,9 @@ class WindGridEnv(gym.Env):
     | ``p_b15_pu``, ``p_b15_mw`` | farm active power into bus 15 (Zhangdong) | pu of the farm rating, MW |
     | ``q_b15_mvar`` | farm reactive power into bus 15 (Zhangdong) | Mvar |
     | ``i_b15_pu`` | farm current into bus 15 (Zhangdong) | pu on the 100 MVA system base |
+    | ``v_farm_bus_pu``, ``p_farm_pu``, ``p_farm_mw``, ``q_farm_mvar``, ``i_farm_pu`` | the Zhangdong keys above
+      under neutral names, on a case of one's own whose header names ``task = "one_farm"`` (its ``farm_bus``) |
+      as the Zhangdong keys |
     | ``i_rotor_pu`` | DFIG rotor-current magnitude | pu of the generator rating (one turbine's = the farm's) |
     | ``i_conv_pu`` | the WECC plant's converter-current magnitude, in place of ``i_rotor_pu`` (``TwoAreaWECC``) |
       pu of the plant's rating |
