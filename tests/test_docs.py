@@ -108,8 +108,21 @@ def test_the_validation_json_is_current_and_every_case_is_within_the_tolerances(
     assert sorted(blob["cases"]) == sorted(study.CASES)
     for case, row in blob["cases"].items():
         assert not study.within_tolerances(row), case
+    from benchmarks.studies.andes_references import DISTURBANCES
+
+    dist = blob["kundur_disturbances"]
+    assert sorted(dist) == sorted(["fault8", *(n for n in DISTURBANCES if n != "fault8_check")])
+    for name, row in dist.items():
+        assert sorted(k for k in row if k != "disturbance") == sorted(study.SETTINGS), name
+        for label, r in row.items():
+            assert label == "disturbance" or not study.within_tolerances(r), (name, label)
     fresh = study.measure("kundur_andes")
     stored = blob["cases"]["kundur_andes"]
     for key in ("power_flow_v_pu", "speed_pu", "voltage_pu", "tie_pct_of_range", "mode_freq_rel"):
         assert fresh[key] == pytest.approx(stored[key], rel=1e-6, abs=1e-12), key
     assert np.allclose(fresh["modes"], stored["modes"], rtol=1e-9, atol=0)
+    again = study.disturbances()
+    for name, row in dist.items():
+        for label in study.SETTINGS:
+            for key in ("speed_pu", "tie_pct_of_range"):
+                assert again[name][label][key] == pytest.approx(row[label][key], rel=1e-6, abs=1e-12), (name, label)

@@ -14,6 +14,7 @@ Each comparison:
   bus-voltage difference (pu) and, on Kundur's system, tie-power difference (% of its range) at every sample of
   the reference; for the references sampled every 10 ms, whose samples ANDES inserts at the event times, the
   samples within 11 ms of the fault and its clearing are left out;
+* Kundur's system also through eight more disturbances and at three integration settings (:func:`disturbances`);
 * modes: the oscillatory eigenvalues between 0.2 and 3 Hz of the linearisation and of ANDES's state matrix,
   paired in frequency order: the largest relative frequency difference and damping-ratio difference
   (percentage points), and the state counts.
@@ -117,6 +118,48 @@ def measure(case: str) -> dict:
     return out
 
 
+#: the integration settings the disturbances of Kundur's system are compared at: label -> (h, coarse multiple)
+SETTINGS = {"h = 2 ms": (0.002, 1), "h = 5 ms": (0.005, 1), "2 ms, 5 x 2 ms outside 0.1 s": (0.002, 5)}
+
+
+def _describe(faults, trips) -> str:
+    parts = [f"three-phase fault at bus {b}, {t_on:g}-{t_off:g} s" for b, t_on, t_off, _, _ in faults]
+    return "; ".join(parts + [f"{line} opened at {t:g} s" for line, t in trips])
+
+
+def disturbances() -> dict:
+    """``kundur_andes`` against ANDES for the bus-8 fault and the eight disturbances across the network of
+    ``benchmarks/studies/andes_references.py`` (faults at buses 5, 7, 9, 10, three line trips, a fault cleared by
+    a trip), at each of :data:`SETTINGS`: the largest rotor-speed difference (pu) and tie-power difference (% of
+    its range) at every reference sample but the switching instants (ANDES saves the sample there after the
+    switching, this engine before it)."""
+    from benchmarks.studies.andes_references import DISTURBANCES
+    from wind_grid_envs.sim import BusFault, LineTrip, Simulation, build_system
+
+    system = build_system("kundur_andes")
+    out = {}
+    items = {"fault8": (DISTURBANCES["fault8_check"], "traj_kundur_full_fault8_h0.002.csv")}
+    items.update({n: (d, f"andes_kundur_full_{n}.csv") for n, d in DISTURBANCES.items() if n != "fault8_check"})
+    for name, ((faults, trips), file) in items.items():
+        ref = _csv(file)
+        events = [BusFault(b, t_on, t_off, r=rf, x=xf) for b, t_on, t_off, rf, xf in faults]
+        events += [LineTrip(line, t) for line, t in trips]
+        switching = np.array([e for f in faults for e in f[1:3]] + [t for _, t in trips])
+        keep = np.min(np.abs(ref["t"][:, None] - switching[None, :]), axis=1) > 1e-6
+        tie = ref["P_tie_area1to2_total"]
+        row = {"disturbance": _describe(faults, trips)}
+        for label, (h, coarse) in SETTINGS.items():
+            sim = Simulation(system, events=events, h=h, coarse_step_multiple=coarse, event_window_s=0.1)
+            cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
+            if not sim.stable[0]:
+                raise RuntimeError(f"kundur_andes {name} at {label}: lost stability here: {sim.status_text()}")
+            speed = max(float(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])[keep])) for i in range(1, 5))
+            tie_err = float(100 * np.max(np.abs(cols["P_tie_area1to2_total"] - tie)[keep]) / np.ptp(tie))
+            row[label] = {"speed_pu": speed, "tie_pct_of_range": tie_err}
+        out[name] = row
+    return out
+
+
 def within_tolerances(row: dict) -> list[str]:
     """The comparisons of one case's row that exceed the test suite's tolerances (empty: all within)."""
     t = TOLERANCES
@@ -140,10 +183,16 @@ def main(argv=None) -> int:
         print(f"{case:14s} {r['power_flow_v_pu']:8.1e} {r['speed_pu']:8.1e} {r['voltage_pu']:8.1e} "
               f"{r.get('tie_pct_of_range', float('nan')):6.2f} {r['mode_freq_rel']:8.1e} {r['mode_damping_pp']:8.2f}",
               flush=True)  # fmt: skip
+    dist = disturbances()
+    for name, row in dist.items():
+        print(f"kundur_andes {name:18s} " + "  ".join(f"{label}: {r['speed_pu']:.1e} pu, {r['tie_pct_of_range']:.2f} %"
+                                                  for label, r in row.items() if label != "disturbance"))  # fmt: skip
     bad = {c: within_tolerances(r) for c, r in rows.items() if within_tolerances(r)}
+    bad.update({f"kundur_andes {n} {label}": within_tolerances(r) for n, row in dist.items()
+                for label, r in row.items() if label != "disturbance" and within_tolerances(r)})  # fmt: skip
     blob = {"command": "python benchmarks/studies/validation_vs_andes.py " + " ".join(argv or sys.argv[1:]),
             "reference": "ANDES 2.0.0 runs of the same data (tests/data)", "tolerances": TOLERANCES,
-            "cases": rows, "wall_s": time.perf_counter() - t0}  # fmt: skip
+            "cases": rows, "kundur_disturbances": dist, "wall_s": time.perf_counter() - t0}  # fmt: skip
     write_atomic(args.out, (json.dumps(blob, indent=1) + "\n").encode())
     print(f"wrote {args.out} ({blob['wall_s']:.0f} s)" + (f"; OUTSIDE the tolerances: {bad}" if bad else ""))
     return 1 if bad else 0

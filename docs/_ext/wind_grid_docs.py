@@ -402,6 +402,15 @@ def andes_table() -> list[str]:
         shown = [m for m in r["modes"] if m[1] < 0.3]
         text = "; ".join(f"{f:.3f} Hz {100 * z:.2f} % ({fr:.3f}, {100 * zr:.2f} %)" for f, z, fr, zr in shown)
         lines.append(f"- `{case}`: {text or 'none'}")
+    dist = blob["kundur_disturbances"]
+    labels = [k for k in next(iter(dist.values())) if k != "disturbance"]
+    lines += ["", "`kundur_andes` through disturbances across the network, at three integration settings: the "
+              "largest rotor-speed difference (pu) and tie-power difference (% of its range), the switching "
+              "instants left out:", "",
+              "| disturbance | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels)]  # fmt: skip
+    for row in dist.values():
+        cells = [f"{row[k]['speed_pu']:.1e} pu, {row[k]['tie_pct_of_range']:.2f} %" for k in labels]
+        lines.append(f"| {row['disturbance']} | " + " | ".join(cells) + " |")
     return [*lines, "", f"Measured by `{blob['command'].strip()}` ({blob['reference']}).", ""]
 
 
