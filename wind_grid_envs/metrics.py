@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .analysis import pencil_fit
-from .envs.tasks import TASKS
+from .envs.tasks import TASKS, one_farm_key
 
 __all__ = [
     "MODE_FIT_DELAY_S",
@@ -316,15 +316,6 @@ REQUIRED_SIGNALS = {name: task.metric_signals for name, task in TASKS.items()}
 REQUIRED_REFS = {name: task.metric_refs for name, task in TASKS.items()}
 
 
-#: the Zhangdong task's info keys -> the one-farm task's (``OneFarmTask.RENAMED``)
-ONE_FARM_RENAMED = TASKS["one_farm"].RENAMED
-
-
-def _one_farm_key(key: str) -> str:
-    """A Zhangdong metric's key under the one-farm task's names (``v_b15_...`` -> ``v_farm_bus_...``)."""
-    return key.replace("v_b15", "v_farm_bus").replace("i_b15", "i_farm").replace("p_b15", "p_farm")
-
-
 def _mode_keys(prefix: str, t, y, t_fit: float) -> dict:
     n = np.count_nonzero(t >= t_fit - T_TOL_S)
     fit = dominant_mode_fit(t, y, t_fit) if n >= _MIN_FIT_SAMPLES else ModeFit(np.nan, np.nan, np.nan)
@@ -415,11 +406,11 @@ def episode_metrics(
         if key not in ref:
             raise KeyError(f"episode_metrics({kind!r}) needs reference ref[{key!r}]; got {sorted(ref)}")
     if kind == "one_farm":  # the Zhangdong task's metrics under the one-farm task's names (envs/tasks.py)
-        back = {new: old for old, new in ONE_FARM_RENAMED.items()}
+        back = {one_farm_key(k): k for k in REQUIRED_SIGNALS["zhangdong"]}  # the refs are among the signals
         out = episode_metrics("zhangdong", t, {back.get(k, k): v for k, v in signals.items()}, rewards,
                               {back.get(k, k): v for k, v in ref.items()}, fault_on_s, fault_clear_s, stable,
                               wall_time_s)  # fmt: skip
-        return {_one_farm_key(k): v for k, v in out.items()}
+        return {one_farm_key(k): v for k, v in out.items()}
     sig = {key: _signal(key, signals[key], n) for key in REQUIRED_SIGNALS[kind]}
     r0 = {key: _scalar(f"ref[{key!r}]", ref[key]) for key in REQUIRED_REFS[kind]}
     t_on = _scalar("fault_on_s", fault_on_s)

@@ -187,7 +187,7 @@ class WindGridEnv(gym.Env):
     * ``scenario``: the scenario the id is registered with (``wind_grid_envs.envs.scenarios``: a paper scenario
       such as ``"two_area_1"``, or a random family such as ``"two_area_random"``); set by the id. A
       :class:`wind_grid_envs.envs.scenarios.Scenario` on a case file of one's own makes an env on that grid (the
-      case's ``[case]`` header names its task, ``task = "zhangdong"`` for one farm at its ``farm_bus``).
+      case's ``[case]`` header names its task, ``task = "one_farm"`` for one farm at its ``farm_bus``).
     * ``split``: the random envs only: ``"train"`` (the default) or ``"test"``, the fixed held-out list.
     * ``control_dt``: control interval, s (a multiple of the integration step ``h``; default 20 ms).
     * ``h``: the integration step, s (None: the case file's, 2.5 ms on the DFIG cases).

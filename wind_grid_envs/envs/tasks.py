@@ -458,41 +458,50 @@ class IEEE39WindTask(Task):
         return out
 
 
+#: the one-farm task's names of the Zhangdong task's bus-15 signals (key prefixes)
+ONE_FARM_PREFIXES = {"v_b15": "v_farm_bus", "p_b15": "p_farm", "q_b15": "q_farm", "i_b15": "i_farm"}
+
+
+def one_farm_key(key: str) -> str:
+    """A Zhangdong info, metric or report key under the one-farm task's names (``v_b15_pu`` -> ``v_farm_bus_pu``,
+    ``i_b15_dev_integral_pu_s`` -> ``i_farm_dev_integral_pu_s``); other keys as they are."""
+    for old, new in ONE_FARM_PREFIXES.items():
+        if key.startswith(old + "_"):
+            return new + key[len(old) :]
+    return key
+
+
 class OneFarmTask(ZhangdongTask):
     """The Zhangdong task on any grid with one DFIG farm, under neutral names: the voltage of the case header's
     ``farm_bus`` and the farm's power, eqs. (10) and (11) on them, one action (the farm's Delta Q_ref). A case
     of one's own names it in its header (``task = "one_farm"``, ``farm_bus = ...``); the signals, observations
-    and rewards are the Zhangdong task's, bit for bit, only the names differ."""
+    and rewards are the Zhangdong task's, bit for bit, only the names differ (:func:`one_farm_key`)."""
 
     name = "one_farm"
     sig_names = ("v_farm_bus", "p_farm")
-    metric_signals = ("v_farm_bus_pu", "i_farm_pu", "p_farm_pu", "i_rotor_pu")
-    metric_refs = ("v_farm_bus_pu", "p_farm_pu")
+    metric_signals = tuple(map(one_farm_key, ZhangdongTask.metric_signals))
+    metric_refs = tuple(map(one_farm_key, ZhangdongTask.metric_refs))
     report_columns = tuple(
-        (k.replace("v_b15", "v_farm_bus").replace("i_b15", "i_farm").replace("p_b15", "p_farm"),
-         h.replace("V15", "V_farm").replace("I15", "I_farm").replace("P15", "P_farm"), b)
+        (one_farm_key(k), h.replace("V15", "V_farm").replace("I15", "I_farm").replace("P15", "P_farm"), b)
         for k, h, b in ZhangdongTask.report_columns
-    )  # fmt: skip
-    reward_keys = ("v_farm_bus_pu", "p_farm_pu")
-    trace_keys = ("p_farm_mw", "v_farm_bus_pu")
+    )
+    reward_keys = tuple(map(one_farm_key, ZhangdongTask.reward_keys))
+    trace_keys = tuple(map(one_farm_key, ZhangdongTask.trace_keys))
     trace_labels = ("P farm (MW)", "V farm bus (pu)")
-    #: the Zhangdong task's info keys -> this task's
-    RENAMED = {"v_b15_pu": "v_farm_bus_pu", "p_b15_pu": "p_farm_pu", "p_b15_mw": "p_farm_mw",
-               "q_b15_mvar": "q_farm_mvar", "i_b15_pu": "i_farm_pu"}  # fmt: skip
 
     @staticmethod
     def linear_outputs(p12_to_unit: float) -> tuple[list[int], list[str], list[float]]:
         return [0, 1], ["v_farm_bus", "p_farm"], [1.0, 1.0]
 
-    @classmethod
-    def info(cls, core, m: list, ref: list, t: float, base: float) -> dict:
-        out = {cls.RENAMED.get(k, k): v for k, v in ZhangdongTask.info(core, m, ref, t, base).items()}
-        out["ref"] = {cls.RENAMED[k]: v for k, v in out["ref"].items()}
+    @staticmethod
+    def info(core, m: list, ref: list, t: float, base: float) -> dict:
+        out = {one_farm_key(k): v for k, v in ZhangdongTask.info(core, m, ref, t, base).items()}
+        out["ref"] = {one_farm_key(k): v for k, v in out["ref"].items()}
         return out
 
-    @classmethod
-    def infos(cls, core, m: np.ndarray, base: float) -> dict:
-        return {cls.RENAMED.get(k, k): v for k, v in ZhangdongTask.infos(core, m, base).items()}
+    @staticmethod
+    def infos(core, m: np.ndarray, base: float) -> dict:
+        return {one_farm_key(k): v for k, v in ZhangdongTask.infos(core, m, base).items()}
 
 
 #: the tasks by name (``env.unwrapped.kind``)
