@@ -33,25 +33,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
 OUT = ROOT / "docs" / "results" / "validation.json"
-#: case -> (ANDES case, its power flow, its fault trajectory, fault bus, leave out the event samples, eigenvalues)
+#: case -> (ANDES case, fault bus, ANDES's trajectory of that fault, leave out its event samples); ANDES's power flow
+#: and eigenvalues of the case are ``<ANDES case>_pflow_bus.csv`` and ``<ANDES case>_eigenvalues.csv``
+FAMILIES = ("kundur_sexs", "kundur_exst1", "kundur_esdc2a", "kundur_esst3a", "kundur_ieeeg1")
 CASES = {
-    "kundur_andes": ("kundur_full", "kundur_full_pflow_bus.csv", "traj_kundur_full_fault8_h0.002.csv", 8, False,
-                     "kundur_full_eigenvalues.csv"),
-    "kundur_sexs": ("kundur_sexs", "kundur_sexs_pflow_bus.csv", "traj_kundur_sexs_fault8_10ms.csv", 8, True,
-                    "kundur_sexs_eigenvalues.csv"),
-    "kundur_exst1": ("kundur_exst1", "kundur_exst1_pflow_bus.csv", "traj_kundur_exst1_fault8_10ms.csv", 8, True,
-                     "kundur_exst1_eigenvalues.csv"),
-    "kundur_esdc2a": ("kundur_esdc2a", "kundur_esdc2a_pflow_bus.csv", "traj_kundur_esdc2a_fault8_10ms.csv", 8, True,
-                      "kundur_esdc2a_eigenvalues.csv"),
-    "kundur_esst3a": ("kundur_esst3a", "kundur_esst3a_pflow_bus.csv", "traj_kundur_esst3a_fault8_10ms.csv", 8, True,
-                      "kundur_esst3a_eigenvalues.csv"),
-    "kundur_ieeeg1": ("kundur_ieeeg1", "kundur_ieeeg1_pflow_bus.csv", "traj_kundur_ieeeg1_fault8_10ms.csv", 8, True,
-                      "kundur_ieeeg1_eigenvalues.csv"),
-    "ieee14": ("ieee14_full", "ieee14_full_pflow_bus.csv", "traj_ieee14_full_fault4_10ms.csv", 4, True,
-               "ieee14_full_eigenvalues.csv"),
-    "ieee39": ("ieee39_full", "ieee39_full_pflow_bus.csv", "traj_ieee39_fault16_10ms.csv", 16, False,
-               "ieee39_full_eigenvalues.csv"),
-}  # fmt: skip
+    "kundur_andes": ("kundur_full", 8, "traj_kundur_full_fault8_h0.002.csv", False),
+    **{case: (case, 8, f"traj_{case}_fault8_10ms.csv", True) for case in FAMILIES},
+    "ieee14": ("ieee14_full", 4, "traj_ieee14_full_fault4_10ms.csv", True),
+    "ieee39": ("ieee39_full", 16, "traj_ieee39_fault16_10ms.csv", False),
+}
 #: the test suite's tolerances for these comparisons
 TOLERANCES = {"power_flow_pu": 1e-6, "speed_pu": 2e-4, "voltage_pu": 0.02, "tie_pct_of_range": 2.0,
               "mode_freq_rel": 0.02, "mode_damping_pp": 0.5}  # fmt: skip
@@ -74,9 +64,9 @@ def measure(case: str) -> dict:
     from wind_grid_envs.sim import BusFault, Simulation, build_system
     from wind_grid_envs.sim.studies.modal import modal_analysis
 
-    andes, pflow, traj, bus, skip_events, eig = CASES[case]
+    andes, bus, traj, skip_events = CASES[case]
     system = build_system(case)
-    pf = _csv(pflow)
+    pf = _csv(f"{andes}_pflow_bus.csv")
     names = pf.dtype.names  # the bus id first; |V| and the angle by their names in ANDES's exports
     vm_col = next(c for c in ("v_pu", "v") if c in names)
     va_col = next(c for c in ("a_rad", "theta_rad", "a") if c in names)
@@ -103,10 +93,9 @@ def measure(case: str) -> dict:
     if "P_tie_area1to2_total" in ref.dtype.names:
         tie = ref["P_tie_area1to2_total"]
         out["tie_pct_of_range"] = float(100 * np.max(np.abs(cols["P_tie_area1to2_total"] - tie)[keep]) / np.ptp(tie))
-    e = _csv(eig)
-    lam_ref = e[e.dtype.names[0]] + 1j * e[e.dtype.names[1]]
-    if "real" in e.dtype.names and e.dtype.names[0] == "k":  # kundur_full's file: k, real, imag, ...
-        lam_ref = e["real"] + 1j * e["imag"]
+    e = _csv(f"{andes}_eigenvalues.csv")  # the real and imaginary parts by their names in ANDES's exports
+    re_col, im_col = (next(c for c in names if c in e.dtype.names) for names in (("re", "real"), ("im", "imag")))
+    lam_ref = e[re_col] + 1j * e[im_col]
     ours = modal_analysis(system)
     mine, theirs = _modes(ours.eigenvalues), _modes(lam_ref)
     if len(mine) != len(theirs):
@@ -127,35 +116,44 @@ def _describe(faults, trips) -> str:
     return "; ".join(parts + [f"{line} opened at {t:g} s" for line, t in trips])
 
 
+def disturbance_errors(system, faults, trips, ref: np.ndarray, h: float, coarse: int) -> tuple[float, float]:
+    """One disturbance of Kundur's system (``faults`` as (bus, t_on, t_off, r, x), ``trips`` as (line, t), the
+    form of ``andes_references.DISTURBANCES``) against ANDES's trajectory ``ref``, at step ``h`` and ``coarse`` x
+    ``h`` outside 0.1 s after each event: the largest rotor-speed difference (pu) and tie-power difference (a
+    fraction of its range) at every reference sample but the switching instants (ANDES saves the sample there
+    after the switching, this engine before it). A run that loses stability raises ``RuntimeError``."""
+    from wind_grid_envs.sim import BusFault, LineTrip, Simulation
+
+    events = [BusFault(b, t_on, t_off, r=rf, x=xf) for b, t_on, t_off, rf, xf in faults]
+    events += [LineTrip(line, t) for line, t in trips]
+    sim = Simulation(system, events=events, h=h, coarse_step_multiple=coarse, event_window_s=0.1)
+    cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
+    if not sim.stable[0]:
+        raise RuntimeError(f"{_describe(faults, trips)} at h = {h} s x{coarse}: lost stability: {sim.status_text()}")
+    switching = np.array([e for f in faults for e in f[1:3]] + [t for _, t in trips])
+    keep = np.min(np.abs(ref["t"][:, None] - switching[None, :]), axis=1) > 1e-6
+    speed = max(float(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])[keep])) for i in range(1, 5))
+    tie = ref["P_tie_area1to2_total"]
+    return speed, float(np.max(np.abs(cols["P_tie_area1to2_total"] - tie)[keep]) / np.ptp(tie))
+
+
 def disturbances() -> dict:
     """``kundur_andes`` against ANDES for the bus-8 fault and the eight disturbances across the network of
     ``benchmarks/studies/andes_references.py`` (faults at buses 5, 7, 9, 10, three line trips, a fault cleared by
-    a trip), at each of :data:`SETTINGS`: the largest rotor-speed difference (pu) and tie-power difference (% of
-    its range) at every reference sample but the switching instants (ANDES saves the sample there after the
-    switching, this engine before it)."""
+    a trip), at each of :data:`SETTINGS` (:func:`disturbance_errors`; the tie power in % of its range)."""
     from benchmarks.studies.andes_references import DISTURBANCES
-    from wind_grid_envs.sim import BusFault, LineTrip, Simulation, build_system
+    from wind_grid_envs.sim import build_system
 
     system = build_system("kundur_andes")
-    out = {}
     items = {"fault8": (DISTURBANCES["fault8_check"], "traj_kundur_full_fault8_h0.002.csv")}
     items.update({n: (d, f"andes_kundur_full_{n}.csv") for n, d in DISTURBANCES.items() if n != "fault8_check"})
+    out = {}
     for name, ((faults, trips), file) in items.items():
         ref = _csv(file)
-        events = [BusFault(b, t_on, t_off, r=rf, x=xf) for b, t_on, t_off, rf, xf in faults]
-        events += [LineTrip(line, t) for line, t in trips]
-        switching = np.array([e for f in faults for e in f[1:3]] + [t for _, t in trips])
-        keep = np.min(np.abs(ref["t"][:, None] - switching[None, :]), axis=1) > 1e-6
-        tie = ref["P_tie_area1to2_total"]
         row = {"disturbance": _describe(faults, trips)}
         for label, (h, coarse) in SETTINGS.items():
-            sim = Simulation(system, events=events, h=h, coarse_step_multiple=coarse, event_window_s=0.1)
-            cols = sim.run(tf=float(ref["t"][-1]), t_eval=ref["t"]).columns()
-            if not sim.stable[0]:
-                raise RuntimeError(f"kundur_andes {name} at {label}: lost stability here: {sim.status_text()}")
-            speed = max(float(np.max(np.abs(cols[f"omega_G{i}"] - ref[f"omega_G{i}"])[keep])) for i in range(1, 5))
-            tie_err = float(100 * np.max(np.abs(cols["P_tie_area1to2_total"] - tie)[keep]) / np.ptp(tie))
-            row[label] = {"speed_pu": speed, "tie_pct_of_range": tie_err}
+            speed, tie = disturbance_errors(system, faults, trips, ref, h, coarse)
+            row[label] = {"speed_pu": speed, "tie_pct_of_range": 100 * tie}
         out[name] = row
     return out
 
