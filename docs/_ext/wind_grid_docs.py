@@ -98,17 +98,19 @@ def env_facts(env_id: str) -> dict:
 
     from wind_grid_envs.envs.grid_env import WindGridEnv
 
+    def info_keys(env) -> list[str]:
+        """The keys of ``env``'s info at a reset and at a step."""
+        _, at_reset = env.reset(seed=0)
+        _, _, _, _, at_step = env.step(np.zeros(env.action_space.shape, np.float32))
+        return [*at_reset, *at_step]
+
     spec = gym.spec(env_id)
     env = gym.make(env_id, oracle_state=True)
     u = env.unwrapped
-    _, info0 = env.reset(seed=0)
-    _, _, _, _, info1 = env.step(np.zeros(env.action_space.shape, np.float32))
-    keys = {k: "" for k in (*info0, *info1)}
+    keys = dict.fromkeys(info_keys(env), "")
     try:  # the options that add keys (the 39-bus STATCOM)
         extra = gym.make(env_id, statcom=True)
-        _, i0 = extra.reset(seed=0)
-        _, _, _, _, i1 = extra.step(np.zeros(extra.action_space.shape, np.float32))
-        keys.update({k: "with `statcom=True`" for k in (*i0, *i1) if k not in keys})
+        keys.update({k: "with `statcom=True`" for k in info_keys(extra) if k not in keys})
         extra.close()
     except ValueError:
         pass
@@ -132,7 +134,7 @@ def env_facts(env_id: str) -> dict:
         "split_sizes": {s: len(dist.split(s)) for s in ("train", "test")} if dist else None,
         "control_dt": u.control_dt,
         "h": u.core.sim.h,
-        "coarse": u.core.sim.coarse_step_multiple if hasattr(u.core.sim, "coarse_step_multiple") else None,
+        "coarse": u.core.sim.coarse_step_multiple,
     }
     env.close()
     return facts
@@ -206,7 +208,7 @@ def env_page(facts: dict, sections: dict[str, str], frame: str | None) -> str:
         ("max_episode_steps", f"{spec.max_episode_steps} (at the default `control_dt` = {facts['control_dt']} s)"),
         ("Integration step", f"{facts['h'] * 1e3:g} ms"
          + (f", {facts['coarse']} x that outside 0.1 s after each event (the step schedule)"
-            if facts["coarse"] and facts["coarse"] > 1 else ", uniform")),
+            if facts["coarse"] > 1 else ", uniform")),
         ("Versions", ", ".join(f"`{v}`" for v in versions) + ("" if env_id == newest else f" (newest: `{newest}`)")),
     ]  # fmt: skip
     lines += ["| | |", "|---|---|", *[f"| {a} | {_cell(b)} |" for a, b in rows], ""]
