@@ -113,11 +113,15 @@ def _fmt_stable(mean, std, n, n_all):
     return f"{round(mean * n_all)}/{n_all}"
 
 
+def seed_spread(mean: float, std: float) -> float:
+    """``std`` over seeds, 0 where it is rounding noise only (a deterministic agent: the same cost every seed)."""
+    return 0.0 if std <= 1e-9 * abs(mean) else std
+
+
 def _fmt(mean, std, n, n_all):
     if not math.isfinite(mean):
         return "n/a"
-    if std <= 1e-9 * abs(mean):
-        std = 0.0  # a deterministic agent: rounding noise only
+    std = seed_spread(mean, std)
     s = f"{mean:.4g}" if n_all == 1 else f"{mean:.4g} ± {std:.2g}"
     return s + (f" ({n}/{n_all})" if n < n_all else "")
 
@@ -420,9 +424,8 @@ def headline_table(summary: dict, costs: dict) -> str:
         first = True
         for agent in [a for a in AGENTS if a in summary[scen]]:
             stats = summary[scen][agent]
-            mean, std = stats["cost"][0], stats["cost"][1]
-            if std <= 1e-9 * abs(mean):  # the same cost at every seed (a deterministic controller), up to rounding
-                std = 0.0
+            mean = stats["cost"][0]
+            std = seed_spread(mean, stats["cost"][1])
             seeds = [c for c in by.get(agent, {}).values() if math.isfinite(c)]
             cost = f"{mean:.4g}" if std == 0 else f"{mean:.4g} ± {std:.2g}"
             vs = ""

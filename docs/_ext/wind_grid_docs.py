@@ -26,6 +26,8 @@ import re
 import sys
 from pathlib import Path
 
+from benchmarks.report import cell
+
 DOCS = Path(__file__).resolve().parent.parent
 ROOT = DOCS.parent
 RESULTS = DOCS / "results"
@@ -165,10 +167,6 @@ def render_animation(env_id: str, path: Path) -> None:
 
 
 # -- the env pages -----------------------------------------------------------------------------------------------------
-def _cell(text) -> str:
-    return str(text).replace("|", "\\|")
-
-
 def _versions(env_id: str) -> tuple[str, list[str]]:
     import gymnasium as gym
 
@@ -211,7 +209,7 @@ def env_page(facts: dict, sections: dict[str, str], frame: str | None) -> str:
             if facts["coarse"] > 1 else ", uniform")),
         ("Versions", ", ".join(f"`{v}`" for v in versions) + ("" if env_id == newest else f" (newest: `{newest}`)")),
     ]  # fmt: skip
-    lines += ["| | |", "|---|---|", *[f"| {a} | {_cell(b)} |" for a, b in rows], ""]
+    lines += ["| | |", "|---|---|", *[f"| {a} | {cell(b)} |" for a, b in rows], ""]
     lines += ["## Description", "", sections["Description"], ""]
     lines += ["## Action space", "", f"`{facts['action_space']}`, element i scaled to its physical range:", "",
               "| index | action | physical value of +1 (pu) |", "|---|---|---|"]  # fmt: skip
@@ -242,7 +240,7 @@ def _arguments_section(facts: dict, section: str) -> list[str]:
              "keyword arguments over the signature's):", "",
              "| argument | default | meaning |", "|---|---|---|"]  # fmt: skip
     for name, default in facts["arguments"].items():
-        lines.append(f"| `{name}` | `{default!r}` | {_cell(docs[name])} |")
+        lines.append(f"| `{name}` | `{default!r}` | {cell(docs[name])} |")
     return [*lines, ""]
 
 
@@ -262,7 +260,7 @@ def _info_section(facts: dict, section: str) -> list[str]:
     for key, note in keys.items():
         row = described[key]
         meaning = row[1] + (f" ({note})" if note else "")
-        lines.append(f"| `{key}` | {_cell(meaning)} | {_cell(row[2]) if len(row) > 2 else ''} |")
+        lines.append(f"| `{key}` | {cell(meaning)} | {cell(row[2]) if len(row) > 2 else ''} |")
     return [*lines, ""]
 
 
@@ -275,7 +273,7 @@ def env_index(all_facts: list[dict]) -> str:
              "| id | system | actions | observations | max_episode_steps |", "|---|---|---|---|---|"]  # fmt: skip
     for f in all_facts:
         what = f["scenario"].name if f["distribution"] is None else f"random family on `{f['distribution'].case}`"
-        lines.append(f"| [{f['id']}]({_slug(f['id'])}.md) | {_cell(what)} | {len(f['actions'])} "
+        lines.append(f"| [{f['id']}]({_slug(f['id'])}.md) | {cell(what)} | {len(f['actions'])} "
                      f"| {len(f['layout']) * 3} | {f['spec'].max_episode_steps} |")  # fmt: skip
     lines += ["", "```{toctree}", ":hidden:", "", *[_slug(f["id"]) for f in all_facts], "```", ""]
     return "\n".join(lines)
@@ -540,7 +538,6 @@ def setup(app):
 
 
 if __name__ == "__main__":
-    sys.path[:0] = [str(ROOT)]
     target = Path(sys.argv[1])
     for p in env_pages(target / "environments"):
         print(p)
